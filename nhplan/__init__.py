@@ -1,0 +1,51 @@
+"""nhplan: motion planning for non-holonomic robots with the dynamically consistent
+Jacobian inverse in the endogenous configuration space (see README and the paper).
+
+Public names are imported lazily so that ``import nhplan`` and the command line start fast.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from .exceptions import (
+    ConfigError,
+    ConstraintError,
+    FrameNotFound,
+    InputError,
+    ModelError,
+    NhplanError,
+)
+
+__version__ = "0.1.0"
+
+_LAZY = {
+    "load_system": "nhplan.systems",
+    "Robot": "nhplan.robot",
+    "load_robot": "nhplan.robot",
+    "EndogenousSpace": "nhplan.endogenous",
+    "TrigonometricBasis": "nhplan.endogenous",
+    "plan_motion": "nhplan.endogenous",
+    "immobilize": "nhplan.endogenous",
+    "PlanResult": "nhplan.endogenous",
+    "ImmobilizationResult": "nhplan.endogenous",
+}
+
+__all__ = [
+    "ConfigError",
+    "ConstraintError",
+    "FrameNotFound",
+    "InputError",
+    "ModelError",
+    "NhplanError",
+    "__version__",
+    *_LAZY,
+]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'nhplan' has no attribute {name!r}")

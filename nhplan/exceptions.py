@@ -1,0 +1,50 @@
+"""Errors a user can cause. Every one is a :class:`NhplanError`.
+
+Each carries the data needed to fix the input: the source (file, key path, argument),
+what was expected and what was found.
+"""
+
+from __future__ import annotations
+
+
+class NhplanError(Exception):
+    """Base class of every error that bad input to nhplan can cause."""
+
+
+class ModelError(NhplanError):
+    """A URDF or robot model is missing, malformed or physically invalid."""
+
+    def __init__(self, source: str, message: str):
+        self.source = str(source)
+        super().__init__(f"{source}: {message}")
+
+
+class ConstraintError(ModelError):
+    """The constraint layer could not derive a system from a model (e.g. no wheel pair)."""
+
+
+class FrameNotFound(ModelError):
+    """A named frame or joint does not exist; lists the valid names."""
+
+    def __init__(self, source: str, name: str, available: list[str], what: str = "frame"):
+        self.name = name
+        self.available = list(available)
+        shown = ", ".join(self.available[:40]) + (" ..." if len(self.available) > 40 else "")
+        super().__init__(source, f"no {what} named {name!r}; available: {shown}")
+
+
+class ConfigError(NhplanError):
+    """A run or batch configuration is invalid. ``path`` is the key path, e.g. ``task.goal``."""
+
+    def __init__(self, path: str, expected: str, found: object = None, source: str | None = None):
+        self.path = path
+        self.expected = expected
+        self.found = found
+        self.source = source
+        where = f"{source}: " if source else ""
+        found_txt = "" if found is None else f", found {found!r}"
+        super().__init__(f"{where}{path}: expected {expected}{found_txt}")
+
+
+class InputError(NhplanError):
+    """An argument to the Python API is invalid (shape, range, non-finite values)."""
