@@ -1,0 +1,84 @@
+"""Results of the solver: small immutable values with the fields a user reads.
+
+These are the contract between the solver (``endogenous/``) and the faces (``cli``, ``batch``,
+``viz``): the faces only read these fields.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """A sampled motion: ``t`` [s] (N+1,), ``q`` (N+1, n) states, ``u`` (N+1, m) controls."""
+
+    t: np.ndarray
+    q: np.ndarray
+    u: np.ndarray
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """Outcome of :func:`nhplan.plan_motion`.
+
+    Attributes:
+        converged: ``error < tol`` was reached.
+        iterations: number of continuation steps taken.
+        jacobian_evaluations: number of endpoint+Jacobian evaluations (the cost measure).
+        error: final ``||K(lam) - goal||``.
+        lam: final coefficients, shape ``(s,)``.
+        y: final output ``K(lam)``, shape ``(r,)``.
+        goal: the desired output ``y_d``.
+        error_history: ``||e||`` after each iteration, starting with the initial error.
+        trajectory: the motion ``q(t)``, ``u(t)`` under the final ``lam``.
+        inverse, mode: what was used (``"dc"``/``"pinv"``, ``"fixed"``/``"adaptive"``).
+        reason: why the run stopped, in words (``"converged"``, ``"max_iterations (5000)"``,
+            ``"singular Jacobian (sigma_min = 1.2e-13)"``, ...).
+        condition_history: condition number of the dexterity matrix ``D`` at each iteration.
+        damping: damping used (0 when none), per iteration where recorded.
+        lam_history: coefficients per iteration, shape ``(iterations+1, s)``, when recorded.
+    """
+
+    converged: bool
+    iterations: int
+    jacobian_evaluations: int
+    error: float
+    lam: np.ndarray
+    y: np.ndarray
+    goal: np.ndarray
+    error_history: np.ndarray
+    trajectory: Trajectory
+    inverse: str
+    mode: str
+    reason: str
+    condition_history: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    damping: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    lam_history: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class ImmobilizationResult:
+    """Outcome of :func:`nhplan.immobilize`.
+
+    Attributes:
+        theta: the continuation parameter samples (time ``t`` [s] for a holonomic system).
+        y: output at each sample, shape ``(len(theta), r)``.
+        max_drift: ``max ||y(theta) - y(0)||``.
+        lam: for an endogenous space, coefficients per sample, ``(len(theta), s)``;
+            for a holonomic system, joint positions per sample ``(len(theta), n)``.
+        trajectories: for an endogenous space, the motion ``q(t)`` under ``lam(theta)`` at a
+            few samples (first, last and some between); for a holonomic system, one trajectory
+            ``q(t)`` with ``u = q'(t)``.
+        inverse: ``"dc"`` or ``"pinv"``.
+    """
+
+    theta: np.ndarray
+    y: np.ndarray
+    max_drift: float
+    lam: np.ndarray
+    trajectories: tuple[Trajectory, ...]
+    inverse: str
+    theta_of_trajectories: np.ndarray = field(default_factory=lambda: np.zeros(0))
