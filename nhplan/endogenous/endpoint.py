@@ -1,0 +1,289 @@
+r"""The endogenous configuration space of a driftless system: endpoint map, Jacobian, metric.
+
+For :math:`\dot q = G(q) u`, :math:`y = k(q)`, :math:`q(0) = q_0` on :math:`[0, T]` and the
+controls :math:`u(t) = P(t)\lambda` (paper eq. after (43)), this module computes
+
+* the endpoint map :math:`K(\lambda) = k(q(T))` (eq. (3)),
+* its Jacobian :math:`J(\lambda) = C(q(T))\, S(T)`, :math:`S = \partial q / \partial \lambda`
+  (eq. (5)-(7) in the parametrised form after (43)),
+* the inertia metric :math:`\mathscr R(\lambda) = \int_0^T P^T F(q(t)) P \, dt`.
+
+Discretisation (SPEC sec. 1): fixed-step RK4 on ``steps`` equal steps ``h = T / steps``,
+the control sampled at the RK4 stage times ``t_k, t_k + h/2, t_k + h`` from the basis. The
+sensitivity ``S`` is propagated through every RK4 stage by the chain rule
+(``dk_i = A(q_i, u_i) S_i + G(q_i) P(t_i)``), so ``J`` is the *exact* derivative of the
+discrete endpoint map that is actually computed, not an approximation of the continuous one.
+
+The metric uses the trapezoid rule on the ``steps + 1`` grid nodes. For the trigonometric
+basis the products of basis functions are trigonometric polynomials of degree ``<= 2H`` and
+the (periodic) trapezoid rule on ``N`` intervals is exact for them when ``N > 2H``: with
+constant ``F`` the computed :math:`\mathscr R` is exactly ``blockdiag(F_{ij} I)``.
+
+Performance: the sequential part (the RK4 recursion) is one function, :func:`_rollout`,
+working on preallocated arrays so it can be replaced by a compiled kernel; the basis on all
+stage times is computed once per space, and controls, metric and quadrature are vectorised.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..exceptions import InputError
+from .basis import Basis
+from .results import Trajectory
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Everything one pass over the grid gives at ``lam`` (the planner's hot path).
+
+    Attributes:
+        lam: coefficients, ``(s,)``.
+        y: endpoint ``K(lam)``, ``(r,)``.
+        J: Jacobian ``dK/dlam``, ``(r, s)``, or None when not requested.
+        R: inertia metric, ``(s, s)``, or None when not requested.
+        q: states on the grid nodes, ``(steps + 1, n)``.
+        u: controls on the grid nodes, ``(steps + 1, m)``.
+        S: sensitivities ``dq/dlam`` on the grid nodes, ``(steps + 1, n, s)``, when requested.
+    """
+
+    lam: np.ndarray
+    y: np.ndarray
+    J: np.ndarray | None
+    R: np.ndarray | None
+    q: np.ndarray
+    u: np.ndarray
+    S: np.ndarray | None = None
+
+    @property
+    def finite(self) -> bool:
+        """True when every computed array is finite."""
+        arrays = [self.y, self.q] + [a for a in (self.J, self.R) if a is not None]
+        return all(bool(np.all(np.isfinite(a))) for a in arrays)
+
+
+def _rollout(system, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens):
+    r"""RK4 on the grid, with the exact discrete sensitivity when ``with_sens``.
+
+    Stage ``i`` of step ``k`` uses ``u`` at ``t_k`` (stage 1), ``t_k + h/2`` (stages 2, 3) and
+    ``t_{k+1}`` (stage 4); ``p_*`` are the one-input basis values at the same times.
+
+    Returns:
+        ``(Q, S_T, S_all)``: states ``(N+1, n)``, final sensitivity ``(n, s)`` (or None) and
+        all sensitivities ``(N+1, n, s)`` when ``keep_sens`` (else None).
+    """
+    N = u_mid.shape[0]
+    n = q0.shape[0]
+    m = u_nodes.shape[1]
+    sp = p_nodes.shape[1]
+    s = m * sp
+    G = system.G
+    A = system.dGu_dq
+    Q = np.empty((N + 1, n))
+    Q[0] = q0
+    S_all = np.empty((N + 1, n, s)) if (with_sens and keep_sens) else None
+    h2 = 0.5 * h
+    h6 = h / 6.0
+    if not with_sens:
+        q = q0.copy()
+        for k in range(N):
+            u1, um, u4 = u_nodes[k], u_mid[k], u_nodes[k + 1]
+            k1 = G(q) @ u1
+            k2 = G(q + h2 * k1) @ um
+            k3 = G(q + h2 * k2) @ um
+            k4 = G(q + h * k3) @ u4
+            q = q + h6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+            Q[k + 1] = q
+        return Q, None, None
+
+    S = np.zeros((n, s))
+    if S_all is not None:
+        S_all[0] = S
+    q = q0.copy()
+    for k in range(N):
+        u1, um, u4 = u_nodes[k], u_mid[k], u_nodes[k + 1]
+        pn, pm, pn1 = p_nodes[k], p_mid[k], p_nodes[k + 1]
+
+        G1 = G(q)
+        k1 = G1 @ u1
+        dk1 = A(q, u1) @ S + (G1[:, :, None] * pn).reshape(n, s)
+
+        q2 = q + h2 * k1
+        S2 = S + h2 * dk1
+        G2 = G(q2)
+        k2 = G2 @ um
+        dk2 = A(q2, um) @ S2 + (G2[:, :, None] * pm).reshape(n, s)
+
+        q3 = q + h2 * k2
+        S3 = S + h2 * dk2
+        G3 = G(q3)
+        k3 = G3 @ um
+        GPm = (G3[:, :, None] * pm).reshape(n, s)
+        dk3 = A(q3, um) @ S3 + GPm
+
+        q4 = q + h * k3
+        S4 = S + h * dk3
+        G4 = G(q4)
+        k4 = G4 @ u4
+        dk4 = A(q4, u4) @ S4 + (G4[:, :, None] * pn1).reshape(n, s)
+
+        q = q + h6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
+        S = S + h6 * (dk1 + 2.0 * dk2 + 2.0 * dk3 + dk4)
+        Q[k + 1] = q
+        if S_all is not None:
+            S_all[k + 1] = S
+    return Q, S, S_all
+
+
+def _check_vector(name: str, value, length: int, source: str) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{source}: {name}: expected {length} numbers, found {value!r}") from exc
+    if arr.ndim != 1 or arr.shape[0] != length:
+        raise InputError(
+            f"{source}: {name}: expected a vector of length {length}, found shape {arr.shape}"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise InputError(f"{source}: {name}: expected finite numbers, found {arr.tolist()}")
+    return arr
+
+
+class EndogenousSpace:
+    r"""The parametrised endogenous configuration space :math:`\lambda \in \mathbf R^s`.
+
+    Args:
+        system: a driftless system with ``n, m, r, G(q), dGu_dq(q, u), k(q), C(q), F(q)``
+            (optionally ``F_batch(Q)``), see :mod:`nhplan.systems.base`.
+        q0: initial state, ``(n,)``.
+        horizon: control horizon ``T`` [s], ``> 0``.
+        basis: the control basis (e.g. :class:`~nhplan.endogenous.basis.TrigonometricBasis`).
+        steps: number of RK4 steps ``N >= 1`` on ``[0, T]``.
+
+    Raises:
+        InputError: on a wrong ``q0`` length, non-finite values, ``horizon <= 0`` or
+            ``steps < 1``.
+    """
+
+    def __init__(self, system, q0, horizon: float, basis: Basis, steps: int = 200):
+        src = "EndogenousSpace"
+        if not isinstance(basis, Basis):
+            raise InputError(f"{src}: basis: expected a Basis, found {type(basis).__name__}")
+        if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
+            raise InputError(f"{src}: steps: expected an integer >= 1, found {steps!r}")
+        try:
+            T = float(horizon)
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"{src}: horizon: expected a number > 0, found {horizon!r}") from exc
+        if not np.isfinite(T) or T <= 0.0:
+            raise InputError(f"{src}: horizon: expected a finite number > 0 [s], found {horizon!r}")
+        self.system = system
+        self.n, self.m, self.r = int(system.n), int(system.m), int(system.r)
+        self.q0 = _check_vector("q0", q0, self.n, src)
+        self.horizon = T
+        self.basis = basis
+        self.steps = int(steps)
+        self.s = basis.size(self.m)
+
+        N = self.steps
+        self.h = T / N
+        self.t = np.linspace(0.0, T, N + 1)
+        t_mid = self.t[:-1] + 0.5 * self.h
+        self._p_nodes = basis.evaluate(self.t, T)
+        self._p_mid = basis.evaluate(t_mid, T)
+        w = np.full(N + 1, self.h)
+        w[0] = w[-1] = 0.5 * self.h
+        self.weights = w
+        self._wp = self._p_nodes * w[:, None]
+
+    # -- inputs -----------------------------------------------------------------------------
+    def check_lam(self, lam, name: str = "lam") -> np.ndarray:
+        """Validate a coefficient vector: length ``s``, finite. Raises :class:`InputError`."""
+        return _check_vector(name, lam, self.s, "EndogenousSpace")
+
+    def controls(self, lam) -> np.ndarray:
+        """Controls ``u(t)`` on the grid nodes, ``(steps + 1, m)``."""
+        lam = self.check_lam(lam)
+        return self.basis.controls(self._p_nodes, lam, self.m)
+
+    # -- the hot path -----------------------------------------------------------------------
+    def evaluate(
+        self,
+        lam,
+        jacobian: bool = True,
+        metric: bool = False,
+        sensitivities: bool = False,
+    ) -> Evaluation:
+        """One pass over the grid: endpoint, and on request Jacobian, metric, sensitivities.
+
+        Args:
+            lam: coefficients ``(s,)``.
+            jacobian: compute ``J`` (propagates ``S``).
+            metric: compute ``R`` from the states on the grid.
+            sensitivities: keep ``S`` on every node (implies ``jacobian``).
+        """
+        lam = self.check_lam(lam)
+        m = self.m
+        u_nodes = self.basis.controls(self._p_nodes, lam, m)
+        u_mid = self.basis.controls(self._p_mid, lam, m)
+        with_sens = jacobian or sensitivities
+        Q, S_T, S_all = _rollout(
+            self.system,
+            self.q0,
+            self.h,
+            u_nodes,
+            u_mid,
+            self._p_nodes,
+            self._p_mid,
+            with_sens,
+            sensitivities,
+        )
+        qT = Q[-1]
+        y = np.asarray(self.system.k(qT), dtype=float)
+        J = np.asarray(self.system.C(qT), dtype=float) @ S_T if with_sens else None
+        R = self.metric_from_states(Q) if metric else None
+        return Evaluation(lam=lam, y=y, J=J, R=R, q=Q, u=u_nodes, S=S_all)
+
+    def metric_from_states(self, Q: np.ndarray) -> np.ndarray:
+        r""":math:`\mathscr R = \sum_k w_k P_k^T F(q_k) P_k` (trapezoid) for node states ``Q``."""
+        system = self.system
+        if hasattr(system, "F_batch"):
+            Fs = np.asarray(system.F_batch(Q), dtype=float)
+        else:
+            Fs = np.stack([np.asarray(system.F(q), dtype=float) for q in Q])
+        sp = self.basis.s_per_input
+        # R[(a, i), (b, j)] = sum_k w_k F_k[a, b] p_k[i] p_k[j]
+        R4 = np.einsum("kab,ki,kj->aibj", Fs, self._wp, self._p_nodes, optimize=True)
+        R = R4.reshape(self.m * sp, self.m * sp)
+        return 0.5 * (R + R.T)
+
+    # -- convenience (SPEC sec. 2) ----------------------------------------------------------
+    def endpoint(self, lam) -> np.ndarray:
+        r"""Endpoint map :math:`K(\lambda) = k(q(T))`, eq. (3), ``(r,)``."""
+        return self.evaluate(lam, jacobian=False).y
+
+    def jacobian(self, lam) -> tuple[np.ndarray, np.ndarray]:
+        r"""``(K(lam), J(lam))``: the endpoint and its exact ``(r, s)`` Jacobian."""
+        ev = self.evaluate(lam, jacobian=True)
+        return ev.y, ev.J
+
+    def metric(self, lam) -> np.ndarray:
+        r"""Inertia metric :math:`\mathscr R(\lambda) = \int_0^T P^T F(q(t)) P\,dt`, ``(s, s)``."""
+        return self.evaluate(lam, jacobian=False, metric=True).R
+
+    def rollout(self, lam) -> Trajectory:
+        """The motion under ``lam``: ``t`` [s], ``q(t)`` and ``u(t)`` on the grid nodes."""
+        ev = self.evaluate(lam, jacobian=False)
+        return Trajectory(t=self.t.copy(), q=ev.q, u=ev.u)
+
+    def trajectory(self, ev: Evaluation) -> Trajectory:
+        """The :class:`Trajectory` of an :class:`Evaluation` (no new rollout)."""
+        return Trajectory(t=self.t.copy(), q=ev.q.copy(), u=ev.u.copy())
+
+    def __repr__(self) -> str:
+        return (
+            f"EndogenousSpace(n={self.n}, m={self.m}, r={self.r}, s={self.s}, "
+            f"T={self.horizon}, steps={self.steps}, basis={self.basis!r})"
+        )

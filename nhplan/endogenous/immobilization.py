@@ -1,0 +1,267 @@
+r"""Immobilization: motion under an internal force that must not move the output.
+
+Non-holonomic (paper eq. (46), in the continuation parameter :math:`\theta`): with the force
+:math:`\Gamma` of eq. (42) the coefficients obey, for a right inverse :math:`J^\#`,
+
+.. math::
+    \mathscr R \lambda'' + (I - J^T J^{\#T})(\mathscr R' \lambda' - f_0)
+    + J^T \mathscr D^{-1} J' \lambda' = 0, \qquad \lambda(0) = \lambda_0,\ \lambda'(0) = 0,
+
+where :math:`' = d/d\theta`, :math:`\mathscr D = J \mathscr R^{-1} J^T` is the DC dexterity,
+:math:`\mathscr R' = d\mathscr R/d\theta` and :math:`J' = dJ/d\theta` are directional
+derivatives along :math:`\lambda'`. Then
+:math:`y'' = J\lambda'' + J'\lambda'
+= -J \mathscr R^{-1}(I - J^T J^{\#T})(\mathscr R'\lambda' - f_0)`,
+which vanishes for the DC inverse (eq. (35)) and not for the pseudoinverse: the DC output
+stays at :math:`y_0`.
+
+Holonomic (eq. (41), in time ``t``) with the inertia matrix ``M`` in place of ``R``:
+:math:`M\ddot q + (I - J^T J^{\#T})(\dot M \dot q - f_0) + J^T D^{-1} \dot J \dot q = 0`,
+:math:`D = J M^{-1} J^T`, using ``M, M_dot, J, Jdot_qdot`` of the system (exact, no finite
+differences).
+
+Directional derivatives (non-holonomic): central differences of the exact discrete ``J``
+and of ``R`` along the unit direction :math:`d = \lambda'/\|\lambda'\|`,
+:math:`J'\approx \|\lambda'\|\,(J(\lambda + \delta d) - J(\lambda - \delta d)) / (2\delta)`.
+The truncation error is :math:`O(\delta^2)` and the rounding error
+:math:`O(\epsilon\,\|J\| / \delta)` with :math:`\epsilon \approx 10^{-15}` (the rollout's own
+rounding); their balance is :math:`\delta \approx \epsilon^{1/3} \approx 10^{-5}`. We use
+``fd_step = 1e-5`` (times ``max(1, ||lambda||)``); the test suite measures the resulting
+relative error (below 1e-8 for the Pioneer and the ball). This works for any ``F(q)`` (the
+ball's metric changes with ``lambda``), since ``R`` is recomputed at the shifted points.
+
+Integration: ``scipy.integrate.solve_ivp`` with DOP853 (``rtol = 1e-10``, ``atol = 1e-12``
+by default).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..exceptions import InputError
+from .endpoint import EndogenousSpace
+from .inverses import INVERSES, RightInverse
+from .results import ImmobilizationResult, Trajectory
+
+
+class _Singular(Exception):
+    pass
+
+
+def _check_f0(f0, length, what):
+    try:
+        f0 = np.asarray(f0, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(
+            f"immobilize: f0: expected {length} numbers ({what}), found {f0!r}"
+        ) from exc
+    if f0.shape != (length,) or not np.all(np.isfinite(f0)):
+        raise InputError(
+            f"immobilize: f0: expected {length} finite numbers ({what}), found shape {f0.shape}"
+        )
+    return f0
+
+
+def _acceleration(W, J, inverse, Wdot_v, Jdot_v, f0, cond_limit):
+    r"""``W^-1 [ -(I - J^T J#^T)(Wdot_v - f0) - J^T D^-1 Jdot_v ]`` with ``D = J W^-1 J^T``."""
+    dc = RightInverse(J, W, cond_limit=cond_limit)
+    if dc.diagnostics.singular or not dc.usable:
+        raise _Singular(dc.diagnostics.reason or "singular Jacobian")
+    inv = dc if inverse == "dc" else RightInverse(J, None, cond_limit=cond_limit)
+    if not inv.usable:
+        raise _Singular(inv.diagnostics.reason or "singular Jacobian")
+    x = Wdot_v - f0
+    proj = x - J.T @ inv.transpose_apply(x)
+    rhs = -(proj + J.T @ dc.solve_D(Jdot_v))
+    return dc.solve_weight(rhs)
+
+
+def directional_derivatives(space: EndogenousSpace, lam, v, fd_step: float = 1e-5):
+    r"""``(J', R')``: derivatives of ``J`` and ``R`` at ``lam`` along ``v`` (central differences).
+
+    Returns zeros when ``v = 0``. See the module docstring for the step.
+    """
+    lam = np.asarray(lam, dtype=float)
+    v = np.asarray(v, dtype=float)
+    nv = float(np.linalg.norm(v))
+    if nv == 0.0:
+        return np.zeros((space.r, space.s)), np.zeros((space.s, space.s))
+    d = v / nv
+    delta = fd_step * max(1.0, float(np.linalg.norm(lam)))
+    ep = space.evaluate(lam + delta * d, jacobian=True, metric=True)
+    em = space.evaluate(lam - delta * d, jacobian=True, metric=True)
+    scale = nv / (2.0 * delta)
+    return scale * (ep.J - em.J), scale * (ep.R - em.R)
+
+
+def _samples_of(samples, name="samples"):
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
+        raise InputError(f"immobilize: {name}: expected an integer >= 2, found {samples!r}")
+    return int(samples)
+
+
+def immobilize(
+    space_or_system,
+    lam0_or_q0,
+    f0,
+    inverse: str = "dc",
+    theta_end: float = 2.0,
+    duration: float | None = None,
+    samples: int = 101,
+    rtol: float = 1e-10,
+    atol: float = 1e-12,
+    fd_step: float = 1e-5,
+    n_trajectories: int = 5,
+    cond_limit: float = 1e12,
+) -> ImmobilizationResult:
+    r"""Solve the immobilization problem (eq. (46) or, for a holonomic system, eq. (41)).
+
+    Args:
+        space_or_system: an :class:`EndogenousSpace` (eq. (46), in ``theta``) or a holonomic
+            system (``holonomic = True``; eq. (41), in time).
+        lam0_or_q0: initial coefficients ``(s,)``, or initial joint positions ``(n,)``
+            (with zero initial velocity).
+        f0: the internal force, ``(s,)`` or ``(n,)``.
+        inverse: ``"dc"`` or ``"pinv"``.
+        theta_end: end of the ``theta`` interval (endogenous space).
+        duration: end time [s] (holonomic system; required there).
+        samples: number of equally spaced samples of the result.
+        rtol, atol: tolerances of DOP853.
+        fd_step: relative central-difference step of ``J'`` and ``R'`` (endogenous space).
+        n_trajectories: how many motions ``q(t)`` to keep (endogenous space).
+        cond_limit: ``cond(D)`` above which a configuration counts as singular.
+
+    Returns:
+        An :class:`~nhplan.endogenous.results.ImmobilizationResult`.
+
+    Raises:
+        InputError: invalid arguments, or the configuration became singular on the way.
+    """
+    if inverse not in INVERSES:
+        raise InputError(
+            f"immobilize: inverse: expected one of {list(INVERSES)}, found {inverse!r}"
+        )
+    samples = _samples_of(samples)
+    if isinstance(space_or_system, EndogenousSpace):
+        return _immobilize_endogenous(
+            space_or_system,
+            lam0_or_q0,
+            f0,
+            inverse,
+            theta_end,
+            samples,
+            rtol,
+            atol,
+            fd_step,
+            n_trajectories,
+            cond_limit,
+        )
+    system = space_or_system
+    if not getattr(system, "holonomic", False):
+        raise InputError(
+            "immobilize: space_or_system: expected an EndogenousSpace or a holonomic system, "
+            f"found {type(system).__name__} (non-holonomic: wrap it in an EndogenousSpace)"
+        )
+    if duration is None:
+        raise InputError("immobilize: duration: expected a time > 0 [s] for a holonomic system")
+    return _immobilize_holonomic(
+        system, lam0_or_q0, f0, inverse, duration, samples, rtol, atol, cond_limit
+    )
+
+
+def _positive(name, value):
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"immobilize: {name}: expected a number > 0, found {value!r}") from exc
+    if not np.isfinite(v) or v <= 0.0:
+        raise InputError(f"immobilize: {name}: expected a finite number > 0, found {value!r}")
+    return v
+
+
+def _immobilize_endogenous(
+    space, lam0, f0, inverse, theta_end, samples, rtol, atol, fd_step, n_traj, cond_limit
+):
+    lam0 = space.check_lam(lam0, "lam0")
+    s = space.s
+    f0 = _check_f0(f0, s, "one per coefficient")
+    theta_end = _positive("theta_end", theta_end)
+
+    def rhs(_theta, z):
+        lam, v = z[:s], z[s:]
+        ev = space.evaluate(lam, jacobian=True, metric=True)
+        if not ev.finite:
+            raise _Singular("non-finite rollout")
+        Jp, Rp = directional_derivatives(space, lam, v, fd_step)
+        acc = _acceleration(ev.R, ev.J, inverse, Rp @ v, Jp @ v, f0, cond_limit)
+        return np.concatenate([v, acc])
+
+    theta = np.linspace(0.0, theta_end, samples)
+    z0 = np.concatenate([lam0, np.zeros(s)])
+    try:
+        sol = solve_ivp(
+            rhs, (0.0, theta_end), z0, method="DOP853", t_eval=theta, rtol=rtol, atol=atol
+        )
+    except _Singular as exc:
+        raise InputError(
+            f"immobilize: the endogenous configuration became singular: {exc}"
+        ) from exc
+    if sol.status != 0 or sol.y.shape[1] != samples or not np.all(np.isfinite(sol.y)):
+        raise InputError(f"immobilize: integration of eq. (46) failed: {sol.message}")
+    lams = sol.y[:s].T.copy()
+    ys = np.array([space.endpoint(lam) for lam in lams])
+    drift = float(np.max(np.linalg.norm(ys - ys[0], axis=1)))
+    idx = np.unique(np.linspace(0, samples - 1, max(2, int(n_traj))).round().astype(int))
+    trajs = tuple(space.rollout(lams[i]) for i in idx)
+    return ImmobilizationResult(
+        theta=theta,
+        y=ys,
+        max_drift=drift,
+        lam=lams,
+        trajectories=trajs,
+        inverse=inverse,
+        theta_of_trajectories=theta[idx],
+    )
+
+
+def _immobilize_holonomic(system, q0, f0, inverse, duration, samples, rtol, atol, cond_limit):
+    n = int(system.n)
+    try:
+        q0 = np.asarray(q0, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"immobilize: q0: expected {n} numbers, found {q0!r}") from exc
+    if q0.shape != (n,) or not np.all(np.isfinite(q0)):
+        raise InputError(f"immobilize: q0: expected {n} finite numbers, found shape {q0.shape}")
+    f0 = _check_f0(f0, n, "one per joint")
+    duration = _positive("duration", duration)
+
+    def rhs(_t, z):
+        q, qd = z[:n], z[n:]
+        M = np.asarray(system.M(q), dtype=float)
+        J = np.asarray(system.J(q), dtype=float)
+        Md = np.asarray(system.M_dot(q, qd), dtype=float)
+        Mdv = Md @ qd if Md.ndim == 2 else Md
+        Jdv = np.asarray(system.Jdot_qdot(q, qd), dtype=float)
+        return np.concatenate([qd, _acceleration(M, J, inverse, Mdv, Jdv, f0, cond_limit)])
+
+    t = np.linspace(0.0, duration, samples)
+    z0 = np.concatenate([q0, np.zeros(n)])
+    try:
+        sol = solve_ivp(rhs, (0.0, duration), z0, method="DOP853", t_eval=t, rtol=rtol, atol=atol)
+    except _Singular as exc:
+        raise InputError(f"immobilize: the arm became singular: {exc}") from exc
+    if sol.status != 0 or sol.y.shape[1] != samples or not np.all(np.isfinite(sol.y)):
+        raise InputError(f"immobilize: integration of eq. (41) failed: {sol.message}")
+    qs, qds = sol.y[:n].T.copy(), sol.y[n:].T.copy()
+    ys = np.array([np.asarray(system.k(q), dtype=float) for q in qs])
+    drift = float(np.max(np.linalg.norm(ys - ys[0], axis=1)))
+    return ImmobilizationResult(
+        theta=t,
+        y=ys,
+        max_drift=drift,
+        lam=qs,
+        trajectories=(Trajectory(t=t, q=qs, u=qds),),
+        inverse=inverse,
+        theta_of_trajectories=np.array([0.0]),
+    )
