@@ -1,0 +1,342 @@
+r"""A self-contained Meshcat page (``animation.html``) that plays planned motions offline.
+
+Meshcat's :class:`meshcat.Visualizer` talks to a server; here no server is started. The scene
+is described with meshcat's own command objects (``SetObject``, ``SetTransform``,
+``SetAnimation``) recorded by a stand-in window, each lowered and msgpack-encoded exactly as
+the server would send it, then embedded -- with the viewer's ``main.min.js`` (three.js
+included) -- in one HTML file that replays the commands at load time. This is what meshcat's
+``static_html()`` does on the server side, without the server and without any ``fetch``: the
+page makes no request at all.
+
+Scene layout (paths under ``/meshcat/nhplan/<label>/``, one ``<label>`` per motion, e.g.
+``dc`` and ``pinv``):
+
+* ``robot/gNNN`` -- one animated node per visual geometry of the URDF (Pinocchio's visual
+  model, meshes included), carrying the geometry's world placement ``oMg`` at each sample;
+  the geometry itself (with its mesh scale) is its child;
+* ``base`` -- an animated node at the tracked frame (the root joint of a mobile robot, the
+  output frame of a fixed-base arm), with a small triad;
+* ``markers`` -- for a rolling ball, small spheres on its surface that roll with it;
+* ``trace`` -- the tracked frame's path (on the floor for a mobile robot).
+
+The base pose over time comes from the system's ``pin_configuration(q)`` for each sample of
+``trajectory.q``; Pinocchio's forward kinematics gives every geometry's placement.
+A second motion is drawn translucent in another colour.
+
+The page exposes ``window.nhplan`` with ``meta`` (duration, labels, node paths), ``seek(t)``
+and ``worldPosition(path)`` so that tests and users can drive it.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import logging
+import os
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+log = logging.getLogger(__name__)
+
+#: colours (RGBA) of the motions, in order; the first is drawn in the URDF's own colours.
+MOTION_COLORS = ((None, 1.0), ((0.85, 0.35, 0.1, 0.45), 0.45), ((0.1, 0.4, 0.85, 0.45), 0.45))
+TRACE_COLORS = (0x1F77B4, 0xD62728, 0x2CA02C, 0x9467BD)
+
+
+@dataclass(frozen=True)
+class Motion:
+    """One motion to play: a label, sample times ``t`` [s] and Pinocchio configurations."""
+
+    label: str
+    t: np.ndarray
+    q_pin: np.ndarray
+    extra_traces: tuple[np.ndarray, ...] = ()  # more (N, 3) paths to draw thin (e.g. over theta)
+
+
+class _RecordingWindow:
+    """Stands in for meshcat's ViewerWindow: records the lowered commands instead of sending."""
+
+    def __init__(self):
+        self.commands: list[dict] = []
+
+    def send(self, command):
+        self.commands.append(command.lower())
+
+
+def _viewer():
+    import meshcat
+
+    window = _RecordingWindow()
+    return meshcat.Visualizer(window=window), window
+
+
+def _tracked_frame(robot, system) -> tuple[str, int | None]:
+    """What ``base`` follows: ('joint', 1) for a mobile root, ('frame', id) for an output frame."""
+    model = robot.model
+    if getattr(robot, "root", "fixed") != "fixed" and model.njoints > 1:
+        return "joint", 1
+    frame = getattr(system, "frame", None) or getattr(system, "frame_name", None)
+    if isinstance(frame, str) and model.existFrame(frame):
+        return "frame", model.getFrameId(frame)
+    return "frame", model.nframes - 1
+
+
+def _homogeneous(M) -> np.ndarray:
+    return np.asarray(M.homogeneous, dtype=float)
+
+
+def _ball_radius(visual_model) -> float | None:
+    try:
+        import coal
+    except ImportError:  # pragma: no cover - older pinocchio wheels
+        import hppfcl as coal
+    for g in visual_model.geometryObjects:
+        if isinstance(g.geometry, coal.Sphere):
+            return float(g.geometry.radius)
+    return None
+
+
+def build_commands(system, motions: list[Motion]) -> tuple[list[dict], dict]:
+    """Build the meshcat commands (lowered dicts) and the page metadata for ``motions``.
+
+    Args:
+        system: anything with ``robot`` (``model``, ``visual_model``, ``root``) and ``kind``.
+        motions: the motions to play (same robot), the first in the URDF's colours.
+
+    Returns:
+        ``(commands, meta)``; ``meta`` holds ``duration`` [s], ``labels`` and node paths.
+    """
+    import meshcat.geometry as mg
+    import pinocchio as pin
+    from meshcat.animation import Animation, AnimationClip
+    from meshcat.commands import SetAnimation
+    from pinocchio.visualize import MeshcatVisualizer
+
+    robot = system.robot
+    model, vmodel = robot.model, robot.visual_model
+    data = model.createData()
+    gdata = pin.GeometryData(vmodel)
+    vis, window = _viewer()
+    kind = getattr(system, "kind", "")
+    mobile = getattr(robot, "root", "fixed") != "fixed"
+    track_kind, track_id = _tracked_frame(robot, system)
+    radius = _ball_radius(vmodel) if kind == "rolling_ball" else None
+
+    anim = Animation(default_framerate=1)
+    meta: dict = {"labels": [], "nodes": {}, "duration": 0.0, "kind": kind, "mobile": mobile}
+    all_points = []
+    for k, motion in enumerate(motions):
+        label = motion.label
+        root = f"nhplan/{label}"
+        color, opacity = MOTION_COLORS[min(k, len(MOTION_COLORS) - 1)]
+        # geometry: reuse Pinocchio's converter (primitives, STL, DAE with textures inlined)
+        pviz = MeshcatVisualizer(model, None, vmodel)
+        pviz.viewer = vis
+        geom_nodes = []
+        for gi, g in enumerate(vmodel.geometryObjects):
+            node = f"{root}/robot/g{gi:03d}"
+            pviz.viewerVisualGroupName = node
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                pviz.loadViewerGeometryObject(g, pin.GeometryType.VISUAL, color)
+            scale = np.eye(4)
+            scale[:3, :3] = np.diag(np.asarray(g.meshScale, dtype=float))
+            vis[node][g.name].set_transform(scale)
+            geom_nodes.append(node)
+        vis[f"{root}/base/axes"].set_object(mg.triad(0.15 if mobile else 0.1))
+        marker_node = None
+        if radius is not None:
+            marker_node = f"{root}/markers"
+            dirs = np.array([[1, 0, 0], [-1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1], [0, 0, -1]])
+            colors = (0xFF0000, 0xFFFF00, 0x00AA00, 0x00FFFF, 0x0000FF, 0xFF00FF)
+            for j, (d, c) in enumerate(zip(dirs, colors, strict=True)):
+                T = np.eye(4)
+                T[:3, 3] = d * radius
+                vis[f"{marker_node}/m{j}"].set_object(
+                    mg.Sphere(0.18 * radius), mg.MeshLambertMaterial(color=c, opacity=opacity)
+                )
+                vis[f"{marker_node}/m{j}"].set_transform(T)
+
+        clips: dict[str, AnimationClip] = {}
+
+        def key(path: str, time: float, T: np.ndarray, clips=clips) -> None:
+            from meshcat.animation import js_position, js_quaternion
+
+            clip = clips.setdefault(path, AnimationClip(fps=1))
+            clip.set_property(time, "position", "vector3", js_position(T))
+            clip.set_property(time, "quaternion", "quaternion", js_quaternion(T))
+
+        t = np.asarray(motion.t, dtype=float)
+        qs = np.asarray(motion.q_pin, dtype=float)
+        base_path = np.zeros((len(t), 3))
+        for i, (ti, q) in enumerate(zip(t, qs, strict=True)):
+            pin.forwardKinematics(model, data, q)
+            pin.updateFramePlacements(model, data)
+            pin.updateGeometryPlacements(model, data, vmodel, gdata)
+            for gi, node in enumerate(geom_nodes):
+                key(node, float(ti), _homogeneous(gdata.oMg[gi]))
+            if track_kind == "joint":
+                Tb = _homogeneous(data.oMi[track_id])
+            else:
+                Tb = _homogeneous(data.oMf[track_id])
+            key(f"{root}/base", float(ti), Tb)
+            if marker_node is not None:
+                key(marker_node, float(ti), _homogeneous(data.oMi[1]))
+            base_path[i] = Tb[:3, 3]
+        for path, clip in clips.items():
+            anim.clips[vis[path].path] = clip
+
+        trace = base_path.copy()
+        if mobile:
+            trace[:, 2] = 0.002
+        traces = [trace] + [np.asarray(p, dtype=float) for p in motion.extra_traces]
+        tc = TRACE_COLORS[k % len(TRACE_COLORS)]
+        for j, p in enumerate(traces):
+            if len(p) < 2:
+                continue
+            vis[f"{root}/trace/p{j}"].set_object(
+                mg.Line(
+                    mg.PointsGeometry(p.T.astype(np.float32)),
+                    mg.LineBasicMaterial(color=tc, linewidth=3 if j == 0 else 1),
+                )
+            )
+        all_points.append(base_path)
+        meta["labels"].append(label)
+        meta["nodes"][label] = {
+            "base": f"/meshcat/{root}/base",
+            "robot": f"/meshcat/{root}/robot",
+            "geometries": [f"/meshcat/{n}" for n in geom_nodes],
+            "markers": f"/meshcat/{marker_node}" if marker_node else None,
+            "trace": f"/meshcat/{root}/trace/p0",
+        }
+        meta["duration"] = max(meta["duration"], float(t[-1] - t[0]) if len(t) else 0.0)
+
+    # camera framing is done by the page (it knows three.js' frames): centre and extent
+    pts = np.vstack(all_points) if all_points else np.zeros((1, 3))
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    meta["centre"] = (0.5 * (lo + hi)).tolist()
+    meta["extent"] = max(float(np.max(hi - lo)), 1.0 if mobile else 1.5)
+    window.commands.append(SetAnimation(anim, play=True, repetitions=1000).lower())
+    _rename_deprecated_meshfile(window.commands)
+    return window.commands, meta
+
+
+def _rename_deprecated_meshfile(commands: list[dict]) -> None:
+    """meshcat-python still lowers STL/OBJ as ``_meshfile``; the viewer wants the new name."""
+    for cmd in commands:
+        obj = cmd.get("object") if cmd.get("type") == "set_object" else None
+        for geom in (obj or {}).get("geometries", []) if isinstance(obj, dict) else []:
+            if geom.get("type") == "_meshfile":
+                geom["type"] = "_meshfile_geometry"
+
+
+_PAGE = """<!DOCTYPE html>
+<html>
+<head>
+<meta charset="utf-8">
+<title>{title}</title>
+<style>
+body {{ margin: 0; }}
+#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
+#nhplan-title {{ position: absolute; left: 8px; top: 6px; font: 14px sans-serif;
+  color: #222; background: rgba(255,255,255,0.7); padding: 2px 6px; }}
+</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+<div id="nhplan-title">{title}</div>
+<script>
+{mainjs}
+</script>
+<script type="application/json" id="nhplan-meta">{meta}</script>
+<script type="application/json" id="nhplan-commands">{commands}</script>
+<script>
+(function () {{
+  var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+  var meta = JSON.parse(document.getElementById("nhplan-meta").textContent);
+  var commands = JSON.parse(document.getElementById("nhplan-commands").textContent);
+  for (var i = 0; i < commands.length; i++) {{
+    var bin = atob(commands[i]);
+    var bytes = new Uint8Array(bin.length);
+    for (var j = 0; j < bin.length; j++) bytes[j] = bin.charCodeAt(j);
+    viewer.handle_command_bytearray(bytes);
+  }}
+  // frame the motion: the scene is z-up inside three.js' y-up world (scene rotated about x)
+  var T = MeshCat.THREE;
+  viewer.scene.updateMatrixWorld(true);
+  var c = meta.centre, d = 1.2 * meta.extent;
+  var target = viewer.scene.localToWorld(new T.Vector3(c[0], c[1], 0.0));
+  var eye = viewer.scene.localToWorld(new T.Vector3(c[0] + 0.9 * d, c[1] - 1.1 * d, 0.9 * d));
+  viewer.camera.position.copy(eye);
+  viewer.controls.target.copy(target);
+  viewer.controls.update();
+  viewer.set_dirty();
+  function node(path) {{
+    var parts = path.split("/").filter(function (s) {{ return s.length > 0; }});
+    return viewer.scene_tree.find(parts).object;
+  }}
+  window.nhplan = {{
+    viewer: viewer,
+    meta: meta,
+    loaded: commands.length,
+    duration: function () {{ return viewer.animator.duration; }},
+    seek: function (t) {{ viewer.animator.pause(); viewer.animator.seek(t);
+                         viewer.scene.updateMatrixWorld(true); }},
+    // position of a node in the z-up world of the robot (not three.js' y-up world)
+    worldPosition: function (path) {{
+      var v = new T.Vector3();
+      viewer.scene.updateMatrixWorld(true);
+      node(path).getWorldPosition(v);
+      viewer.scene.worldToLocal(v);
+      return [v.x, v.y, v.z];
+    }},
+    childCount: function (path) {{ return node(path).children.length; }}
+  }};
+}})();
+</script>
+</body>
+</html>
+"""
+
+
+def _main_js() -> str:
+    import meshcat
+
+    path = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
+    return path.read_text(encoding="utf-8")
+
+
+def render_html(commands: list[dict], meta: dict, title: str = "nhplan") -> str:
+    """The page: viewer script, metadata and the msgpack+base64 commands, all inline."""
+    import umsgpack
+
+    encoded = [base64.b64encode(umsgpack.packb(c)).decode("ascii") for c in commands]
+    # JSON inside <script type=application/json>: escape '<' so no '</script>' can appear.
+    meta_txt = json.dumps(meta).replace("<", "\\u003c")
+    cmd_txt = json.dumps(encoded)
+    return _PAGE.format(
+        title=html.escape(title), mainjs=_main_js(), meta=meta_txt, commands=cmd_txt
+    )
+
+
+def motions_from_trajectories(system, trajectories: dict) -> list[Motion]:
+    """``{label: Trajectory}`` -> :class:`Motion` via ``system.pin_configuration(q)``."""
+    out = []
+    for label, traj in trajectories.items():
+        q = np.asarray(traj.q, dtype=float)
+        qp = np.array([system.pin_configuration(qi) for qi in q])
+        out.append(Motion(label, np.asarray(traj.t, dtype=float), qp))
+    return out
+
+
+def write_animation(path: str | os.PathLike, system, motions: list[Motion], title: str) -> dict:
+    """Write ``animation.html`` atomically; returns the page metadata."""
+    from ..atomic import write_text
+
+    commands, meta = build_commands(system, motions)
+    write_text(path, render_html(commands, meta, title=title))
+    return meta
