@@ -1,0 +1,303 @@
+r"""URDF -> Pinocchio: the robot model at the bottom of the house.
+
+:func:`load_robot` reads a URDF (validated with ``yourdfpy``), builds a Pinocchio model with a
+chosen root joint and returns a :class:`Robot`, a read-only bundle of the model, a private
+Pinocchio ``Data`` workspace and the parsed URDF. Everything the constraint layer needs from
+the multibody comes from here: the joint-space inertia matrix :math:`M(q_{pin})` (``crba``,
+symmetrised), the kinetic energy and frame placements.
+
+Root joints:
+
+* ``"planar"``: a Pinocchio planar joint, ``q_pin = (x, y, cos th, sin th, ...)``,
+  ``v_pin = (vx, vy, omega, ...)`` with the linear velocity in the *body* frame (wheeled bases);
+* ``"free_flyer"``: ``q_pin = (p, quat_xyzw, ...)``, ``v_pin = (R^T v, R^T w, ...)`` in the body
+  frame (the rolling ball);
+* ``"fixed"``: the URDF root link is welded to the world (manipulators).
+
+A URDF path may name a file of example-robot-data as ``erd:SUBPATH`` (or
+``example-robot-data:SUBPATH``), e.g. ``erd:tiago_description/robots/tiago_no_hand.urdf``.
+``package://`` mesh paths are resolved against the URDF's ancestor directories and
+example-robot-data's ``share`` directory.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import pathlib
+import re
+
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import FrameNotFound, InputError, ModelError
+
+ROOTS = ("fixed", "planar", "free_flyer")
+ERD_PREFIXES = ("erd:", "example-robot-data:")
+
+#: relative tolerance of the "mass matrix is constant" test
+CONSTANT_RTOL = 1e-12
+
+
+def _erd_share_dir() -> pathlib.Path | None:
+    """Directory that holds ``example-robot-data/robots`` (the package dir of its meshes)."""
+    try:
+        from example_robot_data.robots_loader import getModelPath
+
+        robots = pathlib.Path(getModelPath("tiago_description")).resolve()
+    except Exception:  # noqa: BLE001 -- example-robot-data absent or broken: no extra dir
+        return None
+    return robots.parent.parent
+
+
+def resolve_urdf_path(path: str | os.PathLike) -> pathlib.Path:
+    """Turn a user path (file or ``erd:SUBPATH``) into an existing file path.
+
+    Raises:
+        ModelError: the file does not exist (the message names it).
+    """
+    text = str(path)
+    for prefix in ERD_PREFIXES:
+        if text.startswith(prefix):
+            sub = text[len(prefix) :].lstrip("/")
+            share = _erd_share_dir()
+            if share is None:
+                raise ModelError(text, "example-robot-data is not installed")
+            candidate = share / "example-robot-data" / "robots" / sub
+            if not candidate.is_file():
+                raise ModelError(text, f"no such file in example-robot-data ({candidate})")
+            return candidate
+    candidate = pathlib.Path(text).expanduser()
+    if not candidate.exists():
+        raise ModelError(text, "URDF file not found")
+    if not candidate.is_file():
+        raise ModelError(text, "expected a URDF file, found a directory")
+    return candidate.resolve()
+
+
+def _package_dirs(path: pathlib.Path, text: str) -> list[str]:
+    """Directories in which ``package://NAME/...`` resolves to ``DIR/NAME/...``."""
+    dirs: list[str] = []
+    names = set(re.findall(r"package://([^/\"'\s]+)/", text))
+    ancestors = [path.parent, *path.parent.parents]
+    for name in sorted(names):
+        for anc in ancestors:
+            if anc.name == name and str(anc.parent) not in dirs:
+                dirs.append(str(anc.parent))
+                break
+            if (anc / name).is_dir() and str(anc) not in dirs:
+                dirs.append(str(anc))
+                break
+    share = _erd_share_dir()
+    if share is not None and str(share) not in dirs:
+        dirs.append(str(share))
+    if str(path.parent) not in dirs:
+        dirs.append(str(path.parent))
+    return dirs
+
+
+def _root_joint(root: str):
+    if root == "planar":
+        return pin.JointModelPlanar()
+    if root == "free_flyer":
+        return pin.JointModelFreeFlyer()
+    return None
+
+
+class Robot:
+    r"""A URDF robot as a Pinocchio model (built once, read-only) plus a private workspace.
+
+    Attributes:
+        path: the URDF file.
+        model: the ``pin.Model`` (do not modify).
+        package_dirs: directories used to resolve ``package://`` paths.
+        root: ``"planar"``, ``"free_flyer"`` or ``"fixed"``.
+        urdf: the parsed ``yourdfpy.URDF`` (wheel geometry, joint origins, ...).
+        root_link: name of the URDF's root link.
+    """
+
+    def __init__(
+        self,
+        path: pathlib.Path,
+        model: pin.Model,
+        urdf,
+        root: str,
+        package_dirs: list[str],
+        source: str | None = None,
+    ):
+        self.path = path
+        self.model = model
+        self.urdf = urdf
+        self.root = root
+        self.package_dirs = list(package_dirs)
+        self.source = source if source is not None else str(path)
+        self._data = model.createData()
+        children = {j.child for j in urdf.robot.joints}
+        roots = [link.name for link in urdf.robot.links if link.name not in children]
+        self.root_link = roots[0] if roots else urdf.robot.links[0].name
+
+    def __reduce__(self):
+        # Rebuild from the file (Pinocchio data and URDF objects need not pickle): batch workers.
+        return (load_robot, (self.source, self.root))
+
+    def __repr__(self) -> str:
+        return (
+            f"Robot({str(self.path)!r}, root={self.root!r}, nq={self.model.nq}, nv={self.model.nv})"
+        )
+
+    # -- geometry (lazy: loading meshes is slow and only the viewer needs it) ----------------
+    @functools.cached_property
+    def visual_model(self) -> pin.GeometryModel:
+        """Visual geometry for Meshcat, meshes resolved (``package://`` included)."""
+        return self._geometry(pin.GeometryType.VISUAL)
+
+    @functools.cached_property
+    def collision_model(self) -> pin.GeometryModel:
+        """Collision geometry (meshes resolved)."""
+        return self._geometry(pin.GeometryType.COLLISION)
+
+    def _geometry(self, kind) -> pin.GeometryModel:
+        try:
+            return pin.buildGeomFromUrdf(
+                self.model, str(self.path), kind, package_dirs=self.package_dirs
+            )
+        except (ValueError, RuntimeError, OSError) as exc:
+            raise ModelError(self.source, f"cannot load geometry: {exc}") from exc
+
+    # -- names ----------------------------------------------------------------------------
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of Pinocchio's joints (without ``universe``)."""
+        return list(self.model.names)[1:]
+
+    @property
+    def frame_names(self) -> list[str]:
+        return [f.name for f in self.model.frames]
+
+    def frame_id(self, name: str) -> int:
+        """Index of frame ``name``; :class:`FrameNotFound` (listing the frames) if absent."""
+        if not self.model.existFrame(name):
+            raise FrameNotFound(self.source, name, self.frame_names, what="frame")
+        return self.model.getFrameId(name)
+
+    def joint_id(self, name: str) -> int:
+        """Index of joint ``name`` in Pinocchio's model; :class:`FrameNotFound` if absent."""
+        if not self.model.existJointName(name):
+            raise FrameNotFound(self.source, name, self.joint_names, what="joint")
+        return self.model.getJointId(name)
+
+    # -- dynamics -------------------------------------------------------------------------
+    def neutral(self) -> np.ndarray:
+        """Pinocchio's neutral configuration."""
+        return pin.neutral(self.model)
+
+    def _crba(self, q_pin: np.ndarray) -> np.ndarray:
+        M = pin.crba(self.model, self._data, np.asarray(q_pin, dtype=float))
+        return np.triu(M) + np.triu(M, 1).T
+
+    def mass_matrix(self, q_pin: np.ndarray) -> np.ndarray:
+        r"""Joint-space inertia :math:`M(q_{pin})`, ``(nv, nv)``, Pinocchio's velocity coordinates.
+
+        Composite rigid body algorithm, symmetrised from its upper triangle. When the matrix
+        was found not to depend on the configuration (:attr:`mass_matrix_is_constant`) the
+        cached matrix is returned (read-only).
+        """
+        if self.mass_matrix_is_constant:
+            return self._constant_M
+        return self._crba(q_pin)
+
+    def kinetic_energy(self, q_pin: np.ndarray, v_pin: np.ndarray) -> float:
+        """Kinetic energy [J] of the whole multibody (Pinocchio's ``computeKineticEnergy``)."""
+        return float(
+            pin.computeKineticEnergy(
+                self.model, self._data, np.asarray(q_pin, float), np.asarray(v_pin, float)
+            )
+        )
+
+    def frame_placement(self, q_pin: np.ndarray, frame: str | int) -> pin.SE3:
+        """World placement of a frame (name or index) at ``q_pin`` (a copy)."""
+        fid = self.frame_id(frame) if isinstance(frame, str) else int(frame)
+        pin.framesForwardKinematics(self.model, self._data, np.asarray(q_pin, float))
+        return pin.SE3(self._data.oMf[fid])
+
+    def random_configurations(self, count: int, seed: int = 0) -> np.ndarray:
+        """``count`` seeded configurations ``integrate(neutral, v)``, ``v ~ N(0, 1)``."""
+        rng = np.random.default_rng(seed)
+        q0 = self.neutral()
+        return np.array(
+            [pin.integrate(self.model, q0, rng.normal(size=self.model.nv)) for _ in range(count)]
+        )
+
+    @functools.cached_property
+    def mass_matrix_is_constant(self) -> bool:
+        r"""True when ``crba`` gives the same matrix (``1e-12`` relative) at 6 seeded random
+        configurations (and the neutral one): e.g. a free-flying single rigid body, or a planar
+        base whose wheels are axisymmetric. The matrix is then cached."""
+        M0 = self._crba(self.neutral())
+        scale = max(1.0, float(np.abs(M0).max()))
+        for q in self.random_configurations(6, seed=12345):
+            if np.abs(self._crba(q) - M0).max() > CONSTANT_RTOL * scale:
+                return False
+        M0.setflags(write=False)
+        self._constant_M = M0
+        return True
+
+    @property
+    def total_mass(self) -> float:
+        """Total mass [kg] of the model."""
+        return float(sum(inertia.mass for inertia in self.model.inertias))
+
+
+def load_robot(path: str | os.PathLike, root: str = "fixed") -> Robot:
+    """Load a URDF as a :class:`Robot` with the given root joint.
+
+    Args:
+        path: URDF file, or ``erd:SUBPATH`` for a file of example-robot-data.
+        root: ``"fixed"``, ``"planar"`` or ``"free_flyer"``.
+
+    Raises:
+        ModelError: missing file, malformed XML, invalid URDF, or a model Pinocchio rejects;
+            the message names the file.
+        InputError: unknown ``root``.
+    """
+    if root not in ROOTS:
+        raise InputError(f"root must be one of {', '.join(ROOTS)}; found {root!r}")
+    source = str(path)
+    file = resolve_urdf_path(path)
+    try:
+        text = file.read_text()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ModelError(source, f"cannot read the file: {exc}") from exc
+
+    import yourdfpy
+    from lxml import etree
+
+    try:
+        urdf = yourdfpy.URDF.load(
+            str(file),
+            build_scene_graph=False,
+            build_collision_scene_graph=False,
+            load_meshes=False,
+            load_collision_meshes=False,
+        )
+    except etree.XMLSyntaxError as exc:
+        raise ModelError(source, f"malformed XML: {exc}") from exc
+    except Exception as exc:  # noqa: BLE001 -- yourdfpy raises many kinds on bad structure
+        raise ModelError(source, f"not a valid URDF: {type(exc).__name__}: {exc}") from exc
+    if urdf.robot is None or not urdf.robot.links:
+        raise ModelError(source, "not a valid URDF: no <robot> with links")
+    if not urdf.validate():
+        problems = "; ".join(str(e) for e in getattr(urdf, "_errors", [])[:5])
+        raise ModelError(source, f"invalid URDF: {problems}")
+
+    joint = _root_joint(root)
+    try:
+        if joint is None:
+            model = pin.buildModelFromUrdf(str(file))
+        else:
+            model = pin.buildModelFromUrdf(str(file), joint)
+    except (ValueError, RuntimeError) as exc:
+        raise ModelError(source, f"Pinocchio cannot build the model: {exc}") from exc
+    if not sum(inertia.mass for inertia in model.inertias) > 0.0:
+        raise ModelError(source, "the model has no mass (no <inertial> elements)")
+    return Robot(file, model, urdf, root, _package_dirs(file, text), source=source)

@@ -1,0 +1,126 @@
+r"""Differential drive (unicycle) from a URDF with a pair of driven wheels.
+
+State ``q = (x, y, theta)``: pose of the axle frame (midpoint of the driven axle on the
+ground, ``x`` forward) in the world; control ``u = (v, omega)``; output ``y = q``. The wheels
+roll without slipping and do not slip sideways, which gives the single Pfaffian constraint
+of eq. (1) in these coordinates and its null space (eq. (2)):
+
+.. math::  A(q) = [-\sin\theta,\ \cos\theta,\ 0], \qquad
+           G(q) = \begin{bmatrix}\cos\theta & 0\\ \sin\theta & 0\\ 0 & 1\end{bmatrix}.
+
+The wheels' spin rates follow from rolling (``_common`` module doc), so the kinetic energy
+``1/2 u^T F u`` with ``F = V^T M V`` (eq. (10)) counts every body of the URDF as Pinocchio
+sees it: chassis, casters (fixed links), the wheels' translation and spin, and any other
+joints held fixed (at neutral, or at the ``fixed`` values). Wheel angles are not states: they
+are held at 0 in Pinocchio's configuration, which does not change ``M`` for wheels whose
+inertia is symmetric about their axle (``describe()`` reports whether ``M`` is constant).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..robot import Robot
+from ._common import BatchF, PlanarBase, find_axle, fixed_configuration, matrix_list
+from .base import System
+
+
+class DifferentialDrive(BatchF, System):
+    """A two-wheeled differential-drive base (e.g. Pioneer 2DX, TIAGo's PMB-2)."""
+
+    kind = "differential_drive"
+    options = ("wheels", "fixed")
+    state_names = ("x [m]", "y [m]", "theta [rad]")
+    control_names = ("v [m/s]", "omega [rad/s]")
+    output_names = ("x [m]", "y [m]", "theta [rad]")
+
+    def __init__(self, robot: Robot, wheels: list[str] | None = None, fixed: dict | None = None):
+        super().__init__(robot)
+        source = robot.source
+        left, right = find_axle(robot, source, self.kind, wheels)
+        self.base = PlanarBase.from_axle(left, right)
+        if self.base.in_axle(left.centre)[1] < self.base.in_axle(right.centre)[1]:
+            left, right = right, left
+        self.wheels = (left, right)
+        self._q_template = fixed_configuration(robot, fixed, source, {left.joint, right.joint})
+        nv = robot.model.nv
+        V = np.zeros((nv, 2))
+        V[0:3] = self.base.body_velocity_map()
+        for w in self.wheels:
+            V[w.info.idx_v] = self.base.spin_row(w)
+        V.setflags(write=False)
+        self._V = V
+        self._detect_constant_M()
+
+    # -- geometry read from the file ------------------------------------------------------
+    @property
+    def radius(self) -> float:
+        """Radius [m] of the left driven wheel (the right one is in :meth:`describe`)."""
+        return self.wheels[0].radius
+
+    @property
+    def track(self) -> float:
+        """Distance [m] between the driven wheels' centres (``2 l`` of the paper)."""
+        a, b = (self.base.in_axle(w.centre) for w in self.wheels)
+        return float(np.linalg.norm(a - b))
+
+    # -- the control system ---------------------------------------------------------------
+    def G(self, q):
+        c, s = math.cos(q[2]), math.sin(q[2])
+        return np.array([[c, 0.0], [s, 0.0], [0.0, 1.0]])
+
+    def dGu_dq(self, q, u):
+        c, s = math.cos(q[2]), math.sin(q[2])
+        out = np.zeros((3, 3))
+        out[0, 2] = -s * u[0]
+        out[1, 2] = c * u[0]
+        return out
+
+    def k(self, q):
+        return np.array(q[:3], dtype=float)
+
+    def C(self, q):
+        return np.eye(3)
+
+    def constraint_matrix(self, q):
+        return np.array([[-math.sin(q[2]), math.cos(q[2]), 0.0]])
+
+    def pin_configuration(self, q):
+        q_pin = self._q_template.copy()
+        q_pin[0:4] = self.base.root_configuration(q[0], q[1], q[2])
+        return q_pin
+
+    def pin_velocity_map(self, q):
+        return self._V.copy()
+
+    def pin_velocity_map_batch(self, Q):
+        return np.broadcast_to(self._V, (np.shape(Q)[0], *self._V.shape))
+
+    # -- report ---------------------------------------------------------------------------
+    def describe(self, q0=None) -> dict:
+        q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
+        out = super().describe()
+        out["wheels"] = [
+            {
+                "side": side,
+                "joint": w.joint,
+                "radius": w.radius,
+                "centre_in_base": matrix_list(self.base.in_axle(w.centre)),
+                "axis_in_root": matrix_list(w.axis),
+            }
+            for side, w in zip(("left", "right"), self.wheels, strict=True)
+        ]
+        out.update(
+            radius=self.radius,
+            track=self.track,
+            mass=self.robot.total_mass,
+            root_link=self.robot.root_link,
+            axle_origin_in_root=matrix_list(self.base.origin),
+            mass_matrix_constant=self.mass_matrix_is_constant,
+            q0=matrix_list(q0),
+            G=matrix_list(self.G(q0)),
+            F=matrix_list(self.F(q0)),
+        )
+        return out
