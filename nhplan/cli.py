@@ -1,0 +1,267 @@
+"""The ``nhplan`` command: ``run``, ``batch``, ``view``, ``inspect`` (SPEC sec. 5).
+
+Exit codes: 0 done (every plan converged), 1 a plan did not converge (or a batch case failed),
+2 bad input (one line on stderr, no traceback), 3 internal error (traceback only with
+``--debug``), 130 interrupted (Ctrl-C / SIGTERM).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import signal
+import sys
+import time
+import traceback
+from pathlib import Path
+
+from .exceptions import NhplanError
+
+EXIT_OK, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+_EXAMPLES = {
+    "run": "example:\n  nhplan run configs/ball_planning.yaml --out out/ball",
+    "batch": (
+        "examples:\n  nhplan batch configs/batch_ball_goals.yaml --out out/goals --workers 2\n"
+        "  nhplan batch configs/batch_ball_goals.yaml --out out/goals "
+        "--scheduler tcp://127.0.0.1:8786"
+    ),
+    "view": "example:\n  nhplan view out/ball          # then open the printed URL",
+    "inspect": (
+        "examples:\n  nhplan inspect urdf/pioneer2dx.urdf --system differential_drive\n"
+        "  nhplan inspect urdf/rolling_ball.urdf --system rolling_ball "
+        "--q0 0 0 0 0.785 1.571 --json"
+    ),
+}
+
+
+class _Reporter:
+    """Progress on stderr, silenced by ``--quiet``; throttled to a line every ~second."""
+
+    def __init__(self, quiet: bool, stream=None):
+        self.quiet = quiet
+        self.stream = stream or sys.stderr
+        self._last = 0.0
+
+    def line(self, text: str) -> None:
+        if not self.quiet:
+            print(text, file=self.stream, flush=True)
+
+    def iteration(self, inverse: str, iteration: int, error: float) -> None:
+        now = time.monotonic()
+        if self.quiet or (iteration > 1 and now - self._last < 1.0):
+            return
+        self._last = now
+        self.line(f"[{inverse}] iteration {iteration:6d}  error {error:.3e}")
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(
+        prog="nhplan",
+        description="Motion planning for non-holonomic robots with the dynamically consistent "
+        "Jacobian inverse in the endogenous configuration space.",
+        epilog="\n\n".join(_EXAMPLES.values()),
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    from . import __version__
+
+    p.add_argument("--version", action="version", version=f"nhplan {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    def add(name, help_):
+        sp = sub.add_parser(
+            name,
+            help=help_,
+            description=help_,
+            epilog=_EXAMPLES[name],
+            formatter_class=argparse.RawDescriptionHelpFormatter,
+        )
+        sp.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
+        sp.add_argument("--debug", action="store_true", help="tracebacks on internal errors")
+        return sp
+
+    r = add("run", "run one YAML run and write its result files")
+    r.add_argument("config", help="the run file (YAML, SPEC sec. 3)")
+    r.add_argument("--out", "-o", help="output folder (default: out/<name>)")
+
+    b = add("batch", "run the cases of a batch file, in processes or on a Dask cluster")
+    b.add_argument("config", help="the batch file (base + sweep or cases)")
+    b.add_argument("--out", "-o", help="output folder (default: out/<name>)")
+    b.add_argument("--workers", "-j", type=int, default=None, help="processes (default: cores)")
+    b.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://127.0.0.1:8786")
+    b.add_argument("--force", action="store_true", help="rerun cases already done")
+    b.add_argument(
+        "--case-time-limit",
+        type=float,
+        default=None,
+        help="kill a case after this many seconds [s] (local processes)",
+    )
+
+    v = add("view", "serve a run's animation on 127.0.0.1 until Ctrl-C")
+    v.add_argument("dir", help="a run's output folder (holding animation.html)")
+    v.add_argument("--port", type=int, default=7000, help="port (default 7000; 0: any free)")
+
+    i = add("inspect", "show what the constraint layer derived from a URDF")
+    i.add_argument("urdf", help="the URDF file")
+    i.add_argument("--system", required=True, help="system kind, e.g. differential_drive")
+    i.add_argument("--q0", type=float, nargs="+", help="state at which G and F are shown")
+    i.add_argument("--frame", help="output frame (manipulator, mobile_manipulator)")
+    i.add_argument("--joints", nargs="+", help="arm joints (mobile_manipulator)")
+    i.add_argument("--json", action="store_true", help="print JSON instead of text")
+    return p
+
+
+# ---------------------------------------------------------------------------------------------
+def _cmd_run(args, rep: _Reporter) -> int:
+    from .config import load_run
+    from .run import execute_run
+
+    config = load_run(args.config)
+    out = Path(args.out) if args.out else Path("out") / config.name
+    rep.line(f"nhplan run: {config.name} ({config.robot.system}, {config.task.kind}) -> {out}")
+    outcomes = execute_run(config, out, progress=rep.iteration)
+    code = EXIT_OK
+    for o in outcomes:
+        rec = o.record
+        if rec["task"] == "plan":
+            state = "converged" if rec["converged"] else f"NOT converged ({o.reason})"
+            rep.line(
+                f"[{o.inverse}] {state}: error {rec['error']:.3e} after {rec['iterations']} "
+                f"iterations, {rec['jacobian_evaluations']} Jacobians, {rec['wall_time_s']:.2f} s"
+            )
+            if not rec["converged"]:
+                code = EXIT_NOT_CONVERGED
+        else:
+            rep.line(f"[{o.inverse}] max drift {rec['max_drift']:.3e}, {rec['wall_time_s']:.2f} s")
+    rep.line(f"wrote {out}")
+    return code
+
+
+def _cmd_batch(args, rep: _Reporter) -> int:
+    from .batch import run_batch
+    from .config import load_batch
+
+    if args.workers is not None and args.workers < 1:
+        raise NhplanError(f"--workers: expected an integer >= 1, found {args.workers}")
+    if args.case_time_limit is not None and not args.case_time_limit > 0:
+        raise NhplanError(
+            f"--case-time-limit: expected a time > 0 [s], found {args.case_time_limit}"
+        )
+    batch = load_batch(args.config)
+    out = Path(args.out) if args.out else Path("out") / batch.name
+    rep.line(f"nhplan batch: {batch.name}, {len(batch.cases)} cases -> {out}")
+    summary = run_batch(
+        batch,
+        out,
+        workers=args.workers,
+        scheduler=args.scheduler,
+        force=args.force,
+        progress=rep.line,
+        case_time_limit=args.case_time_limit,
+    )
+    counts: dict[str, int] = {}
+    for row in summary.rows:
+        counts[row["status"]] = counts.get(row["status"], 0) + 1
+    rep.line("summary: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    rep.line(f"wrote {out / 'summary.csv'} and {out / 'summary.json'}")
+    if summary.interrupted:
+        return EXIT_INTERRUPTED
+    return (
+        EXIT_OK
+        if all(r["status"] == "converged" or r["status"] == "done" for r in summary.rows)
+        else EXIT_NOT_CONVERGED
+    )
+
+
+def _cmd_view(args, rep: _Reporter) -> int:
+    from .viz.server import serve
+
+    folder = Path(args.dir)
+    page = folder / "animation.html"
+    if not page.is_file():
+        raise NhplanError(f"{folder}: expected a run folder with animation.html, found none")
+    if not 0 <= args.port <= 65535:
+        raise NhplanError(f"--port: expected 0..65535, found {args.port}")
+
+    def ready(url: str) -> None:
+        print(f"serving {page} at {url}  (Ctrl-C to stop)", flush=True)
+
+    serve(folder, port=args.port, ready=ready)
+    rep.line("nhplan view: stopped")
+    return EXIT_OK
+
+
+def _cmd_inspect(args, rep: _Reporter) -> int:
+    import numpy as np
+
+    from .systems import load_system
+    from .systems.inspect import inspect_json, inspect_text
+
+    opts = {}
+    if args.frame:
+        opts["frame"] = args.frame
+    if args.joints:
+        opts["joints"] = args.joints
+    if not Path(args.urdf).is_file():
+        raise NhplanError(f"{args.urdf}: expected an existing URDF file, found none")
+    system = load_system(args.urdf, kind=args.system, **opts)
+    q0 = None
+    if args.q0 is not None:
+        q0 = np.asarray(args.q0, dtype=float)
+        if q0.shape != (system.n,) or not np.all(np.isfinite(q0)):
+            raise NhplanError(
+                f"--q0: expected {system.n} finite numbers (n of {args.system}), "
+                f"found {len(args.q0)}"
+            )
+    if args.json:
+        print(json.dumps(inspect_json(system, q0), indent=2, allow_nan=False))
+    else:
+        print(inspect_text(system, q0))
+    return EXIT_OK
+
+
+_COMMANDS = {"run": _cmd_run, "batch": _cmd_batch, "view": _cmd_view, "inspect": _cmd_inspect}
+
+
+def _raise_interrupt(signum, frame):  # SIGTERM behaves like Ctrl-C: stop cleanly
+    raise KeyboardInterrupt
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``nhplan`` console script; returns the exit code."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    rep = _Reporter(getattr(args, "quiet", False))
+    logging.basicConfig(level=logging.WARNING, format="nhplan: %(message)s")
+    old = None
+    try:
+        old = signal.signal(signal.SIGTERM, _raise_interrupt)
+    except ValueError:  # not the main thread (e.g. called from a test thread)
+        old = None
+    try:
+        return _COMMANDS[args.command](args, rep)
+    except NhplanError as exc:
+        msg = " ".join(str(exc).split())
+        print(f"nhplan {args.command}: error: {msg}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print(f"nhplan {args.command}: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as exc:  # an internal error: short message, traceback with --debug
+        if getattr(args, "debug", False):
+            traceback.print_exc()
+        print(
+            f"nhplan {args.command}: internal error: {type(exc).__name__}: {exc} "
+            "(rerun with --debug for the traceback)",
+            file=sys.stderr,
+        )
+        return EXIT_INTERNAL
+    finally:
+        if old is not None:
+            signal.signal(signal.SIGTERM, old)
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

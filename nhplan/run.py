@@ -1,0 +1,249 @@
+r"""Execute one validated run and write its files exactly as SPEC sec. 4.
+
+``DIR/INV/result.json``, ``DIR/INV/trajectory.npz`` (``t``, ``q``, ``u``), ``DIR/INV/*.png``,
+``DIR/animation.html`` and ``DIR/config.yaml`` (the resolved run). Every file is written
+atomically; numbers in JSON are always finite (a non-finite value would be written as
+``null``, and never occurs for a solver result).
+
+Used by ``nhplan run`` and by every case of ``nhplan batch``.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from .atomic import write_json, write_npz, write_text
+from .config import RunConfig, check_dimensions, load_system_for
+
+log = logging.getLogger(__name__)
+
+#: ``progress(inverse, iteration, error)`` -- called by plans every iteration.
+Progress = Callable[[str, int, float], None]
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What one inverse of a run produced: the solver's result and the record written."""
+
+    inverse: str
+    result: object  # PlanResult | ImmobilizationResult
+    record: dict  # the content of result.json
+    reason: str  # why a plan stopped ("converged", "max_iterations (5000)", ...); "" otherwise
+
+    @property
+    def converged(self) -> bool | None:
+        return self.record.get("converged")
+
+
+def _finite(x) -> float | None:
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def _list(a) -> list:
+    """A numpy array as nested lists of finite floats (non-finite -> None)."""
+    arr = np.asarray(a, dtype=float)
+    if arr.ndim == 0:
+        return _finite(arr)
+    return [_list(v) for v in arr] if arr.ndim > 1 else [_finite(v) for v in arr]
+
+
+def plan_record(config: RunConfig, result, wall_time_s: float) -> dict:
+    """``result.json`` of a plan, keys exactly as SPEC sec. 4."""
+    return {
+        "name": config.name,
+        "system": config.robot.system,
+        "inverse": result.inverse,
+        "task": "plan",
+        "converged": bool(result.converged),
+        "iterations": int(result.iterations),
+        "jacobian_evaluations": int(result.jacobian_evaluations),
+        "error": _finite(result.error),
+        "goal": _list(result.goal),
+        "y_final": _list(result.y),
+        "lambda": _list(result.lam),
+        "wall_time_s": float(wall_time_s),
+    }
+
+
+def immobilization_record(config: RunConfig, result, wall_time_s: float) -> dict:
+    """``result.json`` of an immobilization, keys exactly as SPEC sec. 4."""
+    return {
+        "name": config.name,
+        "system": config.robot.system,
+        "inverse": result.inverse,
+        "task": "immobilize",
+        "theta": _list(result.theta),
+        "y": _list(result.y),
+        "max_drift": _finite(result.max_drift),
+        "wall_time_s": float(wall_time_s),
+    }
+
+
+def main_trajectory(result):
+    """The motion a result is drawn and saved with: a plan's, or the last kept motion."""
+    if hasattr(result, "trajectory"):
+        return result.trajectory
+    return result.trajectories[-1]
+
+
+def build_space(config: RunConfig, system):
+    """The endogenous space of a (non-holonomic-immobilization) run."""
+    from .endogenous import EndogenousSpace, TrigonometricBasis
+
+    return EndogenousSpace(
+        system,
+        np.asarray(config.q0, dtype=float),
+        horizon=config.horizon,
+        basis=TrigonometricBasis(harmonics=config.basis.harmonics),
+        steps=config.steps,
+    )
+
+
+def solve(config: RunConfig, system, inverse: str, progress: Progress | None = None, space=None):
+    """Run the solver for one inverse; returns ``(result, wall_time_s)``."""
+    from .endogenous import immobilize, plan_motion
+
+    t = config.task
+    start = time.perf_counter()
+    if config.holonomic_immobilization:
+        result = immobilize(
+            system, np.asarray(config.q0), np.asarray(t.f0), inverse=inverse, duration=t.duration
+        )
+    else:
+        space = space if space is not None else build_space(config, system)
+        lam0 = np.asarray(config.lambda0, dtype=float)
+        if t.kind == "plan":
+            callback = None
+            if progress is not None:
+
+                def callback(iteration, error, _inv=inverse):
+                    progress(_inv, iteration, error)
+
+            result = plan_motion(
+                space,
+                lam0,
+                np.asarray(t.goal, dtype=float),
+                inverse=inverse,
+                gamma=t.gamma,
+                tol=t.tolerance,
+                mode=t.mode,
+                max_iterations=t.max_iterations,
+                damping=t.damping,
+                time_limit_s=t.time_limit_s,
+                callback=callback,
+            )
+        else:
+            result = immobilize(
+                space, lam0, np.asarray(t.f0, dtype=float), inverse=inverse, theta_end=t.theta_end
+            )
+    return result, time.perf_counter() - start
+
+
+def execute_run(
+    config: RunConfig,
+    out_dir: str | Path,
+    progress: Progress | None = None,
+    system=None,
+) -> list[Outcome]:
+    """Solve every inverse of ``config`` and write the files of SPEC sec. 4 under ``out_dir``.
+
+    Args:
+        config: a validated run (:func:`nhplan.config.load_run` / ``parse_run``).
+        out_dir: the output folder (created).
+        progress: optional ``progress(inverse, iteration, error)`` for plans.
+        system: the loaded system (default: loaded from the config, cached per process).
+
+    Returns:
+        One :class:`Outcome` per inverse, in the order of ``task.inverse``.
+
+    Raises:
+        NhplanError: bad input found while loading the system or by the solver.
+    """
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    if system is None:
+        system = load_system_for(config)
+    check_dimensions(config, system)
+    space = None if config.holonomic_immobilization else build_space(config, system)
+    outcomes: list[Outcome] = []
+    for inverse in config.task.inverse:
+        result, wall = solve(config, system, inverse, progress, space=space)
+        if config.task.kind == "plan":
+            record = plan_record(config, result, wall)
+            reason = str(result.reason)
+        else:
+            record = immobilization_record(config, result, wall)
+            reason = ""
+        outcomes.append(Outcome(inverse, result, record, reason))
+        write_outcome(out / inverse, config, system, outcomes[-1])
+    write_run_files(out, config, system, outcomes)
+    return outcomes
+
+
+def write_outcome(folder: Path, config: RunConfig, system, outcome: Outcome) -> None:
+    """``result.json``, ``trajectory.npz`` and the plots of one inverse."""
+    folder.mkdir(parents=True, exist_ok=True)
+    write_json(folder / "result.json", outcome.record)
+    traj = main_trajectory(outcome.result)
+    write_npz(
+        folder / "trajectory.npz",
+        t=np.asarray(traj.t, dtype=float),
+        q=np.asarray(traj.q, dtype=float),
+        u=np.asarray(traj.u, dtype=float),
+    )
+    if config.output.plots:
+        from .viz import plots
+
+        if config.task.kind == "plan":
+            plots.write_plan_plots(folder, system, outcome.result)
+        else:
+            plots.write_immobilization_plots(folder, system, outcome.result)
+
+
+def write_run_files(out: Path, config: RunConfig, system, outcomes: list[Outcome]) -> None:
+    """``config.yaml``, the side-by-side comparison and ``animation.html`` of a run."""
+    write_text(out / "config.yaml", yaml.safe_dump(config.to_dict(), sort_keys=False))
+    results = [o.result for o in outcomes]
+    if config.output.plots and len(results) > 1:
+        from .viz import plots
+
+        fig = plots.compare(system, results, config.task.kind, title=config.name)
+        plots.save(fig, out / "comparison.png")
+    if config.output.animation:
+        write_animation(out / "animation.html", config, system, outcomes)
+
+
+def write_animation(path: Path, config: RunConfig, system, outcomes: list[Outcome]) -> dict:
+    """The Meshcat page of a run: one motion per inverse (the second translucent)."""
+    from .viz.meshcat_export import Motion
+    from .viz.meshcat_export import write_animation as _write
+
+    motions = []
+    for o in outcomes:
+        traj = main_trajectory(o.result)
+        qp = np.array([system.pin_configuration(q) for q in np.asarray(traj.q, dtype=float)])
+        extra: tuple = ()
+        trajectories = getattr(o.result, "trajectories", ())
+        if config.task.kind == "immobilize" and len(trajectories) > 1:
+            extra = tuple(_floor_path(system, tr.q) for tr in trajectories[:-1])
+        motions.append(Motion(o.inverse, np.asarray(traj.t, dtype=float), qp, extra))
+    title = f"{config.name} ({config.robot.system}, {config.task.kind})"
+    return _write(path, system, motions, title=title)
+
+
+def _floor_path(system, q) -> np.ndarray:
+    """An (N, 3) path for the page: the base on the floor, or a manipulator's output."""
+    from .viz.plots import xy_path
+
+    p = xy_path(system, q)
+    z = np.full((len(p), 1), 0.002)
+    return np.hstack([p, z])

@@ -1,0 +1,288 @@
+r"""Plots of plans and immobilizations (matplotlib, Agg backend: no display is ever opened).
+
+Each function returns a :class:`matplotlib.figure.Figure`; :func:`save` writes it atomically.
+Only finite data are drawn (a non-finite sample is dropped, never plotted as NaN).
+"""
+
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
+
+from ..atomic import write_figure  # noqa: E402
+
+COLORS = {"dc": "tab:blue", "pinv": "tab:red"}
+LABELS = {"dc": r"$J^{\#DC}$ (dynamically consistent)", "pinv": r"$J^{\#P}$ (pseudoinverse)"}
+
+
+def _names(system, attr: str, count: int, prefix: str) -> list[str]:
+    names = list(getattr(system, attr, ()) or ())
+    return names if len(names) == count else [f"{prefix}{i + 1}" for i in range(count)]
+
+
+def xy_path(system, q: np.ndarray) -> np.ndarray:
+    """The path drawn in the plane: the base ``(x, y)``, or a manipulator's output ``k(q)[:2]``."""
+    q = np.atleast_2d(np.asarray(q, dtype=float))
+    if getattr(system, "kind", "") == "manipulator":
+        return np.array([np.asarray(system.k(qi), dtype=float)[:2] for qi in q])
+    return q[:, :2]
+
+
+def output_path(system, q: np.ndarray) -> np.ndarray | None:
+    """For a mobile manipulator, the output frame's ``(x, y)`` along ``q`` (else None)."""
+    if getattr(system, "kind", "") != "mobile_manipulator":
+        return None
+    return np.array([np.asarray(system.k(qi), dtype=float)[:2] for qi in np.atleast_2d(q)])
+
+
+def _finite_rows(a: np.ndarray) -> np.ndarray:
+    a = np.asarray(a, dtype=float)
+    if a.ndim == 1:
+        return a[np.isfinite(a)]
+    return a[np.all(np.isfinite(a), axis=1)]
+
+
+def _draw_path(ax, system, traj, goal, label, color, start=True):
+    p = _finite_rows(xy_path(system, traj.q))
+    ax.plot(p[:, 0], p[:, 1], color=color, label=label, lw=1.6)
+    e = output_path(system, traj.q)
+    if e is not None:
+        e = _finite_rows(e)
+        ax.plot(e[:, 0], e[:, 1], color=color, ls="--", lw=1.0, label=f"{label}: output frame")
+    if start and len(p):
+        ax.plot(p[0, 0], p[0, 1], "o", color="k", ms=6, label="start")
+    if goal is not None and len(goal) >= 2:
+        ax.plot(goal[0], goal[1], "*", color="gold", mec="k", ms=14, label="goal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+
+
+def plan_path(system, result, title: str = "") -> Figure:
+    """XY path of a plan, with its start and goal."""
+    fig, ax = plt.subplots(figsize=(6, 5))
+    inv = result.inverse
+    _draw_path(ax, system, result.trajectory, result.goal, LABELS.get(inv, inv), COLORS.get(inv))
+    ax.set_title(title or f"path ({inv})")
+    ax.legend(loc="best", fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def controls(system, traj, title: str = "controls") -> Figure:
+    """Controls ``u(t)``."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    u = np.asarray(traj.u, dtype=float)
+    names = _names(system, "control_names", u.shape[1], "u")
+    for j in range(u.shape[1]):
+        ok = np.isfinite(u[:, j])
+        ax.plot(traj.t[ok], u[ok, j], label=names[j])
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("u")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def states(system, traj, title: str = "states") -> Figure:
+    """States ``q(t)``, one panel per state."""
+    q = np.asarray(traj.q, dtype=float)
+    n = q.shape[1]
+    names = _names(system, "state_names", n, "q")
+    cols = 2 if n > 3 else 1
+    rows = int(np.ceil(n / cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(7 * cols / 1.4, 1.8 * rows + 0.8), squeeze=False)
+    for j in range(rows * cols):
+        ax = axes[j % rows][j // rows]
+        if j >= n:
+            ax.set_visible(False)
+            continue
+        ok = np.isfinite(q[:, j])
+        ax.plot(traj.t[ok], q[ok, j])
+        ax.set_ylabel(names[j], fontsize=8)
+        ax.grid(True, alpha=0.3)
+    for c in range(cols):
+        axes[rows - 1][c].set_xlabel("t [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def error_history(results, title: str = "error per iteration") -> Figure:
+    """``||K(lambda) - y_d||`` per iteration, log scale, one line per result."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for res in results:
+        e = np.asarray(res.error_history, dtype=float)
+        it = np.arange(len(e))
+        ok = np.isfinite(e) & (e > 0)
+        ax.semilogy(it[ok], e[ok], color=COLORS.get(res.inverse), label=LABELS.get(res.inverse))
+    ax.set_xlabel("iteration")
+    ax.set_ylabel(r"$\|K(\lambda) - y_d\|$")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def immobilization_output(system, result, title: str = "") -> Figure:
+    r"""Output ``y(theta) - y(0)`` over ``theta`` (time for a holonomic system)."""
+    fig, ax = plt.subplots(figsize=(6, 4))
+    y = np.asarray(result.y, dtype=float)
+    names = _names(system, "output_names", y.shape[1], "y")
+    ok = np.all(np.isfinite(y), axis=1)
+    for j in range(y.shape[1]):
+        ax.plot(result.theta[ok], y[ok, j] - y[0, j], label=f"{names[j]} - {names[j]}(0)")
+    holo = getattr(system, "holonomic", False)
+    ax.set_xlabel("t [s]" if holo else r"$\theta$")
+    ax.set_ylabel("output drift")
+    ax.set_title(title or f"output, {result.inverse}: max drift {result.max_drift:.3g}")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
+def immobilization_paths(system, result, title: str = "") -> Figure:
+    r"""Paths of the motions kept at several ``theta`` (for an arm: postures over time)."""
+    fig, ax = plt.subplots(figsize=(6, 5))
+    _draw_immobilization_paths(ax, system, result)
+    ax.set_title(title or f"paths over theta ({result.inverse})")
+    fig.tight_layout()
+    return fig
+
+
+def _arm_points(system, q) -> np.ndarray | None:
+    """Joint positions of a planar arm in the plane (from Pinocchio), or None."""
+    robot = getattr(system, "robot", None)
+    if robot is None or not hasattr(system, "pin_configuration"):
+        return None
+    import pinocchio as pin
+
+    model = robot.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, system.pin_configuration(q))
+    pts = [data.oMi[j].translation[:2].copy() for j in range(1, model.njoints)]
+    pts.append(np.asarray(system.k(q), dtype=float)[:2])
+    return np.array(pts)
+
+
+def _draw_immobilization_paths(ax, system, result):
+    holo = getattr(system, "holonomic", False)
+    if holo and result.trajectories:
+        traj = result.trajectories[0]
+        idx = np.linspace(0, len(traj.t) - 1, 8).astype(int)
+        cmap = plt.get_cmap("viridis")
+        for k, i in enumerate(idx):
+            pts = _arm_points(system, traj.q[i])
+            if pts is not None:
+                c = cmap(k / max(len(idx) - 1, 1))
+                ax.plot(pts[:, 0], pts[:, 1], "-o", color=c, ms=3, label=f"t = {traj.t[i]:.1f} s")
+        p = _finite_rows(xy_path(system, traj.q))
+        ax.plot(p[:, 0], p[:, 1], "k*", ms=10, label="end effector")
+    else:
+        cmap = plt.get_cmap("viridis")
+        thetas = np.asarray(result.theta_of_trajectories, dtype=float)
+        count = len(result.trajectories)
+        for k, traj in enumerate(result.trajectories):
+            p = _finite_rows(xy_path(system, traj.q))
+            lab = f"theta = {thetas[k]:.2f}" if len(thetas) == count else f"#{k}"
+            ax.plot(p[:, 0], p[:, 1], color=cmap(k / max(count - 1, 1)), label=lab)
+            if k == 0 and len(p):
+                ax.plot(p[0, 0], p[0, 1], "ko", ms=5)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+
+
+def compare(system, results, task: str, title: str = "") -> Figure:
+    """Side by side, as in the paper: one column per inverse.
+
+    For plans: XY paths (top) and the states (bottom; for the ball the angle ``q4`` whose zero
+    is the representation singularity). For immobilization: paths over theta (top) and the
+    output drift (bottom).
+    """
+    ncol = len(results)
+    fig, axes = plt.subplots(2, ncol, figsize=(5.2 * ncol, 8.5), squeeze=False)
+    for c, res in enumerate(results):
+        inv = res.inverse
+        top, bottom = axes[0][c], axes[1][c]
+        if task == "plan":
+            _draw_path(top, system, res.trajectory, res.goal, LABELS.get(inv, inv), COLORS.get(inv))
+            top.set_title(f"{LABELS.get(inv, inv)}\nerror {res.error:.2e}, {res.iterations} it.")
+            traj = res.trajectory
+            q = np.asarray(traj.q, dtype=float)
+            names = _names(system, "state_names", q.shape[1], "q")
+            for j in range(q.shape[1]):
+                bottom.plot(traj.t, q[:, j], label=names[j])
+            bottom.set_xlabel("t [s]")
+            bottom.set_title("states")
+            bottom.legend(fontsize=7)
+            bottom.grid(True, alpha=0.3)
+        else:
+            _draw_immobilization_paths(top, system, res)
+            top.set_title(f"{LABELS.get(inv, inv)}\nmax drift {res.max_drift:.2e}")
+            y = np.asarray(res.y, dtype=float)
+            drift = np.linalg.norm(y - y[0], axis=1)
+            bottom.semilogy(res.theta, np.maximum(drift, 1e-17), color=COLORS.get(inv))
+            holo = getattr(system, "holonomic", False)
+            bottom.set_xlabel("t [s]" if holo else r"$\theta$")
+            bottom.set_ylabel(r"$\|y - y(0)\|$")
+            bottom.grid(True, which="both", alpha=0.3)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def save(fig: Figure, path) -> None:
+    """Write ``fig`` as PNG atomically and close it."""
+    try:
+        write_figure(path, fig, dpi=110)
+    finally:
+        plt.close(fig)
+
+
+def write_plan_plots(out_dir, system, result) -> list[str]:
+    """``path.png``, ``controls.png``, ``states.png``, ``error.png`` of one plan."""
+    from pathlib import Path
+
+    out = Path(out_dir)
+    inv = result.inverse
+    files = {
+        "path.png": plan_path(system, result),
+        "controls.png": controls(system, result.trajectory, f"controls u(t) ({inv})"),
+        "states.png": states(system, result.trajectory, f"states q(t) ({inv})"),
+        "error.png": error_history([result], f"error per iteration ({inv})"),
+    }
+    for name, fig in files.items():
+        save(fig, out / name)
+    return sorted(files)
+
+
+def write_immobilization_plots(out_dir, system, result) -> list[str]:
+    """``output.png`` (y over theta), ``paths.png``, and controls/states of the last motion."""
+    from pathlib import Path
+
+    out = Path(out_dir)
+    files = {
+        "output.png": immobilization_output(system, result),
+        "paths.png": immobilization_paths(system, result),
+    }
+    if result.trajectories:
+        traj = result.trajectories[-1]
+        files["controls.png"] = controls(system, traj, f"controls ({result.inverse})")
+        files["states.png"] = states(system, traj, f"states ({result.inverse})")
+    for name, fig in files.items():
+        save(fig, out / name)
+    return sorted(files)
