@@ -114,6 +114,7 @@ class Robot:
         root: ``"planar"``, ``"free_flyer"`` or ``"fixed"``.
         urdf: the parsed ``yourdfpy.URDF`` (wheel geometry, joint origins, ...).
         root_link: name of the URDF's root link.
+        data: a ``pin.Data`` scratch workspace for this model (not thread-safe; systems use it).
     """
 
     def __init__(
@@ -131,7 +132,7 @@ class Robot:
         self.root = root
         self.package_dirs = list(package_dirs)
         self.source = source if source is not None else str(path)
-        self._data = model.createData()
+        self.data = model.createData()  # scratch workspace (Pinocchio's Model/Data split)
         children = {j.child for j in urdf.robot.joints}
         roots = [link.name for link in urdf.robot.links if link.name not in children]
         self.root_link = roots[0] if roots else urdf.robot.links[0].name
@@ -192,7 +193,7 @@ class Robot:
         return pin.neutral(self.model)
 
     def _crba(self, q_pin: np.ndarray) -> np.ndarray:
-        M = pin.crba(self.model, self._data, np.asarray(q_pin, dtype=float))
+        M = pin.crba(self.model, self.data, np.asarray(q_pin, dtype=float))
         return np.triu(M) + np.triu(M, 1).T
 
     def mass_matrix(self, q_pin: np.ndarray) -> np.ndarray:
@@ -210,15 +211,15 @@ class Robot:
         """Kinetic energy [J] of the whole multibody (Pinocchio's ``computeKineticEnergy``)."""
         return float(
             pin.computeKineticEnergy(
-                self.model, self._data, np.asarray(q_pin, float), np.asarray(v_pin, float)
+                self.model, self.data, np.asarray(q_pin, float), np.asarray(v_pin, float)
             )
         )
 
     def frame_placement(self, q_pin: np.ndarray, frame: str | int) -> pin.SE3:
         """World placement of a frame (name or index) at ``q_pin`` (a copy)."""
         fid = self.frame_id(frame) if isinstance(frame, str) else int(frame)
-        pin.framesForwardKinematics(self.model, self._data, np.asarray(q_pin, float))
-        return pin.SE3(self._data.oMf[fid])
+        pin.framesForwardKinematics(self.model, self.data, np.asarray(q_pin, float))
+        return pin.SE3(self.data.oMf[fid])
 
     def random_configurations(self, count: int, seed: int = 0) -> np.ndarray:
         """``count`` seeded configurations ``integrate(neutral, v)``, ``v ~ N(0, 1)``."""

@@ -449,3 +449,52 @@ def fixed_configuration(
             raise ConfigError(f"robot.fixed.{name}", "a finite number", value, source)
         set_joint(q, info, val)
     return q
+
+
+# -- a frame as output -----------------------------------------------------------------------
+def frame_position(robot: Robot, q_pin: np.ndarray, fid: int) -> np.ndarray:
+    """World position [m] of frame ``fid``."""
+    pin.forwardKinematics(robot.model, robot.data, q_pin)
+    return np.array(pin.updateFramePlacement(robot.model, robot.data, fid).translation)
+
+
+def frame_position_jacobian(robot: Robot, q_pin: np.ndarray, fid: int) -> np.ndarray:
+    """``(3, nv)``: frame origin velocity in world axes per Pinocchio velocity ``v_pin``."""
+    J = pin.computeFrameJacobian(
+        robot.model, robot.data, q_pin, fid, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+    )
+    return np.array(J[:3])
+
+
+def joint_selection(robot: Robot, infos: list[JointInfo]) -> np.ndarray:
+    """``(nv, len(infos))``: Pinocchio velocity of the listed 1-DoF joints' rates."""
+    T = np.zeros((robot.model.nv, len(infos)))
+    for col, info in enumerate(infos):
+        T[info.idx_v, col] = 1.0
+    return T
+
+
+def resolve_joints(robot: Robot, names, source: str, exclude: set[str] = frozenset()):
+    """The listed joints as :class:`JointInfo` (1-DoF, existing, not in ``exclude``)."""
+    from ..exceptions import FrameNotFound
+
+    if isinstance(names, str) or not isinstance(names, (list, tuple)) or not names:
+        raise ConfigError("robot.joints", "a non-empty list of joint names", names, source)
+    infos = joint_infos(robot)
+    out = []
+    for name in names:
+        if name not in infos:
+            raise FrameNotFound(source, str(name), sorted(infos), what="joint")
+        if name in exclude:
+            raise ConfigError("robot.joints", "joints other than the wheels", name, source)
+        if infos[name].nv != 1 or infos[name].kind == "other":
+            raise ConfigError("robot.joints", "1-DoF revolute or prismatic joints", name, source)
+        out.append(infos[name])
+    if len({i.name for i in out}) != len(out):
+        raise ConfigError("robot.joints", "distinct joint names", list(names), source)
+    return out
+
+
+def joint_label(info: JointInfo, rate: bool = False) -> str:
+    unit = "m" if info.kind == "prismatic" else "rad"
+    return f"{info.name}' [{unit}/s]" if rate else f"{info.name} [{unit}]"

@@ -1,0 +1,222 @@
+r"""A car-like robot (kinematic bicycle with Ackermann steering) from a URDF.
+
+The URDF has a rear axle of two driving wheels (revolute/continuous joints on the base with
+collinear horizontal axes) and one or two steered front wheels: a revolute joint on the base
+with a vertical axis (the steering pivot), carrying a wheel joint whose wheel is centred on
+the steering axis. The wheelbase ``L`` (rear axle to the steering axes) and the radii are read
+from the file.
+
+State ``q = (x, y, theta, delta)``: pose of the rear-axle frame and the bicycle's steering
+angle; control ``u = (v, delta')``; output ``y = (x, y, theta)``:
+
+.. math::  G(q) = \begin{bmatrix}\cos\theta & 0\\ \sin\theta & 0\\ \tan\delta / L & 0\\
+           0 & 1\end{bmatrix},\qquad
+           A(q) = \begin{bmatrix}-\sin\theta & \cos\theta & 0 & 0\\
+           -\sin(\theta+\delta) & \cos(\theta+\delta) & L\cos\delta & 0\end{bmatrix}
+
+(no lateral slip of the rear axle and of the virtual front wheel). Each steered wheel ``i`` at
+lateral offset ``y_i`` turns by the Ackermann angle
+:math:`\delta_i = \operatorname{atan2}(L\sin\delta,\ L\cos\delta - y_i \sin\delta)`, so every
+wheel rolls without slipping about one instantaneous centre; all wheel spins and steering
+rates enter ``F = V^T M V`` (eq. (10)) from Pinocchio. Valid for ``|delta| < pi/2``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..exceptions import ConstraintError
+from ..robot import Robot
+from ._common import (
+    _TOL,
+    BatchF,
+    JointInfo,
+    PlanarBase,
+    find_axle,
+    joint_infos,
+    matrix_list,
+    set_joint,
+    wheel_radius,
+    yaw_matrix,
+)
+from .base import System
+
+
+@dataclass(frozen=True)
+class SteeredWheel:
+    steer: JointInfo
+    wheel: JointInfo
+    sign: float  # +1 when the steering axis is +z
+    radius: float
+    y: float  # lateral offset in the axle frame [m]
+    axis0: np.ndarray  # wheel axis at zero steering, root frame (horizontal, unit)
+
+
+class Car(BatchF, System):
+    """Kinematic bicycle / Ackermann car."""
+
+    kind = "car"
+    options = ("wheels",)
+    state_names = ("x [m]", "y [m]", "theta [rad]", "delta [rad]")
+    control_names = ("v [m/s]", "delta' [rad/s]")
+    output_names = ("x [m]", "y [m]", "theta [rad]")
+
+    def __init__(self, robot: Robot, wheels=None):
+        super().__init__(robot)
+        source = robot.source
+        left, right = find_axle(robot, source, self.kind, wheels)
+        self.base = PlanarBase.from_axle(left, right)
+        if self.base.in_axle(left.centre)[1] < self.base.in_axle(right.centre)[1]:
+            left, right = right, left
+        self.rear = (left, right)
+        self.steered = self._find_steering(source)
+        Ls = [self.base.in_axle(sw.steer.origin)[0] for sw in self.steered]
+        if max(Ls) - min(Ls) > _TOL:
+            raise ConstraintError(
+                source, f"car: the steering axes are not on one line across the car (x = {Ls})"
+            )
+        self.wheelbase = float(np.mean(Ls))
+        if not self.wheelbase > _TOL:
+            raise ConstraintError(
+                source,
+                f"car: expected the steering axes ahead of the rear axle; found wheelbase "
+                f"{self.wheelbase:.6g} m",
+            )
+        self._V_rear = np.zeros((robot.model.nv, 2))  # coefficients of (v, omega)
+        self._V_rear[0:3] = self.base.body_velocity_map()
+        for w in self.rear:
+            self._V_rear[w.info.idx_v] = self.base.spin_row(w)
+        self._detect_constant_M()
+
+    def _find_steering(self, source: str) -> tuple[SteeredWheel, ...]:
+        infos = joint_infos(self.robot)
+        by_index = {i.index: i for i in infos.values()}
+        out = []
+        for info in infos.values():
+            if info.parent != 1 or info.kind != "revolute" or abs(abs(info.axis[2]) - 1) > _TOL:
+                continue
+            children = [
+                c for c in by_index.values()
+                if c.parent == info.index and c.kind == "revolute" and abs(c.axis[2]) < _TOL
+            ]  # fmt: skip
+            for child in children:
+                radius, why = wheel_radius(self.robot, child.name)
+                if radius is None:
+                    continue
+                offset = child.origin - info.origin
+                if np.linalg.norm(offset[:2]) > _TOL:
+                    raise ConstraintError(
+                        source,
+                        f"car: wheel {child.name!r} is not centred on its steering axis "
+                        f"{info.name!r} (horizontal offset {np.linalg.norm(offset[:2]):.3g} m)",
+                    )
+                axis0 = child.axis.copy()
+                axis0[2] = 0.0
+                out.append(
+                    SteeredWheel(
+                        info, child, float(np.sign(info.axis[2])), radius,
+                        float(self.base.in_axle(info.origin)[1]), axis0 / np.linalg.norm(axis0),
+                    )
+                )  # fmt: skip
+                break
+        if not out:
+            raise ConstraintError(
+                source,
+                "car: expected a steered front wheel (a revolute joint on the base with a "
+                "vertical axis carrying a wheel joint with a cylinder or sphere); found none",
+            )
+        return tuple(out)
+
+    # -- Ackermann -----------------------------------------------------------------------
+    def steering_angles(self, delta: float) -> np.ndarray:
+        """Ackermann angle of each steered wheel [rad] for the bicycle angle ``delta``."""
+        L, s, c = self.wheelbase, math.sin(delta), math.cos(delta)
+        return np.array([math.atan2(L * s, L * c - sw.y * s) for sw in self.steered])
+
+    def steering_rates(self, delta: float) -> np.ndarray:
+        r""":math:`d\delta_i / d\delta = L^2 / ((L s)^2 + (L c - y_i s)^2)`."""
+        L, s, c = self.wheelbase, math.sin(delta), math.cos(delta)
+        return np.array([L * L / ((L * s) ** 2 + (L * c - sw.y * s) ** 2) for sw in self.steered])
+
+    # -- the control system ---------------------------------------------------------------
+    def G(self, q):
+        c, s = math.cos(q[2]), math.sin(q[2])
+        return np.array([[c, 0.0], [s, 0.0], [math.tan(q[3]) / self.wheelbase, 0.0], [0.0, 1.0]])
+
+    def dGu_dq(self, q, u):
+        c, s = math.cos(q[2]), math.sin(q[2])
+        out = np.zeros((4, 4))
+        out[0, 2] = -s * u[0]
+        out[1, 2] = c * u[0]
+        out[2, 3] = u[0] / (self.wheelbase * math.cos(q[3]) ** 2)
+        return out
+
+    def k(self, q):
+        return np.array(q[:3], dtype=float)
+
+    def C(self, q):
+        return np.eye(3, 4)
+
+    def constraint_matrix(self, q):
+        th, de = q[2], q[3]
+        return np.array(
+            [
+                [-math.sin(th), math.cos(th), 0.0, 0.0],
+                [-math.sin(th + de), math.cos(th + de), self.wheelbase * math.cos(de), 0.0],
+            ]
+        )
+
+    def pin_configuration(self, q):
+        q_pin = self.robot.neutral()
+        q_pin[0:4] = self.base.root_configuration(q[0], q[1], q[2])
+        for sw, angle in zip(self.steered, self.steering_angles(q[3]), strict=True):
+            set_joint(q_pin, sw.steer, sw.sign * angle)
+        return q_pin
+
+    def pin_velocity_map(self, q):
+        delta = q[3]
+        rho = math.tan(delta) / self.wheelbase  # yaw rate per unit forward speed
+        V = np.zeros((self.robot.model.nv, 2))
+        V[:, 0] = self._V_rear @ np.array([1.0, rho])
+        ez = np.array([0.0, 0.0, 1.0])
+        for sw, angle, rate in zip(
+            self.steered, self.steering_angles(delta), self.steering_rates(delta), strict=True
+        ):
+            V[sw.steer.idx_v, 1] = sw.sign * rate
+            vc = (1.0 - sw.y * rho) * self.base.forward + self.wheelbase * rho * self.base.left
+            axis = yaw_matrix(angle) @ sw.axis0
+            V[sw.wheel.idx_v, 0] = np.cross(axis, ez) @ vc / sw.radius
+        return V
+
+    # -- report ---------------------------------------------------------------------------
+    def describe(self, q0=None) -> dict:
+        q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
+        out = super().describe()
+        a, b = (self.base.in_axle(w.centre) for w in self.rear)
+        out.update(
+            rear_wheels=[
+                {"side": side, "joint": w.joint, "radius": w.radius}
+                for side, w in zip(("left", "right"), self.rear, strict=True)
+            ],
+            steered_wheels=[
+                {
+                    "steering_joint": sw.steer.name,
+                    "wheel_joint": sw.wheel.name,
+                    "radius": sw.radius,
+                    "lateral_offset": sw.y,
+                }
+                for sw in self.steered
+            ],  # fmt: skip
+            wheelbase=self.wheelbase,
+            track=float(np.linalg.norm(a - b)),
+            radius=self.rear[0].radius,
+            mass=self.robot.total_mass,
+            mass_matrix_constant=self.mass_matrix_is_constant,
+            q0=matrix_list(q0),
+            G=matrix_list(self.G(q0)),
+            F=matrix_list(self.F(q0)),
+        )
+        return out

@@ -1,0 +1,179 @@
+r"""A differential-drive base carrying holonomic joints (e.g. TIAGo: base + torso + arm).
+
+State ``q = (x, y, theta, q_arm...)`` (axle-frame pose as in :mod:`.differential_drive`, then
+the ``joints`` chosen in the config, by default the 1-DoF joints on the chain from the base to
+the output frame); control ``u = (v, omega, q_arm'...)``; the other joints are held at neutral
+or at the ``fixed`` values, the wheel angles at 0. With ``G_base`` of the unicycle,
+
+.. math::  G(q) = \operatorname{blockdiag}(G_{base}(\theta), I), \qquad
+           A(q) = [-\sin\theta,\ \cos\theta,\ 0,\ 0 \dots 0],
+
+and ``F(q) = V^T M(q_{pin}) V`` over the whole robot (eq. (10)), so ``F`` changes with the
+arm's posture. Output: the world position ``(x, y, z)`` of the named ``frame``, followed by
+the base heading ``theta`` when ``heading: true``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..exceptions import ConfigError
+from ..robot import Robot
+from ._common import (
+    BatchF,
+    PlanarBase,
+    chain_joints,
+    find_axle,
+    fixed_configuration,
+    frame_position,
+    frame_position_jacobian,
+    joint_label,
+    matrix_list,
+    resolve_joints,
+    set_joint,
+)
+from .base import System
+
+
+class MobileManipulator(BatchF, System):
+    """Differential-drive base + arm joints from one URDF."""
+
+    kind = "mobile_manipulator"
+    options = ("frame", "joints", "fixed", "wheels", "heading")
+
+    def __init__(
+        self,
+        robot: Robot,
+        frame: str | None = None,
+        joints=None,
+        fixed=None,
+        wheels=None,
+        heading: bool = False,
+    ):
+        super().__init__(robot)
+        source = robot.source
+        if frame is None:
+            raise ConfigError("robot.frame", "the name of the output frame", None, source)
+        if not isinstance(heading, bool):
+            raise ConfigError("robot.heading", "true or false", heading, source)
+        self.frame = str(frame)
+        self.frame_index = robot.frame_id(self.frame)
+        left, right = find_axle(robot, source, self.kind, wheels)
+        self.base = PlanarBase.from_axle(left, right)
+        if self.base.in_axle(left.centre)[1] < self.base.in_axle(right.centre)[1]:
+            left, right = right, left
+        self.wheels = (left, right)
+        wheel_names = {left.joint, right.joint}
+        if joints is None:
+            joints = [j for j in chain_joints(robot, self.frame_index) if j not in wheel_names]
+            if not joints:
+                raise ConfigError(
+                    "robot.joints", f"moving joints between the base and {frame!r}", [], source
+                )
+        self.joints = resolve_joints(robot, joints, source, exclude=wheel_names)
+        moving = wheel_names | {j.name for j in self.joints}
+        self._q_template = fixed_configuration(robot, fixed, source, moving)
+        self.heading = heading
+        na = len(self.joints)
+        self.state_names = ("x [m]", "y [m]", "theta [rad]") + tuple(
+            joint_label(j) for j in self.joints
+        )
+        self.control_names = ("v [m/s]", "omega [rad/s]") + tuple(
+            joint_label(j, rate=True) for j in self.joints
+        )
+        self.output_names = ("x [m]", "y [m]", "z [m]") + (("theta [rad]",) if heading else ())
+        nv = robot.model.nv
+        V = np.zeros((nv, 2 + na))
+        V[0:3, 0:2] = self.base.body_velocity_map()
+        for w in self.wheels:
+            V[w.info.idx_v, 0:2] = self.base.spin_row(w)
+        for col, info in enumerate(self.joints):
+            V[info.idx_v, 2 + col] = 1.0
+        V.setflags(write=False)
+        self._V = V
+        self._detect_constant_M()
+
+    @property
+    def radius(self) -> float:
+        return self.wheels[0].radius
+
+    @property
+    def track(self) -> float:
+        a, b = (self.base.in_axle(w.centre) for w in self.wheels)
+        return float(np.linalg.norm(a - b))
+
+    # -- the control system ---------------------------------------------------------------
+    def G(self, q):
+        out = np.eye(self.n, self.m, k=-1)
+        c, s = math.cos(q[2]), math.sin(q[2])
+        out[0, 0], out[1, 0], out[2, 0], out[2, 1] = c, s, 0.0, 1.0
+        return out
+
+    def dGu_dq(self, q, u):
+        c, s = math.cos(q[2]), math.sin(q[2])
+        out = np.zeros((self.n, self.n))
+        out[0, 2] = -s * u[0]
+        out[1, 2] = c * u[0]
+        return out
+
+    def constraint_matrix(self, q):
+        out = np.zeros((1, self.n))
+        out[0, 0], out[0, 1] = -math.sin(q[2]), math.cos(q[2])
+        return out
+
+    def pin_configuration(self, q):
+        q_pin = self._q_template.copy()
+        q_pin[0:4] = self.base.root_configuration(q[0], q[1], q[2])
+        for info, value in zip(self.joints, q[3:], strict=True):
+            set_joint(q_pin, info, value)
+        return q_pin
+
+    def pin_velocity_map(self, q):
+        return np.array(self._V)
+
+    def pin_velocity_map_batch(self, Q):
+        return np.broadcast_to(self._V, (np.shape(Q)[0], *self._V.shape))
+
+    def tangent_map(self, q) -> np.ndarray:
+        r"""``(nv, n)``: Pinocchio velocity for an arbitrary ``q'`` (wheel angles fixed)."""
+        T = np.zeros((self.robot.model.nv, self.n))
+        T[0:3, 0:3] = self.base.tangent_map(q[2])
+        for col, info in enumerate(self.joints):
+            T[info.idx_v, 3 + col] = 1.0
+        return T
+
+    def k(self, q):
+        p = frame_position(self.robot, self.pin_configuration(q), self.frame_index)
+        return np.append(p, q[2]) if self.heading else p
+
+    def C(self, q):
+        J = frame_position_jacobian(self.robot, self.pin_configuration(q), self.frame_index)
+        C = J @ self.tangent_map(q)
+        if self.heading:
+            C = np.vstack([C, np.eye(1, self.n, 2)])
+        return C
+
+    # -- report ---------------------------------------------------------------------------
+    def describe(self, q0=None) -> dict:
+        q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
+        out = super().describe()
+        out["wheels"] = [
+            {"side": side, "joint": w.joint, "radius": w.radius,
+             "centre_in_base": matrix_list(self.base.in_axle(w.centre))}
+            for side, w in zip(("left", "right"), self.wheels, strict=True)
+        ]  # fmt: skip
+        out.update(
+            frame=self.frame,
+            joints=[j.name for j in self.joints],
+            radius=self.radius,
+            track=self.track,
+            mass=self.robot.total_mass,
+            mass_matrix_constant=self.mass_matrix_is_constant,
+            q0=matrix_list(q0),
+            y0=matrix_list(self.k(q0)),
+            G=matrix_list(self.G(q0)),
+            F=matrix_list(self.F(q0)),
+        )
+        return out
