@@ -23,6 +23,9 @@ Schema (keys marked * are nhplan extensions where SPEC is silent)::
       frame: str                   # manipulator, mobile_manipulator: output frame
       joints: [str, ...]           # mobile_manipulator: arm joints that move
       fixed: {joint: number}       # mobile_manipulator: values of joints held still
+      wheels: [left, right]        # differential_drive, mobile_manipulator: the driven pair
+                                   # when the URDF has several
+      heading: bool                # mobile_manipulator: output also the base heading
     q0: [number] * n               # numbers may also be written "pi/2", "-pi", "2*pi/3", "1e-4"
     horizon: number > 0            # T [s]; not for a holonomic immobilization
     basis: {kind: trigonometric, harmonics: int >= 0}     # default harmonics 3
@@ -76,7 +79,7 @@ INVERSES = ("dc", "pinv")
 MODES = ("fixed", "adaptive")
 BASIS_KINDS = ("trigonometric",)
 
-_ROBOT_KEYS = {"urdf", "system", "frame", "joints", "fixed"}
+_ROBOT_KEYS = {"urdf", "system", "frame", "joints", "fixed", "wheels", "heading"}
 _RUN_KEYS = {"name", "robot", "q0", "horizon", "basis", "lambda0", "steps", "task", "output"}
 _BASIS_KEYS = {"kind", "harmonics"}
 _OUTPUT_KEYS = {"animation", "plots"}
@@ -258,6 +261,8 @@ class RobotConfig:
     frame: str | None = None
     joints: tuple[str, ...] | None = None
     fixed: tuple[tuple[str, float], ...] | None = None
+    wheels: tuple[str, str] | None = None
+    heading: bool | None = None
     urdf_spec: str = ""  # as written in the file (e.g. "erd:..."), for the resolved config
 
     def options(self) -> dict:
@@ -269,6 +274,10 @@ class RobotConfig:
             opts["joints"] = list(self.joints)
         if self.fixed is not None:
             opts["fixed"] = dict(self.fixed)
+        if self.wheels is not None:
+            opts["wheels"] = list(self.wheels)
+        if self.heading is not None:
+            opts["heading"] = self.heading
         return opts
 
 
@@ -423,7 +432,14 @@ def parse_run(
     if "fixed" in robot_d:
         f = c.mapping(robot_d["fixed"], "robot.fixed")
         fixed = tuple((k, c.number(v, f"robot.fixed.{k}")) for k, v in f.items())
-    robot = RobotConfig(urdf, system, frame, joints, fixed, urdf_spec=urdf_spec)
+    wheels = None
+    if "wheels" in robot_d:
+        w = robot_d["wheels"]
+        if not isinstance(w, list) or len(w) != 2:
+            raise c.fail("robot.wheels", "a list of two joint names [left, right]", w)
+        wheels = tuple(c.string(v, f"robot.wheels[{i}]") for i, v in enumerate(w))
+    heading = c.boolean(robot_d["heading"], "robot.heading") if "heading" in robot_d else None
+    robot = RobotConfig(urdf, system, frame, joints, fixed, wheels, heading, urdf_spec=urdf_spec)
 
     if "q0" not in data:
         raise c.fail("q0", "a list of numbers (the initial state)", "nothing")

@@ -17,7 +17,7 @@ from matplotlib.figure import Figure  # noqa: E402
 from ..atomic import write_figure  # noqa: E402
 
 COLORS = {"dc": "tab:blue", "pinv": "tab:red"}
-LABELS = {"dc": r"$J^{\#DC}$ (dynamically consistent)", "pinv": r"$J^{\#P}$ (pseudoinverse)"}
+LABELS = {"dc": "J#DC (dynamically consistent)", "pinv": "J#P (pseudoinverse)"}
 
 
 def _names(system, attr: str, count: int, prefix: str) -> list[str]:
