@@ -270,9 +270,18 @@ def load_robot(path: str | os.PathLike, root: str = "fixed") -> Robot:
     except (OSError, UnicodeDecodeError) as exc:
         raise ModelError(source, f"cannot read the file: {exc}") from exc
 
-    import yourdfpy
-    from lxml import etree
+    import xml.etree.ElementTree as ET
 
+    import yourdfpy
+
+    try:
+        root_element = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise ModelError(source, f"malformed XML: {exc}") from exc
+    if root_element.tag != "robot":
+        raise ModelError(
+            source, f"not a URDF: expected a <robot> root element, found <{root_element.tag}>"
+        )
     try:
         urdf = yourdfpy.URDF.load(
             str(file),
@@ -281,8 +290,6 @@ def load_robot(path: str | os.PathLike, root: str = "fixed") -> Robot:
             load_meshes=False,
             load_collision_meshes=False,
         )
-    except etree.XMLSyntaxError as exc:
-        raise ModelError(source, f"malformed XML: {exc}") from exc
     except Exception as exc:  # noqa: BLE001 -- yourdfpy raises many kinds on bad structure
         raise ModelError(source, f"not a valid URDF: {type(exc).__name__}: {exc}") from exc
     if urdf.robot is None or not urdf.robot.links:
