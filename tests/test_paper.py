@@ -1,4 +1,6 @@
-"""The paper's cases (sec. 5): immobilization drifts and the ball's motion planning."""
+"""The paper's cases (sec. 5) on the URDF-based systems of ``urdf/``: immobilization drifts and
+the ball's motion planning; plus a cross-check of those systems against the analytic ones of
+``tests/reference.py``."""
 
 from __future__ import annotations
 
@@ -15,9 +17,11 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from reference import Ball, Planar3R, Unicycle  # noqa: E402
 
+import nhplan  # noqa: E402
 from nhplan.endogenous import EndogenousSpace, TrigonometricBasis, immobilize, plan_motion  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+URDF = ROOT / "urdf"
 
 # the paper's numbers (issue 3, "The paper's cases")
 ARM_Q0 = [0.0, math.pi / 3, 0.0]
@@ -35,18 +39,52 @@ BALL_F0 = 0.01 * np.array([0, 0, 1, 0, 0, 0, 0, 0, 0.5, 0, -0.3, 0, 0, 0], dtype
 FAST = dict(rtol=1e-8, atol=1e-10, samples=41)
 
 
-def pioneer_space():
-    return EndogenousSpace(Unicycle(), PIONEER_Q0, 5.0, TrigonometricBasis(4), steps=200)
+def arm_system():
+    return nhplan.load_system(URDF / "planar_3r.urdf", kind="manipulator", frame="ee")
 
 
-def ball_space():
-    return EndogenousSpace(Ball(), BALL_Q0, 5.0, TrigonometricBasis(3), steps=200)
+def pioneer_space(system=None):
+    system = system or nhplan.load_system(URDF / "pioneer2dx.urdf", kind="differential_drive")
+    return EndogenousSpace(system, PIONEER_Q0, 5.0, TrigonometricBasis(4), steps=200)
+
+
+def ball_space(system=None):
+    system = system or nhplan.load_system(URDF / "rolling_ball.urdf", kind="rolling_ball")
+    return EndogenousSpace(system, BALL_Q0, 5.0, TrigonometricBasis(3), steps=200)
+
+
+@pytest.mark.parametrize("case", ["pioneer", "ball"])
+def test_urdf_systems_agree_with_analytic_reference(case):
+    """The Pinocchio-based spaces give the same K, J and R as the closed-form systems."""
+    if case == "pioneer":
+        real, ref, lam = pioneer_space(), pioneer_space(Unicycle()), PIONEER_LAM0
+    else:
+        real, ref, lam = ball_space(), ball_space(Ball()), BALL_LAM0
+    rng = np.random.default_rng(7)
+    for x in (lam, lam + 0.3 * rng.normal(size=lam.size)):
+        a = real.evaluate(x, metric=True)
+        b = ref.evaluate(x, metric=True)
+        assert np.abs(a.y - b.y).max() < 1e-12
+        assert np.abs(a.J - b.J).max() < 1e-10 * np.abs(b.J).max()
+        assert np.abs(a.R - b.R).max() < 1e-12 * np.abs(b.R).max()
+
+
+def test_urdf_arm_agrees_with_closed_form_3r():
+    arm, ref = arm_system(), Planar3R()
+    rng = np.random.default_rng(8)
+    for _ in range(5):
+        q, qd = rng.normal(size=3), rng.normal(size=3)
+        assert np.abs(arm.M(q) - ref.M(q)).max() < 1e-12
+        assert np.abs(arm.J(q) - ref.J(q)).max() < 1e-12
+        assert np.abs(arm.k(q) - ref.k(q)).max() < 1e-12
+        assert np.abs(np.asarray(arm.M_dot(q, qd)) - ref.M_dot(q, qd)).max() < 1e-12
+        assert np.abs(arm.Jdot_qdot(q, qd) - ref.Jdot_qdot(q, qd)).max() < 1e-12
 
 
 @pytest.fixture(scope="module")
 def arm_runs():
     return {
-        inv: immobilize(Planar3R(), ARM_Q0, ARM_F0, inverse=inv, duration=10.0, samples=201)
+        inv: immobilize(arm_system(), ARM_Q0, ARM_F0, inverse=inv, duration=10.0, samples=201)
         for inv in ("dc", "pinv")
     }
 
