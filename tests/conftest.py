@@ -1,0 +1,65 @@
+"""Shared helpers of the faces tests: shortened copies of the shipped configs."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+CONFIGS = ROOT / "configs"
+
+#: per config: overrides that keep a test run short (same schema, fewer steps/iterations)
+SHORT = {
+    "ball_planning": {"steps": 60, "task.max_iterations": 40},
+    "pioneer_immobilization": {"steps": 40, "task.theta_end": 0.2},
+    "arm3r_immobilization": {"task.duration": 1.0},
+    "pioneer_plan": {"steps": 60},
+    "tiago_base_plan": {"steps": 50},
+}
+
+
+def set_path(data: dict, key_path: str, value) -> None:
+    node = data
+    parts = key_path.split(".")
+    for p in parts[:-1]:
+        node = node.setdefault(p, {})
+    node[parts[-1]] = value
+
+
+def absolute_run(path: Path, overrides: dict | None = None) -> dict:
+    """A run mapping from ``path`` with its URDF made absolute and ``overrides`` applied."""
+    data = yaml.safe_load(Path(path).read_text())
+    data = copy.deepcopy(data)
+    urdf = data["robot"]["urdf"]
+    if not urdf.startswith("erd:") and not Path(urdf).is_absolute():
+        data["robot"]["urdf"] = str((Path(path).parent / urdf).resolve())
+    for k, v in (overrides or {}).items():
+        set_path(data, k, v)
+    return data
+
+
+@pytest.fixture
+def write_run(tmp_path):
+    """``write_run(data, name="run.yaml") -> Path``: dump a run mapping to a YAML file."""
+
+    def _write(data: dict, name: str = "run.yaml") -> Path:
+        p = tmp_path / name
+        p.write_text(yaml.safe_dump(data, sort_keys=False))
+        return p
+
+    return _write
+
+
+@pytest.fixture
+def short_run(write_run):
+    """``short_run(config_stem, **more) -> Path``: a shortened copy of a shipped config."""
+
+    def _short(stem: str, extra: dict | None = None) -> Path:
+        overrides = dict(SHORT.get(stem, {}))
+        overrides.update(extra or {})
+        return write_run(absolute_run(CONFIGS / f"{stem}.yaml", overrides), f"{stem}.yaml")
+
+    return _short
