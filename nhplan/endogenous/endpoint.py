@@ -70,6 +70,21 @@ def _rollout(system, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens
     Stage ``i`` of step ``k`` uses ``u`` at ``t_k`` (stage 1), ``t_k + h/2`` (stages 2, 3) and
     ``t_{k+1}`` (stage 4); ``p_*`` are the one-input basis values at the same times.
 
+    Two passes. (1) The sequential forward pass of RK4 stores the stage states ``q_{k,i}`` and
+    ``G(q_{k,i})``. (2) The linearisation, batched over the grid: with ``A_i = dGu_dq`` at the
+    stages (``system.dGu_dq_batch(Qs, Us)`` when the system provides it), the step map
+    ``q_{k+1} = Psi(q_k, lam)`` has the exact derivatives
+
+    .. math::
+        D_1 = A_1,\ D_2 = A_2 (I + \tfrac h2 D_1),\ D_3 = A_3 (I + \tfrac h2 D_2),\
+        D_4 = A_4 (I + h D_3), \quad \Phi_k = I + \tfrac h6 (D_1 + 2D_2 + 2D_3 + D_4),
+
+        E_1 = G_1 P_1,\ E_2 = A_2 \tfrac h2 E_1 + G_2 P_2,\ E_3 = A_3 \tfrac h2 E_2 + G_3 P_3,\
+        E_4 = A_4 h E_3 + G_4 P_4, \quad \Gamma_k = \tfrac h6 (E_1 + 2E_2 + 2E_3 + E_4),
+
+    so ``S_{k+1} = Phi_k S_k + Gamma_k`` (the chain rule through every stage) is the exact
+    sensitivity of the discrete map; only this last recursion is sequential.
+
     Returns:
         ``(Q, S_T, S_all)``: states ``(N+1, n)``, final sensitivity ``(n, s)`` (or None) and
         all sensitivities ``(N+1, n, s)`` when ``keep_sens`` (else None).
@@ -80,60 +95,82 @@ def _rollout(system, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens
     sp = p_nodes.shape[1]
     s = m * sp
     G = system.G
-    A = system.dGu_dq
     Q = np.empty((N + 1, n))
     Q[0] = q0
-    S_all = np.empty((N + 1, n, s)) if (with_sens and keep_sens) else None
     h2 = 0.5 * h
     h6 = h / 6.0
     if not with_sens:
         q = q0.copy()
         for k in range(N):
-            u1, um, u4 = u_nodes[k], u_mid[k], u_nodes[k + 1]
-            k1 = G(q) @ u1
+            um = u_mid[k]
+            k1 = G(q) @ u_nodes[k]
             k2 = G(q + h2 * k1) @ um
             k3 = G(q + h2 * k2) @ um
-            k4 = G(q + h * k3) @ u4
+            k4 = G(q + h * k3) @ u_nodes[k + 1]
             q = q + h6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
             Q[k + 1] = q
         return Q, None, None
 
-    S = np.zeros((n, s))
-    if S_all is not None:
-        S_all[0] = S
+    # (1) forward pass, keeping the stage states and control matrices
+    Qs = np.empty((N, 4, n))
+    Gs = np.empty((N, 4, n, m))
     q = q0.copy()
     for k in range(N):
-        u1, um, u4 = u_nodes[k], u_mid[k], u_nodes[k + 1]
-        pn, pm, pn1 = p_nodes[k], p_mid[k], p_nodes[k + 1]
-
-        G1 = G(q)
-        k1 = G1 @ u1
-        dk1 = A(q, u1) @ S + (G1[:, :, None] * pn).reshape(n, s)
-
-        q2 = q + h2 * k1
-        S2 = S + h2 * dk1
-        G2 = G(q2)
+        um = u_mid[k]
+        Qs[k, 0] = q
+        G1 = Gs[k, 0] = G(q)
+        k1 = G1 @ u_nodes[k]
+        q2 = Qs[k, 1] = q + h2 * k1
+        G2 = Gs[k, 1] = G(q2)
         k2 = G2 @ um
-        dk2 = A(q2, um) @ S2 + (G2[:, :, None] * pm).reshape(n, s)
-
-        q3 = q + h2 * k2
-        S3 = S + h2 * dk2
-        G3 = G(q3)
+        q3 = Qs[k, 2] = q + h2 * k2
+        G3 = Gs[k, 2] = G(q3)
         k3 = G3 @ um
-        GPm = (G3[:, :, None] * pm).reshape(n, s)
-        dk3 = A(q3, um) @ S3 + GPm
-
-        q4 = q + h * k3
-        S4 = S + h * dk3
-        G4 = G(q4)
-        k4 = G4 @ u4
-        dk4 = A(q4, u4) @ S4 + (G4[:, :, None] * pn1).reshape(n, s)
-
+        q4 = Qs[k, 3] = q + h * k3
+        G4 = Gs[k, 3] = G(q4)
+        k4 = G4 @ u_nodes[k + 1]
         q = q + h6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
-        S = S + h6 * (dk1 + 2.0 * dk2 + 2.0 * dk3 + dk4)
         Q[k + 1] = q
-        if S_all is not None:
+
+    # (2) linearisation at every stage, batched over the grid
+    Us = np.empty((N, 4, m))
+    Us[:, 0] = u_nodes[:-1]
+    Us[:, 1] = Us[:, 2] = u_mid
+    Us[:, 3] = u_nodes[1:]
+    if hasattr(system, "dGu_dq_batch"):
+        As = np.asarray(system.dGu_dq_batch(Qs.reshape(-1, n), Us.reshape(-1, m)), dtype=float)
+    else:
+        A = system.dGu_dq
+        pairs = zip(Qs.reshape(-1, n), Us.reshape(-1, m), strict=True)
+        As = np.array([A(qq, uu) for qq, uu in pairs])
+    As = As.reshape(N, 4, n, n)
+    Ps = (p_nodes[:-1], p_mid, p_mid, p_nodes[1:])
+    GP = [(Gs[:, i, :, :, None] * Ps[i][:, None, None, :]).reshape(N, n, s) for i in range(4)]
+    eye = np.eye(n)
+    A1, A2, A3, A4 = (As[:, i] for i in range(4))
+    D1 = A1
+    D2 = A2 + h2 * (A2 @ D1)
+    D3 = A3 + h2 * (A3 @ D2)
+    D4 = A4 + h * (A4 @ D3)
+    Phi = eye + h6 * (D1 + 2.0 * D2 + 2.0 * D3 + D4)
+    E1 = GP[0]
+    E2 = h2 * (A2 @ E1) + GP[1]
+    E3 = h2 * (A3 @ E2) + GP[2]
+    E4 = h * (A4 @ E3) + GP[3]
+    Gam = h6 * (E1 + 2.0 * E2 + 2.0 * E3 + E4)
+
+    # (3) the sequential sensitivity recursion S_{k+1} = Phi_k S_k + Gamma_k
+    S = np.zeros((n, s))
+    S_all = None
+    if keep_sens:
+        S_all = np.empty((N + 1, n, s))
+        S_all[0] = S
+        for k in range(N):
+            S = Phi[k] @ S + Gam[k]
             S_all[k + 1] = S
+    else:
+        for k in range(N):
+            S = Phi[k] @ S + Gam[k]
     return Q, S, S_all
 
 
@@ -255,8 +292,9 @@ class EndogenousSpace:
             Fs = np.stack([np.asarray(system.F(q), dtype=float) for q in Q])
         sp = self.basis.s_per_input
         # R[(a, i), (b, j)] = sum_k w_k F_k[a, b] p_k[i] p_k[j]
-        R4 = np.einsum("kab,ki,kj->aibj", Fs, self._wp, self._p_nodes, optimize=True)
-        R = R4.reshape(self.m * sp, self.m * sp)
+        X = Fs[:, :, :, None] * self._wp[:, None, None, :]  # (K, m, m, sp)
+        R4 = np.tensordot(X, self._p_nodes, axes=([0], [0]))  # (m, m, sp, sp): [a, b, i, j]
+        R = R4.transpose(0, 2, 1, 3).reshape(self.m * sp, self.m * sp)
         return 0.5 * (R + R.T)
 
     # -- convenience (SPEC sec. 2) ----------------------------------------------------------
