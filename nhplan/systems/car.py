@@ -154,6 +154,15 @@ class Car(BatchF, System):
         out[2, 3] = u[0] / (self.wheelbase * math.cos(q[3]) ** 2)
         return out
 
+    def dGu_dq_batch(self, Q, U):
+        """:meth:`dGu_dq` at each row of ``Q`` ``(N, n)`` and ``U`` ``(N, m)``: ``(N, n, n)``."""
+        Q, U = np.atleast_2d(Q), np.atleast_2d(U)
+        out = np.zeros((Q.shape[0], 4, 4))
+        out[:, 0, 2] = -np.sin(Q[:, 2]) * U[:, 0]
+        out[:, 1, 2] = np.cos(Q[:, 2]) * U[:, 0]
+        out[:, 2, 3] = U[:, 0] / (self.wheelbase * np.cos(Q[:, 3]) ** 2)
+        return out
+
     def k(self, q):
         return np.array(q[:3], dtype=float)
 

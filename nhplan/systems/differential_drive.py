@@ -78,6 +78,14 @@ class DifferentialDrive(BatchF, System):
         out[1, 2] = c * u[0]
         return out
 
+    def dGu_dq_batch(self, Q, U):
+        """:meth:`dGu_dq` at each row of ``Q`` ``(N, n)`` and ``U`` ``(N, m)``: ``(N, n, n)``."""
+        Q, U = np.atleast_2d(Q), np.atleast_2d(U)
+        out = np.zeros((Q.shape[0], self.n, self.n))
+        out[:, 0, 2] = -np.sin(Q[:, 2]) * U[:, 0]
+        out[:, 1, 2] = np.cos(Q[:, 2]) * U[:, 0]
+        return out
+
     def k(self, q):
         return np.array(q[:3], dtype=float)
 

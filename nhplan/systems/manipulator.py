@@ -90,6 +90,10 @@ class Manipulator(BatchF, System):
     def dGu_dq(self, q, u):
         return np.zeros((self.n, self.n))
 
+    def dGu_dq_batch(self, Q, U):
+        """Zeros ``(N, n, n)``: ``G = I``."""
+        return np.zeros((np.shape(Q)[0], self.n, self.n))
+
     def k(self, q):
         return frame_position(self.robot, self.pin_configuration(q), self.frame_index)[: self._dims]
 

@@ -118,6 +118,14 @@ class MobileManipulator(BatchF, System):
         out[1, 2] = c * u[0]
         return out
 
+    def dGu_dq_batch(self, Q, U):
+        """:meth:`dGu_dq` at each row of ``Q`` ``(N, n)`` and ``U`` ``(N, m)``: ``(N, n, n)``."""
+        Q, U = np.atleast_2d(Q), np.atleast_2d(U)
+        out = np.zeros((Q.shape[0], self.n, self.n))
+        out[:, 0, 2] = -np.sin(Q[:, 2]) * U[:, 0]
+        out[:, 1, 2] = np.cos(Q[:, 2]) * U[:, 0]
+        return out
+
     def constraint_matrix(self, q):
         out = np.zeros((1, self.n))
         out[0, 0], out[0, 1] = -math.sin(q[2]), math.cos(q[2])

@@ -124,6 +124,21 @@ class RollingBall(BatchF, System):
         out[4, 3] = s4 * u1
         return out
 
+    def dGu_dq_batch(self, Q, U):
+        """:meth:`dGu_dq` at each row of ``Q`` ``(N, n)`` and ``U`` ``(N, m)``: ``(N, n, n)``."""
+        Q, U = np.atleast_2d(Q), np.atleast_2d(U)
+        R = self.radius
+        s4, c4 = np.sin(Q[:, 3]), np.cos(Q[:, 3])
+        s5, c5 = np.sin(Q[:, 4]), np.cos(Q[:, 4])
+        u1, u2 = U[:, 0], U[:, 1]
+        out = np.zeros((Q.shape[0], 5, 5))
+        out[:, 0, 3] = R * c4 * s5 * u1
+        out[:, 0, 4] = R * s4 * c5 * u1 - R * s5 * u2
+        out[:, 1, 3] = -R * c4 * c5 * u1
+        out[:, 1, 4] = R * s4 * s5 * u1 + R * c5 * u2
+        out[:, 4, 3] = s4 * u1
+        return out
+
     def k(self, q):
         return np.array([q[0], q[1], q[4]], dtype=float)
 
