@@ -54,6 +54,7 @@ A batch file::
 
     name: str                      # default: the file's stem
     base: PATH | {run mapping}     # the run every case starts from
+    common: {key.path: value}      # overrides applied to every case (not part of its name)
     sweep: {key.path: [values]}    # a grid over one or more key paths, or
     cases: [{key.path: value, ...}, ...]   # a list of partial overrides (nested or dotted)
 """
@@ -86,7 +87,7 @@ _OUTPUT_KEYS = {"animation", "plots"}
 _TASK_COMMON = {"kind", "inverse"}
 _TASK_PLAN = {"goal", "mode", "gamma", "tolerance", "max_iterations", "time_limit_s", "damping"}
 _TASK_IMM = {"f0", "theta_end", "duration"}
-_BATCH_KEYS = {"name", "base", "sweep", "cases"}
+_BATCH_KEYS = {"name", "base", "common", "sweep", "cases"}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -719,6 +720,13 @@ def load_batch(path: str | Path) -> BatchConfig:
         robot["urdf"] = resolve_urdf(
             robot["urdf"].strip(), run_dir, _Checker(source), "base.robot.urdf"
         )
+
+    if "common" in data:
+        common = _flatten(c.mapping(data["common"], "common"))
+        for key, value in common.items():
+            if key not in _KNOWN_PATHS:
+                raise c.fail(f"common.{key}", "a key path of the run schema", key)
+            set_path(base_data, key, value)
 
     if ("sweep" in data) == ("cases" in data):
         raise c.fail(
