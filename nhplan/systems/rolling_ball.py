@@ -105,11 +105,12 @@ class RollingBall(BatchF, System):
     # -- the control system ---------------------------------------------------------------
     def G(self, q):
         R = self.radius
-        s4, c4 = math.sin(q[3]), math.cos(q[3])
-        s5, c5 = math.sin(q[4]), math.cos(q[4])
-        return np.array(
-            [[R * s4 * s5, R * c5], [-R * s4 * c5, R * s5], [1.0, 0.0], [0.0, 1.0], [-c4, 0.0]]
-        )
+        q4, q5 = float(q[3]), float(q[4])
+        s4, c4 = math.sin(q4), math.cos(q4)
+        s5, c5 = math.sin(q5), math.cos(q5)
+        # flat tuple then reshape: the hot path of the rollout (one call per RK4 stage)
+        flat = (R * s4 * s5, R * c5, -R * s4 * c5, R * s5, 1.0, 0.0, 0.0, 1.0, -c4, 0.0)
+        return np.array(flat).reshape(5, 2)
 
     def dGu_dq(self, q, u):
         R = self.radius
