@@ -319,7 +319,7 @@ def test_plan_zero_controls_singular_stops_or_damps(pioneer_space):
     res = plan_motion(
         pioneer_space, np.zeros(18), goal, damping=1e-2, gamma=0.5, mode="fixed", max_iterations=200
     )
-    assert res.damping[0] == 1e-2
+    assert res.damping[0] == 1e-2 and np.all(np.isfinite(res.condition_history))
     assert np.all(np.isfinite(res.error_history)) and np.all(np.isfinite(res.lam))
     assert res.converged
 
@@ -405,3 +405,20 @@ def test_space_rejects_bad_lambda(pioneer_space):
     for bad in (np.ones(17), np.full(18, np.nan), "abc", np.ones((18, 1))):
         with pytest.raises(NhplanError):
             pioneer_space.endpoint(bad)
+
+
+def test_ball_on_the_pole_singular_metric_stops_or_damps():
+    # q4 = 0 and u2 = 0: the ball stays on the north pole, F = diag(0, .) and R is singular
+    space = EndogenousSpace(Ball(), [0, 0, 0, 0, 0], 5.0, TrigonometricBasis(3), 200)
+    lam = np.zeros(14)
+    lam[0] = 1.0
+    goal = [1.0, 0.0, -math.pi / 2]
+    assert np.abs(space.rollout(lam).q[:, 3]).max() == 0.0
+    res = plan_motion(space, lam, goal, inverse="dc")
+    assert not res.converged and "singular metric" in res.reason and res.iterations == 0
+    res = plan_motion(space, lam, goal, inverse="pinv")  # R unused, but J loses rank too
+    assert not res.converged and "singular Jacobian" in res.reason
+    for inverse in ("dc", "pinv"):
+        res = plan_motion(space, lam, goal, inverse=inverse, mode="adaptive", damping=1e-3)
+        assert res.converged and res.error < 1e-4 and res.damping[0] == 1e-3
+        assert np.all(np.isfinite(res.lam)) and np.all(np.isfinite(res.condition_history))

@@ -36,7 +36,8 @@ class InverseDiagnostics:
         condition: its 2-norm condition number (``inf`` when singular).
         sigma_min: smallest singular value of ``J W^{-1/2}`` (``sqrt(lambda_min(D))``).
         singular: ``True`` when a factorization failed or ``condition > cond_limit``.
-        damping: the damping ``mu`` actually applied (0 when none).
+        damping: the damping ``mu`` given (0 when none); with ``mu > 0`` a singular weight
+            is also regularised to ``W + mu^2 I``.
         reason: words for a singular case (``""`` otherwise).
     """
 
@@ -66,18 +67,29 @@ class RightInverse:
         self.J = J
         r, s = J.shape
         self.damping = float(damping)
+        self.metric_regularised = False
         reason = ""
         self._W = None
         if W is None:
             X = J.T.copy()  # W^-1 J^T
         else:
+            W = np.asarray(W, dtype=float)
             try:
-                self._W = cho_factor(np.asarray(W, dtype=float), lower=True, check_finite=True)
+                self._W = cho_factor(W, lower=True, check_finite=True)
                 X = cho_solve(self._W, J.T)
             except (LinAlgError, ValueError):
                 self._W = None
                 X = None
                 reason = "singular metric (Cholesky of the weight failed)"
+                if self.damping > 0.0 and np.all(np.isfinite(W)):
+                    # singularity-robust metric: W + mu^2 I
+                    try:
+                        self._W = cho_factor(W + self.damping**2 * np.eye(s), lower=True)
+                        X = cho_solve(self._W, J.T)
+                        self.metric_regularised = True
+                    except LinAlgError:
+                        self._W = None
+                        X = None
         self._X = X
         if X is None:
             D = np.full((r, r), np.nan)
@@ -95,6 +107,11 @@ class RightInverse:
             singular = not (cond <= cond_limit)
             if singular:
                 reason = f"singular Jacobian (sigma_min = {smin:.3g}, cond(D) = {cond:.3g})"
+            if self.metric_regularised:
+                singular = True
+                reason = "singular metric (regularised to R + mu^2 I)" + (
+                    f"; {reason}" if reason else ""
+                )
         self._D_fac = None
         if X is not None:
             Dd = D + self.damping**2 * np.eye(r) if self.damping > 0.0 else D

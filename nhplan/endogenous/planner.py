@@ -19,11 +19,13 @@ Two modes:
   linear ``K``) with a backtracking (Armijo) line search on ``||e||``:
   :math:`\lambda \leftarrow \lambda - \alpha J^\# e`, ``alpha`` halved from
   ``min(1, 2 alpha_prev)`` until :math:`\|e_{new}\| \le (1 - 10^{-4}\alpha)\|e\|`.
-  It was chosen over an error-controlled integration of the theta-ODE by measurement: on
-  the paper's ball case DOP853/RK45 (rtol 1e-3) still need ~10^2 right-hand sides (each
-  an endpoint + Jacobian + metric), because the solution decays like
-  :math:`e^{-\theta}` and the tolerance requires :math:`\theta \approx 10`, whereas the
-  Newton/line-search walk converges quadratically near the goal and needs ~10 evaluations.
+  It was chosen over an error-controlled integration of the theta-ODE by measurement on
+  the paper's ball case (200 steps, both inverses): ``solve_ivp`` over ``theta in [0, 10.5]``
+  (the error decays like :math:`e^{-\theta}` and 1e-4 needs :math:`\theta \approx 10.5`) used
+  122-128 right-hand sides with RK45 (rtol 1e-3), 182-194 with DOP853 (rtol 1e-3) and 74-83
+  with RK23 (rtol 1e-2, and the pinv run then missed the tolerance), each an endpoint +
+  Jacobian + metric; the Newton walk with line search converges (quadratically near the
+  goal) in 10-12 evaluations.
   Every trial point of the line search is a full evaluation (so the accepted one's
   Jacobian is reused) and is counted in ``jacobian_evaluations``.
 
@@ -90,7 +92,8 @@ def plan_motion(
         mode: ``"fixed"`` or ``"adaptive"`` (see the module docstring).
         max_iterations: at most this many continuation steps.
         damping: ``mu >= 0``; when ``> 0`` a singular step is taken with ``D + mu^2 I``
-            instead of stopping.
+            (and a singular metric ``R`` replaced by ``R + mu^2 I``) instead of stopping; the
+            condition recorded for such a step is that of ``D + mu^2 I``.
         time_limit_s: wall-clock limit [s] of the run, or None.
         callback: ``callback(iteration, error)`` after each step.
         record_lam: keep ``lam`` of every iterate in ``lam_history``.
@@ -186,7 +189,12 @@ def plan_motion(
                 reason = diag.reason or "singular Jacobian"
                 break
         direction = inv.apply(e)
-        conds.append(diag.condition)
+        if used_damping:
+            # condition of the matrix actually factorised, D + mu^2 I (finite)
+            lam_d = np.clip(np.linalg.eigvalsh(inv.diagnostics.D), 0.0, None) + used_damping**2
+            conds.append(float(lam_d.max() / lam_d.min()))
+        else:
+            conds.append(diag.condition)
         damps.append(used_damping)
 
         if mode == "fixed":
