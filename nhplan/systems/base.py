@@ -74,7 +74,7 @@ class System(ABC):
 
     @abstractmethod
     def C(self, q: np.ndarray) -> np.ndarray:
-        r"""Output Jacobian :math:`\partial k / \partial q`, shape ``(r, n)`` (``C(t)`` of eq. (6))."""
+        r"""Output Jacobian :math:`\partial k / \partial q`, ``(r, n)``: ``C(t)`` of eq. (6)."""
 
     @abstractmethod
     def constraint_matrix(self, q: np.ndarray) -> np.ndarray:
@@ -107,6 +107,13 @@ class System(ABC):
 
     def describe(self) -> dict:
         """What the constraint layer derived, as plain data (for ``nhplan inspect``)."""
-        return {"kind": self.kind, "n": self.n, "m": self.m, "r": self.r,
-                "states": list(self.state_names), "controls": list(self.control_names),
-                "outputs": list(self.output_names), "urdf": str(self.robot.path)}
+        return {
+            "kind": self.kind,
+            "n": self.n,
+            "m": self.m,
+            "r": self.r,
+            "states": list(self.state_names),
+            "controls": list(self.control_names),
+            "outputs": list(self.output_names),
+            "urdf": str(self.robot.path),
+        }
