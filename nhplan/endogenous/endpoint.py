@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import InputError
+from ._fast import fast_rollout
 from .basis import Basis
 from .results import Trajectory
 
@@ -234,6 +235,15 @@ class EndogenousSpace:
         w[0] = w[-1] = 0.5 * self.h
         self.weights = w
         self._wp = self._p_nodes * w[:, None]
+        # p_k p_k^T on the nodes, (K, sp^2): the metric is then one small matrix product
+        self._pp = (self._p_nodes[:, :, None] * self._p_nodes[:, None, :]).reshape(N + 1, -1)
+        # the compiled rollout when the system has a kernel (numba), else the NumPy one
+        spec = system.numba_kernel() if hasattr(system, "numba_kernel") else None
+        if spec is not None and spec[0] is not None:
+            self._rollout, self._rollout_arg = fast_rollout, spec
+        else:
+            self._rollout, self._rollout_arg = _rollout, system
+        self.compiled = self._rollout is fast_rollout
 
     # -- inputs -----------------------------------------------------------------------------
     def check_lam(self, lam, name: str = "lam") -> np.ndarray:
@@ -266,8 +276,9 @@ class EndogenousSpace:
         u_nodes = self.basis.controls(self._p_nodes, lam, m)
         u_mid = self.basis.controls(self._p_mid, lam, m)
         with_sens = jacobian or sensitivities
-        Q, S_T, S_all = _rollout(
-            self.system,
+        rollout = self._rollout
+        Q, S_T, S_all = rollout(
+            self._rollout_arg,
             self.q0,
             self.h,
             u_nodes,
@@ -290,11 +301,11 @@ class EndogenousSpace:
             Fs = np.asarray(system.F_batch(Q), dtype=float)
         else:
             Fs = np.stack([np.asarray(system.F(q), dtype=float) for q in Q])
-        sp = self.basis.s_per_input
+        sp, m = self.basis.s_per_input, self.m
         # R[(a, i), (b, j)] = sum_k w_k F_k[a, b] p_k[i] p_k[j]
-        X = Fs[:, :, :, None] * self._wp[:, None, None, :]  # (K, m, m, sp)
-        R4 = np.tensordot(X, self._p_nodes, axes=([0], [0]))  # (m, m, sp, sp): [a, b, i, j]
-        R = R4.transpose(0, 2, 1, 3).reshape(self.m * sp, self.m * sp)
+        Fw = (Fs * self.weights[:, None, None]).reshape(Fs.shape[0], m * m)
+        R4 = (Fw.T @ self._pp).reshape(m, m, sp, sp)  # [a, b, i, j]
+        R = R4.transpose(0, 2, 1, 3).reshape(m * sp, m * sp)
         return 0.5 * (R + R.T)
 
     # -- convenience (SPEC sec. 2) ----------------------------------------------------------

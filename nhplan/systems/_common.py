@@ -400,7 +400,7 @@ class BatchF:
         Q = np.atleast_2d(np.asarray(Q, dtype=float))
         if self._M_const is not None:
             V = self.pin_velocity_map_batch(Q)
-            F = np.einsum("nim,ij,njk->nmk", V, self._M_const, V, optimize=True)
+            F = np.swapaxes(V, 1, 2) @ (self._M_const @ V)
         else:
             F = np.empty((Q.shape[0], self.m, self.m))
             for i, q in enumerate(Q):

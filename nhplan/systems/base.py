@@ -101,6 +101,11 @@ class System(ABC):
         F = V.T @ M @ V
         return 0.5 * (F + F.T)
 
+    def numba_kernel(self):
+        """``(kernel, params)`` of :mod:`nhplan.systems.kernels` for the compiled rollout, or
+        None when the kind has none (the solver then uses its NumPy path)."""
+        return None
+
     def kinetic_energy(self, q: np.ndarray, u: np.ndarray) -> float:
         """Kinetic energy ``1/2 u^T F(q) u`` [J]."""
         return 0.5 * float(u @ self.F(q) @ u)

@@ -201,6 +201,14 @@ class Car(BatchF, System):
         return V
 
     # -- report ---------------------------------------------------------------------------
+    def numba_kernel(self):
+        """The compiled kinematics of this kind (see :mod:`nhplan.systems.kernels`)."""
+        from . import kernels
+
+        return (
+            None if kernels.car is None else (kernels.car, np.array([self.wheelbase], dtype=float))
+        )
+
     def describe(self, q0=None) -> dict:
         q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
         out = super().describe()

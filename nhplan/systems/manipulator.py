@@ -149,6 +149,12 @@ class Manipulator(BatchF, System):
         return np.array(acc.linear[: self._dims])
 
     # -- report ---------------------------------------------------------------------------
+    def numba_kernel(self):
+        """The compiled kinematics of this kind (see :mod:`nhplan.systems.kernels`)."""
+        from . import kernels
+
+        return None if kernels.identity is None else (kernels.identity, np.array([], dtype=float))
+
     def describe(self, q0=None) -> dict:
         q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
         out = super().describe()

@@ -164,6 +164,16 @@ class MobileManipulator(BatchF, System):
         return C
 
     # -- report ---------------------------------------------------------------------------
+    def numba_kernel(self):
+        """The compiled kinematics of this kind (see :mod:`nhplan.systems.kernels`)."""
+        from . import kernels
+
+        return (
+            None
+            if kernels.unicycle_chain is None
+            else (kernels.unicycle_chain, np.array([], dtype=float))
+        )
+
     def describe(self, q0=None) -> dict:
         q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
         out = super().describe()

@@ -188,6 +188,14 @@ class RollingBall(BatchF, System):
         return self.pin_velocity_map_batch(np.asarray(q, float)[None, :])[0]
 
     # -- report ---------------------------------------------------------------------------
+    def numba_kernel(self):
+        """The compiled kinematics of this kind (see :mod:`nhplan.systems.kernels`)."""
+        from . import kernels
+
+        return (
+            None if kernels.ball is None else (kernels.ball, np.array([self.radius], dtype=float))
+        )
+
     def describe(self, q0=None) -> dict:
         q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
         out = super().describe()

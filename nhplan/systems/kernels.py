@@ -1,0 +1,123 @@
+r"""Compiled (numba) kinematics kernels of the constraint kinds, for the fast rollout.
+
+Each kernel has the signature ``kernel(q, u, prm, f, A, G)`` and writes, for the state ``q``
+and control ``u`` of its kind,
+
+* ``f = G(q) u``   (``(n,)``),
+* ``A = d(G(q) u)/dq``   (``(n, n)``, eq. (6)),
+* ``G = G(q)``   (``(n, m)``),
+
+with the kind's constants in the float array ``prm``. They are the same closed forms as the
+kinds' NumPy methods (``G``, ``dGu_dq``), which stay the reference: the test suite checks each
+kernel against them at random states to 1e-14.
+
+numba is used because the RK4 recursion with sensitivities is inherently sequential (800
+small stage evaluations for 200 steps): as Python calls it costs milliseconds, compiled it
+costs about a tenth of one (measured in ``scripts/bench.py``). Without numba importable,
+:data:`AVAILABLE` is False and the solver falls back to its NumPy path.
+"""
+
+from __future__ import annotations
+
+import math
+
+try:  # pragma: no cover - exercised when numba is installed (it is a dependency)
+    import numba
+
+    AVAILABLE = True
+except ImportError:  # pragma: no cover
+    numba = None
+    AVAILABLE = False
+
+
+def _jit(fn):
+    if not AVAILABLE:
+        return None
+    return numba.njit(cache=True, nogil=True)(fn)
+
+
+def _unicycle_chain(q, u, prm, f, A, G):
+    # q = (x, y, theta, z...), u = (v, omega, w...): differential-drive base with a tail of
+    # holonomic joints (mobile manipulator); G = blockdiag(G_unicycle, I).
+    n = q.shape[0]
+    m = u.shape[0]
+    c = math.cos(q[2])
+    s = math.sin(q[2])
+    G[:, :] = 0.0
+    A[:, :] = 0.0
+    G[0, 0] = c
+    G[1, 0] = s
+    G[2, 1] = 1.0
+    f[0] = c * u[0]
+    f[1] = s * u[0]
+    f[2] = u[1]
+    for i in range(3, n):
+        G[i, i - 1] = 1.0
+        f[i] = u[i - 1] if i - 1 < m else 0.0
+    A[0, 2] = -s * u[0]
+    A[1, 2] = c * u[0]
+
+
+def _car(q, u, prm, f, A, G):
+    # kinematic bicycle: q = (x, y, theta, delta), u = (v, delta_dot), prm = (wheelbase,)
+    L = prm[0]
+    c = math.cos(q[2])
+    s = math.sin(q[2])
+    cd = math.cos(q[3])
+    td = math.tan(q[3])
+    G[:, :] = 0.0
+    A[:, :] = 0.0
+    G[0, 0] = c
+    G[1, 0] = s
+    G[2, 0] = td / L
+    G[3, 1] = 1.0
+    f[0] = c * u[0]
+    f[1] = s * u[0]
+    f[2] = td / L * u[0]
+    f[3] = u[1]
+    A[0, 2] = -s * u[0]
+    A[1, 2] = c * u[0]
+    A[2, 3] = u[0] / (L * cd * cd)
+
+
+def _ball(q, u, prm, f, A, G):
+    # the paper's rolling ball, sec. 5.2: q = (x, y, phi, theta, psi), prm = (radius,)
+    R = prm[0]
+    s4 = math.sin(q[3])
+    c4 = math.cos(q[3])
+    s5 = math.sin(q[4])
+    c5 = math.cos(q[4])
+    G[0, 0] = R * s4 * s5
+    G[0, 1] = R * c5
+    G[1, 0] = -R * s4 * c5
+    G[1, 1] = R * s5
+    G[2, 0] = 1.0
+    G[2, 1] = 0.0
+    G[3, 0] = 0.0
+    G[3, 1] = 1.0
+    G[4, 0] = -c4
+    G[4, 1] = 0.0
+    for i in range(5):
+        f[i] = G[i, 0] * u[0] + G[i, 1] * u[1]
+    A[:, :] = 0.0
+    A[0, 3] = R * c4 * s5 * u[0]
+    A[0, 4] = R * s4 * c5 * u[0] - R * s5 * u[1]
+    A[1, 3] = -R * c4 * c5 * u[0]
+    A[1, 4] = R * s4 * s5 * u[0] + R * c5 * u[1]
+    A[4, 3] = s4 * u[0]
+
+
+def _identity(q, u, prm, f, A, G):
+    # holonomic: G = I, A = 0
+    n = q.shape[0]
+    G[:, :] = 0.0
+    A[:, :] = 0.0
+    for i in range(n):
+        G[i, i] = 1.0
+        f[i] = u[i]
+
+
+unicycle_chain = _jit(_unicycle_chain)
+car = _jit(_car)
+ball = _jit(_ball)
+identity = _jit(_identity)
