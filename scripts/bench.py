@@ -1,0 +1,440 @@
+#!/usr/bin/env python
+r"""nhplan benchmark: the paper's ball and a Pioneer point-to-point plan, side by side with
+a plain-NumPy baseline and CasADi + IPOPT, plus scaling and batch throughput.
+
+Everything is timed in this one process (ratios, never absolute thresholds), as the median of
+several runs with ``time.perf_counter``. Compilation (numba) and CasADi's graph construction are
+warmed up / reported apart, never mixed into solve times.
+
+Usage::
+
+    python scripts/bench.py [--out bench.json] [--repeats 5] [--quick]
+                            [--no-casadi] [--no-batch] [--no-scaling]
+
+What it measures:
+
+* nhplan ``mode="fixed"`` (``gamma = 0.02``, the paper's iteration) and ``mode="adaptive"``,
+  both inverses: wall time, Jacobian evaluations, final error;
+* the plain baseline: the same discrete rollout and exact sensitivities written the obvious way
+  (a Python loop of NumPy calls per RK4 stage, ``F`` point by point), one evaluation and one
+  adaptive DC plan with it;
+* CasADi + IPOPT: single shooting over the same coefficients on the same RK4 grid, minimising
+  :math:`\int u^T F(q) u\,dt` (trapezoid on the nodes, as nhplan's metric) subject to
+  ``k(q(T)) = y_d``, from the same ``lambda0``; setup (graph + NLP construction) and solve apart;
+* scaling of one endpoint + Jacobian + metric evaluation in ``steps`` and in ``s``, with fitted
+  exponents;
+* batch throughput of ``nhplan batch configs/batch_ball_goals.yaml`` with 1 and 2 workers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+import nhplan  # noqa: E402
+from nhplan.endogenous.endpoint import EndogenousSpace, Evaluation  # noqa: E402
+
+PI = np.pi
+
+
+# -- the cases ---------------------------------------------------------------------------------
+def ball_case(steps=200, harmonics=3):
+    system = nhplan.load_system(ROOT / "urdf/rolling_ball.urdf", kind="rolling_ball")
+    q0 = [0, 0, 0, PI / 4, PI / 2]
+    basis = nhplan.TrigonometricBasis(harmonics=harmonics)
+    space = nhplan.EndogenousSpace(system, q0, horizon=5.0, basis=basis, steps=steps)
+    lam0 = np.zeros(space.s)
+    lam0[0] = 5.0
+    lam0[space.s // 2] = 0.1
+    return dict(name="ball", system=system, space=space, lam0=lam0, goal=[1.0, 0.0, -PI / 2])
+
+
+def pioneer_case(steps=200):
+    system = nhplan.load_system(ROOT / "urdf/pioneer2dx.urdf", kind="differential_drive")
+    basis = nhplan.TrigonometricBasis(harmonics=2)
+    space = nhplan.EndogenousSpace(system, [0, 0, 0], horizon=5.0, basis=basis, steps=steps)
+    lam0 = np.zeros(space.s)
+    lam0[0] = 0.2
+    lam0[space.s // 2 + 1] = 0.1
+    return dict(name="pioneer", system=system, space=space, lam0=lam0, goal=[1.0, 1.0, PI / 2])
+
+
+# -- the plain baseline ------------------------------------------------------------------------
+class PlainSpace(EndogenousSpace):
+    """The same discrete endpoint map, Jacobian and metric, written the obvious way.
+
+    A Python loop over the steps, and in it one NumPy call per RK4 stage for ``G``, ``A`` and
+    the sensitivity; ``F`` point by point through the system. No batching, no compiled kernel.
+    """
+
+    def evaluate(self, lam, jacobian=True, metric=False, sensitivities=False):
+        lam = self.check_lam(lam)
+        sy, h, m = self.system, self.h, self.m
+        sp = self.basis.s_per_input
+        P_nodes = [np.kron(np.eye(m), p[None, :]) for p in self._p_nodes]  # (m, s) each
+        P_mid = [np.kron(np.eye(m), p[None, :]) for p in self._p_mid]
+        q = self.q0.copy()
+        S = np.zeros((self.n, m * sp))
+        Q = [q.copy()]
+        for k in range(self.steps):
+            Ps = (P_nodes[k], P_mid[k], P_mid[k], P_nodes[k + 1])
+            cs = (0.0, 0.5 * h, 0.5 * h, h)
+            ks, dks = [], []
+            for i in range(4):
+                qi = q if i == 0 else q + cs[i] * ks[-1]
+                Si = S if i == 0 else S + cs[i] * dks[-1]
+                ui = Ps[i] @ lam
+                ks.append(sy.G(qi) @ ui)
+                dks.append(sy.dGu_dq(qi, ui) @ Si + sy.G(qi) @ Ps[i])
+            q = q + h / 6 * (ks[0] + 2 * ks[1] + 2 * ks[2] + ks[3])
+            S = S + h / 6 * (dks[0] + 2 * dks[1] + 2 * dks[2] + dks[3])
+            Q.append(q.copy())
+        Q = np.array(Q)
+        y = sy.k(Q[-1])
+        J = sy.C(Q[-1]) @ S
+        R = None
+        if metric:
+            R = np.zeros((m * sp, m * sp))
+            for w, Pk, qk in zip(self.weights, P_nodes, Q, strict=True):
+                R += w * Pk.T @ sy.F(qk) @ Pk
+        u = np.array([Pk @ lam for Pk in P_nodes])
+        return Evaluation(lam=lam, y=y, J=J, R=R, q=Q, u=u, S=None)
+
+
+# -- CasADi + IPOPT ----------------------------------------------------------------------------
+def casadi_solve(case):
+    """Single shooting with IPOPT over the same coefficients and RK4 grid; returns timings."""
+    import casadi as ca
+
+    space, system = case["space"], case["system"]
+    name = case["name"]
+    t_setup = time.perf_counter()
+    if name == "ball":
+        Rr = float(system.radius)
+        c = float(system.F(np.array([0, 0, 0, PI / 2, 0]))[1, 1])  # I + m R^2 from Pinocchio
+
+        def f(q, u):
+            s4, c4, s5, c5 = ca.sin(q[3]), ca.cos(q[3]), ca.sin(q[4]), ca.cos(q[4])
+            return ca.vertcat(
+                Rr * s4 * s5 * u[0] + Rr * c5 * u[1],
+                -Rr * s4 * c5 * u[0] + Rr * s5 * u[1],
+                u[0],
+                u[1],
+                -c4 * u[0],
+            )
+
+        def Fq(q):
+            return c * ca.diag(ca.vertcat(ca.sin(q[3]) ** 2, 1))
+
+        def k(q):
+            return ca.vertcat(q[0], q[1], q[4])
+    else:
+        Fc = ca.DM(system.F(np.zeros(3)))  # constant for the Pioneer (checked below)
+
+        def f(q, u):
+            return ca.vertcat(ca.cos(q[2]) * u[0], ca.sin(q[2]) * u[0], u[1])
+
+        def Fq(q):
+            return Fc
+
+        def k(q):
+            return q
+
+    # guard: the symbolic model is the system's own
+    rng = np.random.default_rng(0)
+    for _ in range(3):
+        qq = rng.uniform(-1, 1, space.n)
+        uu = rng.uniform(-1, 1, space.m)
+        fx = np.array(ca.Function("f", [], [f(ca.DM(qq), ca.DM(uu))])()["o0"]).ravel()
+        assert np.allclose(fx, system.G(qq) @ uu, atol=1e-12), "CasADi model differs"
+        Fx = np.array(ca.Function("F", [], [Fq(ca.DM(qq))])()["o0"])
+        assert np.allclose(Fx, system.F(qq), atol=1e-12), "CasADi metric differs"
+
+    s, m, sp = space.s, space.m, space.basis.s_per_input
+    lam = ca.SX.sym("lam", s)
+    L = ca.reshape(lam, sp, m)  # column j = block of input j
+    h = space.h
+    Pn, Pm = space._p_nodes, space._p_mid
+
+    def u_at(P, i):
+        return ca.mtimes(L.T, ca.DM(P[i]))
+
+    q = ca.DM(space.q0)
+    w = space.weights
+    cost = 0
+    for i in range(space.steps):
+        ua, um, ub = u_at(Pn, i), u_at(Pm, i), u_at(Pn, i + 1)
+        cost += w[i] * ca.mtimes([ua.T, Fq(q), ua])
+        k1 = f(q, ua)
+        k2 = f(q + h / 2 * k1, um)
+        k3 = f(q + h / 2 * k2, um)
+        k4 = f(q + h * k3, ub)
+        q = q + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    cost += w[-1] * ca.mtimes([ub.T, Fq(q), ub])
+    g = k(q)
+    opts = {"ipopt.print_level": 0, "print_time": 0, "ipopt.sb": "yes"}
+    solver = ca.nlpsol("S", "ipopt", {"x": lam, "f": cost, "g": g}, opts)
+    endpoint = ca.Function("K", [lam], [g])
+    setup = time.perf_counter() - t_setup
+    goal = np.asarray(case["goal"], float)
+
+    def solve():
+        t0 = time.perf_counter()
+        sol = solver(x0=case["lam0"], lbg=goal, ubg=goal)
+        dt = time.perf_counter() - t0
+        return dt, sol
+
+    return setup, solve, solver, endpoint, goal
+
+
+# -- helpers -----------------------------------------------------------------------------------
+def median_time(fn, repeats):
+    times, out = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times)), out
+
+
+def fit_exponent(xs, ts):
+    slope, _ = np.polyfit(np.log(xs), np.log(ts), 1)
+    return float(slope)
+
+
+def eval_time(space, lam, repeats):
+    space.evaluate(lam, jacobian=True, metric=True)  # warm-up (compiles kernels)
+    n_inner = 5
+    t, _ = median_time(
+        lambda: [space.evaluate(lam, jacobian=True, metric=True) for _ in range(n_inner)], repeats
+    )
+    return t / n_inner
+
+
+def machine():
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "platform": platform.platform(),
+    }
+
+
+# -- main --------------------------------------------------------------------------------------
+def bench_case(case, repeats, casadi, log):
+    space, lam0, goal = case["space"], case["lam0"], case["goal"]
+    rows = []
+    one_eval = eval_time(space, lam0, repeats)
+    plain = PlainSpace(case["system"], space.q0, space.horizon, space.basis, space.steps)
+    plain_eval = eval_time(plain, lam0, max(1, repeats // 2))
+    log(
+        f"[{case['name']}] one evaluation: nhplan {one_eval * 1e3:.3f} ms, "
+        f"plain {plain_eval * 1e3:.3f} ms ({plain_eval / one_eval:.1f}x)"
+    )
+    for mode in ("fixed", "adaptive"):
+        for inv in ("dc", "pinv"):
+            reps = repeats if mode == "adaptive" else max(1, min(repeats, 3))
+            t, res = median_time(
+                lambda mode=mode, inv=inv: nhplan.plan_motion(
+                    space, lam0, goal, inverse=inv, mode=mode, gamma=0.02, tol=1e-4
+                ),
+                reps,
+            )
+            rows.append(
+                dict(
+                    solver=f"nhplan {mode} {inv}",
+                    time_s=t,
+                    evaluations=res.jacobian_evaluations,
+                    iterations=res.iterations,
+                    error=res.error,
+                    converged=res.converged,
+                )
+            )
+            log(
+                f"[{case['name']}] nhplan {mode:8s} {inv:4s}: {t * 1e3:9.2f} ms, "
+                f"{res.jacobian_evaluations} Jacobians, error {res.error:.2e}"
+            )
+    t, res = median_time(
+        lambda: nhplan.plan_motion(plain, lam0, goal, inverse="dc", mode="adaptive", tol=1e-4), 1
+    )
+    rows.append(
+        dict(
+            solver="plain baseline adaptive dc",
+            time_s=t,
+            evaluations=res.jacobian_evaluations,
+            iterations=res.iterations,
+            error=res.error,
+            converged=res.converged,
+        )
+    )
+    out = dict(
+        one_evaluation_s=one_eval,
+        plain_one_evaluation_s=plain_eval,
+        plain_over_nhplan=plain_eval / one_eval,
+        rows=rows,
+    )
+    if casadi:
+        setup, solve, solver, endpoint, goal_v = casadi_solve(case)
+        solve()  # warm-up
+        t, (dt, sol) = median_time(solve, repeats)
+        t = float(np.median([solve()[0] for _ in range(repeats)]))
+        err = float(np.linalg.norm(np.array(endpoint(sol["x"])).ravel() - goal_v))
+        stats = solver.stats()
+        rows.append(
+            dict(
+                solver="CasADi + IPOPT",
+                time_s=t,
+                setup_s=setup,
+                evaluations=int(stats["iter_count"]),
+                iterations=int(stats["iter_count"]),
+                error=err,
+                converged=bool(stats["success"]),
+            )
+        )
+        log(
+            f"[{case['name']}] CasADi+IPOPT: setup {setup:.2f} s, solve {t * 1e3:.2f} ms, "
+            f"{stats['iter_count']} iterations, error {err:.2e}"
+        )
+        for row in rows:
+            row["ratio_to_casadi_solve"] = row["time_s"] / t
+        out["casadi_solve_s"] = t
+        out["casadi_setup_s"] = setup
+    return out
+
+
+def bench_scaling(repeats, log, quick):
+    steps_list = [100, 200, 400, 800] if quick else [100, 200, 400, 800, 1600]
+    harmonics = [1, 3, 7, 15]  # s = 6, 14, 30, 62
+    t_steps = []
+    for N in steps_list:
+        c = ball_case(steps=N)
+        t_steps.append(eval_time(c["space"], c["lam0"], repeats))
+        log(f"[scaling] steps {N:5d}: {t_steps[-1] * 1e3:.3f} ms")
+    t_s, s_list = [], []
+    for H in harmonics:
+        c = ball_case(steps=200, harmonics=H)
+        s_list.append(c["space"].s)
+        t_s.append(eval_time(c["space"], c["lam0"], repeats))
+        log(f"[scaling] s {s_list[-1]:3d}: {t_s[-1] * 1e3:.3f} ms")
+    out = dict(
+        steps=steps_list,
+        time_vs_steps_s=t_steps,
+        steps_exponent=fit_exponent(steps_list, t_steps),
+        s=s_list,
+        time_vs_s_s=t_s,
+        s_exponent=fit_exponent(s_list, t_s),
+    )
+    log(f"[scaling] exponent in steps {out['steps_exponent']:.2f}, in s {out['s_exponent']:.2f}")
+    return out
+
+
+def bench_batch(log):
+    exe = shutil.which("nhplan")
+    cmd_base = [exe] if exe else [sys.executable, "-m", "nhplan.cli"]
+    out = {}
+    cfg = ROOT / "configs/batch_ball_goals.yaml"
+    for workers in (1, 2):
+        with tempfile.TemporaryDirectory() as d:
+            t0 = time.perf_counter()
+            proc = subprocess.run(
+                [*cmd_base, "batch", str(cfg), "--out", d, "--workers", str(workers), "--quiet"],
+                capture_output=True,
+                text=True,
+            )
+            dt = time.perf_counter() - t0
+            summary = json.loads((Path(d) / "summary.json").read_text())
+            cases = summary["cases"] if isinstance(summary, dict) else summary
+            ncases = len(cases)
+        out[f"workers_{workers}"] = dict(
+            cases=ncases, wall_s=dt, cases_per_s=ncases / dt, exit_code=proc.returncode
+        )
+        log(
+            f"[batch] {workers} worker(s): {ncases} cases in {dt:.1f} s = {ncases / dt:.2f} cases/s"
+        )
+    out["speedup_2_over_1"] = out["workers_2"]["cases_per_s"] / out["workers_1"]["cases_per_s"]
+    log(f"[batch] 2 workers / 1 worker throughput: {out['speedup_2_over_1']:.2f}x")
+    return out
+
+
+def print_table(name, res):
+    print(
+        f"\n{name}: one endpoint+Jacobian+metric evaluation {res['one_evaluation_s'] * 1e3:.3f} ms "
+        f"(plain baseline {res['plain_one_evaluation_s'] * 1e3:.2f} ms, "
+        f"{res['plain_over_nhplan']:.0f}x slower)"
+    )
+    print(
+        f"| {'solver':28s} | {'time [ms]':>10s} | {'Jacobians/iters':>15s} | {'error':>9s} | "
+        f"{'/ CasADi solve':>14s} |"
+    )
+    print(f"|{'-' * 30}|{'-' * 12}|{'-' * 17}|{'-' * 11}|{'-' * 16}|")
+    for row in res["rows"]:
+        ratio = row.get("ratio_to_casadi_solve")
+        ratio_txt = f"{ratio:.3f}" if ratio is not None else "-"
+        print(
+            f"| {row['solver']:28s} | {row['time_s'] * 1e3:10.2f} | {row['evaluations']:15d} | "
+            f"{row['error']:9.2e} | {ratio_txt:>14s} |"
+        )
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", default="bench.json")
+    ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--quick", action="store_true", help="fewer repeats and sizes")
+    ap.add_argument("--no-casadi", action="store_true")
+    ap.add_argument("--no-batch", action="store_true")
+    ap.add_argument("--no-scaling", action="store_true")
+    args = ap.parse_args(argv)
+    repeats = 2 if args.quick else args.repeats
+
+    def log(msg):
+        print(msg, file=sys.stderr, flush=True)
+
+    result = {"machine": machine(), "date": time.strftime("%Y-%m-%d")}
+    for case in (ball_case(), pioneer_case()):
+        result[case["name"]] = bench_case(case, repeats, not args.no_casadi, log)
+    if not args.no_scaling:
+        result["scaling"] = bench_scaling(repeats, log, args.quick)
+    if not args.no_batch:
+        result["batch"] = bench_batch(log)
+    print(f"machine: {result['machine']['cpu']}, {result['machine']['cores']} cores")
+    for name in ("ball", "pioneer"):
+        print_table(name, result[name])
+    if "scaling" in result:
+        sc = result["scaling"]
+        print(f"\nscaling: time ~ steps^{sc['steps_exponent']:.2f}, ~ s^{sc['s_exponent']:.2f}")
+    if "batch" in result:
+        b = result["batch"]
+        print(
+            f"batch: {b['workers_1']['cases_per_s']:.2f} cases/s (1 worker), "
+            f"{b['workers_2']['cases_per_s']:.2f} cases/s (2 workers), "
+            f"{b['speedup_2_over_1']:.2f}x"
+        )
+    Path(args.out).write_text(json.dumps(result, indent=2))
+    print(f"wrote {args.out}")
+
+
+if __name__ == "__main__":
+    main()
