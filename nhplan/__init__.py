@@ -29,6 +29,7 @@ _LAZY = {
     "immobilize": "nhplan.endogenous",
     "PlanResult": "nhplan.endogenous",
     "ImmobilizationResult": "nhplan.endogenous",
+    "Trajectory": "nhplan.endogenous",
 }
 
 __all__ = [
