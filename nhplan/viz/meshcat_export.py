@@ -268,7 +268,7 @@ body {{ margin: 0; }}
   // frame the motion: the scene is z-up inside three.js' y-up world (scene rotated about x)
   var T = MeshCat.THREE;
   viewer.scene.updateMatrixWorld(true);
-  var c = meta.centre, d = 1.2 * meta.extent;
+  var c = meta.centre, d = 0.8 * meta.extent;
   var target = viewer.scene.localToWorld(new T.Vector3(c[0], c[1], 0.0));
   var eye = viewer.scene.localToWorld(new T.Vector3(c[0] + 0.9 * d, c[1] - 1.1 * d, 0.9 * d));
   viewer.camera.position.copy(eye);
@@ -294,7 +294,8 @@ body {{ margin: 0; }}
       viewer.scene.worldToLocal(v);
       return [v.x, v.y, v.z];
     }},
-    childCount: function (path) {{ return node(path).children.length; }}
+    childCount: function (path) {{ return node(path).children.length; }},
+    setVisible: function (path, on) {{ node(path).visible = on; viewer.set_dirty(); }}
   }};
 }})();
 </script>

@@ -1,0 +1,138 @@
+"""The animation page in a real browser: headless Debian Chromium driven by Playwright (no browser
+download), the page opened from disk with every non-file request aborted and recorded."""
+
+from __future__ import annotations
+
+import io
+import os
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+from nhplan.cli import main
+from nhplan.config import load_run, load_system_for
+
+CHROMIUM = "/usr/bin/chromium"
+ARTIFACTS = ROOT / "artifacts"
+
+pytestmark = pytest.mark.browser
+
+if not Path(CHROMIUM).exists():
+    if os.environ.get("NHPLAN_REQUIRE_BROWSER"):
+        raise RuntimeError(f"{CHROMIUM} is missing but NHPLAN_REQUIRE_BROWSER is set")
+    pytest.skip(f"{CHROMIUM} not installed (apt-get install chromium)", allow_module_level=True)
+
+sync_api = pytest.importorskip("playwright.sync_api")
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with sync_api.sync_playwright() as p:
+        b = p.chromium.launch(
+            executable_path=CHROMIUM,
+            args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"],
+        )
+        yield b
+        b.close()
+
+
+def open_page(browser, html: Path):
+    page = browser.new_page(viewport={"width": 900, "height": 650})
+    left: list[str] = []
+    errors: list[str] = []
+
+    def route(r):
+        if r.request.url.startswith("file:"):
+            r.continue_()
+        else:
+            left.append(r.request.url)
+            r.abort()
+
+    page.route("**/*", route)
+    page.on("request", lambda r: None if r.url.startswith("file:") else left.append(r.url))
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(html.as_uri())
+    page.wait_for_function("window.nhplan !== undefined && window.nhplan.loaded > 0", timeout=90000)
+    return page, left, errors
+
+
+def changed_pixels(a: bytes, b: bytes) -> int:
+    from PIL import Image
+
+    x = np.asarray(Image.open(io.BytesIO(a)).convert("RGB"), dtype=int)
+    y = np.asarray(Image.open(io.BytesIO(b)).convert("RGB"), dtype=int)
+    return int(np.count_nonzero(np.abs(x - y).sum(axis=2) > 30))
+
+
+CASES = {
+    "ball_planning": {"steps": 60, "task.max_iterations": 40},
+    "tiago_base_plan": {"steps": 50},
+    "arm3r_immobilization": {"task.duration": 1.0},
+}
+
+
+@pytest.mark.parametrize("stem", sorted(CASES))
+def test_animation_in_chromium(stem, browser, short_run, tmp_path):
+    run = short_run(stem, {**CASES[stem], "output.plots": False})
+    out = tmp_path / "out"
+    assert main(["run", str(run), "--out", str(out), "-q"]) in (0, 1)
+    cfg = load_run(run)
+    system = load_system_for(cfg)
+    html = out / "animation.html"
+    page, left, errors = open_page(browser, html)
+    try:
+        meta = page.evaluate("nhplan.meta")
+        assert meta["labels"] == list(cfg.task.inverse)
+        # WebGL is there and renders: hiding the robots changes many pixels of the screenshot
+        assert page.evaluate(
+            "(() => { const c = document.querySelector('canvas');"
+            " return !!(c.getContext('webgl2') || c.getContext('webgl')); })()"
+        )
+        page.evaluate("nhplan.seek(0)")
+        page.wait_for_timeout(300)
+        shot = page.screenshot()
+        for label in meta["labels"]:
+            page.evaluate(f"nhplan.setVisible({meta['nodes'][label]['robot']!r}, false)")
+        page.wait_for_timeout(300)
+        hidden = page.screenshot()
+        assert changed_pixels(shot, hidden) > 300
+        for label in meta["labels"]:
+            page.evaluate(f"nhplan.setVisible({meta['nodes'][label]['robot']!r}, true)")
+        ARTIFACTS.mkdir(exist_ok=True)
+        (tmp_path / f"{stem}.png").write_bytes(shot)
+        shutil.copy(tmp_path / f"{stem}.png", ARTIFACTS / f"browser_{stem}.png")
+
+        # the scene holds every visual geometry of the URDF, for each motion
+        ngeom = len(system.robot.visual_model.geometryObjects)
+        for label in meta["labels"]:
+            nodes = meta["nodes"][label]["geometries"]
+            assert len(nodes) == ngeom
+            assert all(page.evaluate(f"nhplan.childCount({n!r})") >= 1 for n in nodes)
+        if cfg.robot.system == "rolling_ball":
+            markers = meta["nodes"]["dc"]["markers"]
+            assert page.evaluate(f"nhplan.childCount({markers!r})") == 6
+
+        for label in meta["labels"]:
+            with np.load(out / label / "trajectory.npz") as z:
+                t, q = z["t"], z["q"]
+            assert page.evaluate("nhplan.duration()") == pytest.approx(t[-1] - t[0], abs=1e-6)
+            base = meta["nodes"][label]["base"]
+            if meta["mobile"]:
+                times = [t[0], t[len(t) // 3], 0.5 * (t[7] + t[8]), 0.37 * t[-1], t[-1]]
+                for ti in times:
+                    page.evaluate(f"nhplan.seek({float(ti)!r})")
+                    x, y, _ = page.evaluate(f"nhplan.worldPosition({base!r})")
+                    expected = [np.interp(ti, t, q[:, 0]), np.interp(ti, t, q[:, 1])]
+                    assert [x, y] == pytest.approx(expected, abs=1e-3)
+            else:  # a fixed-base arm: 'base' follows the output frame, check at the samples
+                for i in (0, len(t) // 2, len(t) - 1):
+                    page.evaluate(f"nhplan.seek({float(t[i])!r})")
+                    x, y, _ = page.evaluate(f"nhplan.worldPosition({base!r})")
+                    assert [x, y] == pytest.approx(list(system.k(q[i])[:2]), abs=1e-3)
+        assert errors == []
+        assert left == [], f"requests left the page: {left[:5]}"
+    finally:
+        page.close()
