@@ -67,8 +67,16 @@ class _RecordingWindow:
         self.commands.append(command.lower())
 
 
+def _import_meshcat():
+    """``import meshcat`` without the DeprecationWarning its zmq server module emits."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        import meshcat
+    return meshcat
+
+
 def _viewer():
-    import meshcat
+    meshcat = _import_meshcat()
 
     window = _RecordingWindow()
     return meshcat.Visualizer(window=window), window
@@ -110,6 +118,7 @@ def build_commands(system, motions: list[Motion]) -> tuple[list[dict], dict]:
     Returns:
         ``(commands, meta)``; ``meta`` holds ``duration`` [s], ``labels`` and node paths.
     """
+    _import_meshcat()
     import meshcat.geometry as mg
     import pinocchio as pin
     from meshcat.animation import Animation, AnimationClip
@@ -305,7 +314,7 @@ body {{ margin: 0; }}
 
 
 def _main_js() -> str:
-    import meshcat
+    meshcat = _import_meshcat()
 
     path = Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js"
     return path.read_text(encoding="utf-8")
