@@ -12,20 +12,21 @@ The same discrete map as :func:`nhplan.endogenous.endpoint._rollout` -- RK4 on t
 
 fused in one loop over preallocated arrays. ``G P`` is applied through its block structure
 (``u_j = p(t) . lam_j``), so a stage costs ``O(n^2 s)``. The system's kinematics enter as a
-jitted ``kernel(q, u, prm, f, A, G)`` from :mod:`nhplan.systems.kernels`.
+kind id dispatched by :func:`nhplan.systems.kernels.kinematics`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..systems import kernels as _k
 from ..systems.kernels import AVAILABLE
 
 if AVAILABLE:
     import numba
 
     @numba.njit(cache=True, nogil=True)
-    def rollout_kernel(kernel, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, Q, S_all):
+    def rollout_kernel(kind, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, Q, S_all):
         """Fill ``Q`` ``(N+1, n)`` and, when ``with_sens``, ``S_all`` ``(N+1 or 1, n, s)``.
 
         ``S_all`` with one row keeps only the running sensitivity (the final one on return);
@@ -68,7 +69,7 @@ if AVAILABLE:
                 else:
                     uu = u_mid[k]
                     pp = p_mid[k]
-                kernel(qs, uu, prm, f, A, G)
+                _k.kinematics(kind, qs, uu, prm, f, A, G)
                 for a in range(n):
                     kq[st, a] = f[a]
                 if with_sens:
@@ -106,17 +107,42 @@ if AVAILABLE:
         if with_sens and not keep:
             S_all[0] = S
 
+    @numba.njit(cache=True, nogil=True)
+    def metric_kernel(kind, prm, Q, w, p_nodes, m):
+        r"""``R = sum_k w_k P_k^T F(q_k) P_k`` with ``F`` from ``F_kernel``, ``(m sp, m sp)``."""
+        K = Q.shape[0]
+        sp = p_nodes.shape[1]
+        R = np.zeros((m * sp, m * sp))
+        F = np.empty((m, m))
+        work = np.empty(64)
+        for k in range(K):
+            _k.inertia(kind, Q[k], prm, F, work)
+            p = p_nodes[k]
+            for a in range(m):
+                for b in range(a, m):
+                    c = w[k] * F[a, b]
+                    for i in range(sp):
+                        ci = c * p[i]
+                        for j in range(sp):
+                            R[a * sp + i, b * sp + j] += ci * p[j]
+        for a in range(m):
+            for b in range(a + 1, m):
+                for i in range(sp):
+                    for j in range(sp):
+                        R[b * sp + j, a * sp + i] = R[a * sp + i, b * sp + j]
+        return R
+
 
 def fast_rollout(kernel_spec, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens):
     """Drop-in for ``endpoint._rollout``: returns ``(Q, S_T, S_all)`` the same way."""
-    kernel, prm = kernel_spec
+    kind, prm = kernel_spec
     N = u_mid.shape[0]
     n = q0.shape[0]
     s = u_nodes.shape[1] * p_nodes.shape[1]
     Q = np.empty((N + 1, n))
     S_all = np.empty((N + 1 if keep_sens else 1, n, s if with_sens else 0))
     rollout_kernel(
-        kernel,
+        int(kind),
         np.asarray(prm, dtype=float),
         np.ascontiguousarray(q0, dtype=float),
         float(h),
@@ -133,3 +159,16 @@ def fast_rollout(kernel_spec, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, 
     if keep_sens:
         return Q, S_all[-1].copy(), S_all
     return Q, S_all[0], None
+
+
+def fast_metric(metric_spec, Q, weights, p_nodes, m):
+    """``R`` on the nodes through a compiled ``F`` kernel (see ``numba_metric_kernel``)."""
+    kind, prm = metric_spec
+    return metric_kernel(
+        int(kind),
+        np.asarray(prm, dtype=float),
+        np.ascontiguousarray(Q),
+        np.ascontiguousarray(weights),
+        np.ascontiguousarray(p_nodes),
+        int(m),
+    )

@@ -31,7 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import InputError
-from ._fast import fast_rollout
+from ._fast import fast_metric, fast_rollout
 from .basis import Basis
 from .results import Trajectory
 
@@ -61,8 +61,10 @@ class Evaluation:
     @property
     def finite(self) -> bool:
         """True when every computed array is finite."""
+        # one reduction per array: a sum is finite exactly when every entry is (no overflow
+        # at the magnitudes a rollout can reach without already being non-finite)
         arrays = [self.y, self.q] + [a for a in (self.J, self.R) if a is not None]
-        return all(bool(np.all(np.isfinite(a))) for a in arrays)
+        return all(np.isfinite(a.sum()) or bool(np.all(np.isfinite(a))) for a in arrays)
 
 
 def _rollout(system, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens):
@@ -239,11 +241,13 @@ class EndogenousSpace:
         self._pp = (self._p_nodes[:, :, None] * self._p_nodes[:, None, :]).reshape(N + 1, -1)
         # the compiled rollout when the system has a kernel (numba), else the NumPy one
         spec = system.numba_kernel() if hasattr(system, "numba_kernel") else None
-        if spec is not None and spec[0] is not None:
+        if spec is not None:
             self._rollout, self._rollout_arg = fast_rollout, spec
         else:
             self._rollout, self._rollout_arg = _rollout, system
         self.compiled = self._rollout is fast_rollout
+        mspec = system.numba_metric_kernel() if hasattr(system, "numba_metric_kernel") else None
+        self._metric_spec = mspec
 
     # -- inputs -----------------------------------------------------------------------------
     def check_lam(self, lam, name: str = "lam") -> np.ndarray:
@@ -297,6 +301,8 @@ class EndogenousSpace:
     def metric_from_states(self, Q: np.ndarray) -> np.ndarray:
         r""":math:`\mathscr R = \sum_k w_k P_k^T F(q_k) P_k` (trapezoid) for node states ``Q``."""
         system = self.system
+        if self._metric_spec is not None:
+            return fast_metric(self._metric_spec, Q, self.weights, self._p_nodes, self.m)
         if hasattr(system, "F_batch"):
             Fs = np.asarray(system.F_batch(Q), dtype=float)
         else:

@@ -102,8 +102,13 @@ class System(ABC):
         return 0.5 * (F + F.T)
 
     def numba_kernel(self):
-        """``(kernel, params)`` of :mod:`nhplan.systems.kernels` for the compiled rollout, or
-        None when the kind has none (the solver then uses its NumPy path)."""
+        """``(kind_id, params)`` of :func:`nhplan.systems.kernels.kinematics` for the compiled
+        rollout, or None when the kind has none (the solver then uses its NumPy path)."""
+        return None
+
+    def numba_metric_kernel(self):
+        """``(kind_id, params)`` of :func:`nhplan.systems.kernels.inertia` computing ``F(q)``
+        compiled, or None (the solver then uses ``F_batch``)."""
         return None
 
     def kinetic_energy(self, q: np.ndarray, u: np.ndarray) -> float:

@@ -206,7 +206,9 @@ class Car(BatchF, System):
         from . import kernels
 
         return (
-            None if kernels.car is None else (kernels.car, np.array([self.wheelbase], dtype=float))
+            None
+            if not kernels.AVAILABLE
+            else (kernels.CAR, np.array([self.wheelbase], dtype=float))
         )
 
     def describe(self, q0=None) -> dict:

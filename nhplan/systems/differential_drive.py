@@ -112,10 +112,16 @@ class DifferentialDrive(BatchF, System):
         from . import kernels
 
         return (
-            None
-            if kernels.unicycle_chain is None
-            else (kernels.unicycle_chain, np.array([], dtype=float))
+            None if not kernels.AVAILABLE else (kernels.UNICYCLE_CHAIN, np.array([], dtype=float))
         )
+
+    def numba_metric_kernel(self):
+        """``F`` is constant when Pinocchio's M is (checked at load): pass it as is."""
+        from . import kernels
+
+        if not kernels.AVAILABLE or self._M_const is None:
+            return None
+        return kernels.CONST_F, self.F(np.zeros(self.n)).ravel()
 
     def describe(self, q0=None) -> dict:
         q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)

@@ -153,7 +153,7 @@ class Manipulator(BatchF, System):
         """The compiled kinematics of this kind (see :mod:`nhplan.systems.kernels`)."""
         from . import kernels
 
-        return None if kernels.identity is None else (kernels.identity, np.array([], dtype=float))
+        return None if not kernels.AVAILABLE else (kernels.IDENTITY, np.array([], dtype=float))
 
     def describe(self, q0=None) -> dict:
         q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)

@@ -169,9 +169,7 @@ class MobileManipulator(BatchF, System):
         from . import kernels
 
         return (
-            None
-            if kernels.unicycle_chain is None
-            else (kernels.unicycle_chain, np.array([], dtype=float))
+            None if not kernels.AVAILABLE else (kernels.UNICYCLE_CHAIN, np.array([], dtype=float))
         )
 
     def describe(self, q0=None) -> dict:

@@ -174,14 +174,22 @@ class RollingBall(BatchF, System):
         Q = np.atleast_2d(np.asarray(Q, float))
         R = self.radius
         s4, s5, c5 = np.sin(Q[:, 3]), np.sin(Q[:, 4]), np.cos(Q[:, 4])
-        zero = np.zeros_like(s4)
-        # world angular velocity and centre velocity per unit control, (N, 3, 2)
-        w = np.stack([np.stack([s4 * c5, -s5], -1), np.stack([s4 * s5, c5], -1),
-                      np.stack([zero, zero], -1)], axis=1)  # fmt: skip
-        vc = R * np.stack([w[:, 1], -w[:, 0], w[:, 2] * 0.0], axis=1)
+        # world angular velocity per unit control (N, 3, 2); its vertical part is zero
+        w = np.zeros((Q.shape[0], 3, 2))
+        w[:, 0, 0], w[:, 0, 1] = s4 * c5, -s5
+        w[:, 1, 0], w[:, 1, 1] = s4 * s5, c5
+        # centre velocity (no slip): v = omega x (R e_z) = R (w_y, -w_x, 0)
+        vc = np.zeros_like(w)
+        vc[:, 0], vc[:, 1] = R * w[:, 1], -R * w[:, 0]
         Rt = np.swapaxes(rot_zyz(Q[:, 2], Q[:, 3], Q[:, 4]), 1, 2)
         w_loc = Rt @ w
-        v_loc = Rt @ vc - np.cross(w_loc, self.centre, axisa=1, axisc=1)
+        # body-frame velocity of the root frame origin: v_c - w x c  (c: centre in body frame)
+        cx, cy, cz = self.centre
+        wx, wy, wz = w_loc[:, 0], w_loc[:, 1], w_loc[:, 2]
+        v_loc = Rt @ vc
+        v_loc[:, 0] -= wy * cz - wz * cy
+        v_loc[:, 1] -= wz * cx - wx * cz
+        v_loc[:, 2] -= wx * cy - wy * cx
         return np.concatenate([v_loc, w_loc], axis=1)
 
     def pin_velocity_map(self, q):
@@ -193,8 +201,17 @@ class RollingBall(BatchF, System):
         from . import kernels
 
         return (
-            None if kernels.ball is None else (kernels.ball, np.array([self.radius], dtype=float))
+            None if not kernels.AVAILABLE else (kernels.BALL, np.array([self.radius], dtype=float))
         )
+
+    def numba_metric_kernel(self):
+        """``F`` compiled from Pinocchio's (constant, cached) body mass matrix, or None."""
+        from . import kernels
+
+        if not kernels.AVAILABLE or self._M_const is None:
+            return None
+        prm = np.concatenate([[self.radius], self.centre, self._M_const.ravel()])
+        return kernels.BALL_F, prm
 
     def describe(self, q0=None) -> dict:
         q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
