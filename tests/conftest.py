@@ -18,6 +18,8 @@ SHORT = {
     "arm3r_immobilization": {"task.duration": 1.0},
     "pioneer_plan": {"steps": 60},
     "tiago_base_plan": {"steps": 50},
+    "tiago_reach": {"steps": 40},
+    "car_parallel_park": {"steps": 60, "task.max_iterations": 20},
 }
 
 
