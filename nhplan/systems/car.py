@@ -18,7 +18,16 @@ angle; control ``u = (v, delta')``; output ``y = (x, y, theta)``:
 lateral offset ``y_i`` turns by the Ackermann angle
 :math:`\delta_i = \operatorname{atan2}(L\sin\delta,\ L\cos\delta - y_i \sin\delta)`, so every
 wheel rolls without slipping about one instantaneous centre; all wheel spins and steering
-rates enter ``F = V^T M V`` (eq. (10)) from Pinocchio. Valid for ``|delta| < pi/2``.
+rates enter ``F = V^T M V`` (eq. (10)) from Pinocchio.
+
+The model holds for ``|delta| < pi/2`` only (``tan delta`` is singular at the boundary, and
+beyond it the front wheel points backwards). Outside that domain ``G`` and ``dGu_dq`` are NaN,
+so a rollout that steers across it is non-finite: the planner's adaptive line search then
+backtracks into the domain, its fixed mode stops with "diverged (non-finite rollout)", and
+immobilization reports a singular configuration -- instead of an RK4 step silently jumping over
+the singularity (measured on parallel parking with the DC inverse: without the guard the
+adaptive run ends "singular Jacobian", or converges with ``|delta|`` up to 2.6 rad; with it, it
+converges). The URDF's steering limits are not enforced by the planner.
 """
 
 from __future__ import annotations
@@ -43,6 +52,9 @@ from ._common import (
     yaw_matrix,
 )
 from .base import System
+
+#: the bicycle model's domain is |delta| < pi/2 (see the module docstring)
+_HALF_PI = 0.5 * math.pi
 
 
 @dataclass(frozen=True)
@@ -143,10 +155,14 @@ class Car(BatchF, System):
 
     # -- the control system ---------------------------------------------------------------
     def G(self, q):
+        if not abs(q[3]) < _HALF_PI:
+            return np.full((4, 2), np.nan)
         c, s = math.cos(q[2]), math.sin(q[2])
         return np.array([[c, 0.0], [s, 0.0], [math.tan(q[3]) / self.wheelbase, 0.0], [0.0, 1.0]])
 
     def dGu_dq(self, q, u):
+        if not abs(q[3]) < _HALF_PI:
+            return np.full((4, 4), np.nan)
         c, s = math.cos(q[2]), math.sin(q[2])
         out = np.zeros((4, 4))
         out[0, 2] = -s * u[0]
@@ -161,6 +177,7 @@ class Car(BatchF, System):
         out[:, 0, 2] = -np.sin(Q[:, 2]) * U[:, 0]
         out[:, 1, 2] = np.cos(Q[:, 2]) * U[:, 0]
         out[:, 2, 3] = U[:, 0] / (self.wheelbase * np.cos(Q[:, 3]) ** 2)
+        out[~(np.abs(Q[:, 3]) < _HALF_PI)] = np.nan
         return out
 
     def k(self, q):

@@ -59,8 +59,14 @@ def _unicycle_chain(q, u, prm, f, A, G):
 
 
 def _car(q, u, prm, f, A, G):
-    # kinematic bicycle: q = (x, y, theta, delta), u = (v, delta_dot), prm = (wheelbase,)
+    # kinematic bicycle: q = (x, y, theta, delta), u = (v, delta_dot), prm = (wheelbase,);
+    # outside its domain |delta| < pi/2 everything is NaN (as Car.G / Car.dGu_dq)
     L = prm[0]
+    if not abs(q[3]) < 0.5 * math.pi:
+        G[:, :] = math.nan
+        A[:, :] = math.nan
+        f[:] = math.nan
+        return
     c = math.cos(q[2])
     s = math.sin(q[2])
     cd = math.cos(q[3])
