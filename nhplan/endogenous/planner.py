@@ -16,25 +16,40 @@ Two modes:
   contracts by about ``(1 - gamma)`` per step (``gamma = 0.02``: ~500 steps per 1e-4).
 * ``mode="adaptive"`` -- the same direction field, but the step length is chosen per
   iteration: a Newton step (``gamma = 1``, the largest Euler step of the ODE, exact for a
-  linear ``K``) with a backtracking (Armijo) line search on ``||e||``:
-  :math:`\lambda \leftarrow \lambda - \alpha J^\# e`, ``alpha`` halved from
-  ``min(1, 2 alpha_prev)`` until :math:`\|e_{new}\| \le (1 - 10^{-4}\alpha)\|e\|`.
+  linear ``K``) inside a trust region, with a backtracking line search on ``||e||``:
+  :math:`\lambda \leftarrow \lambda - \alpha J^\# e`, ``alpha`` starting at
+  ``min(1, Delta / ||J^# e||)`` and halved until the trial point is *acceptable*: its rollout,
+  Jacobian and metric are finite, :math:`\|e_{new}\| \le (1 - 10^{-4}\alpha)\|e\|`
+  (Armijo), and its Jacobian and metric are not singular (the factorizations of
+  :mod:`~nhplan.endogenous.inverses` succeed and ``cond(D) <= cond_limit``; with
+  ``damping > 0`` a singular trial point is accepted, the next step is damped). The trust
+  radius ``Delta`` on ``||dlam||`` starts at ``trust_radius * max(1, ||lam0||)`` (relative to
+  the size of the coefficients), doubles after a step that reached it and gave at least half
+  the decrease the linear model predicts (``||e_new|| = (1 - alpha) ||e||``), and becomes the
+  accepted step's length after a backtrack. Why the trust region: on the car
+  (``configs/car_parallel_park.yaml``) the first DC Newton step is 146 times ``||lam0||``
+  and drives the steering angle through ``pi/2`` (``tan`` blows up; 21 rad at ``alpha = 1``),
+  after which the walk stalls at ``cond(D) = 1.9e12``; with the region it converges
+  (200 steps: 82 iterations, 100 evaluations, error 7e-7, ``|delta| < 1.567``), while the
+  paper's ball case still takes 12 (DC) and 7 (pinv) evaluations.
   It was chosen over an error-controlled integration of the theta-ODE by measurement on
   the paper's ball case (200 steps, both inverses): ``solve_ivp`` over ``theta in [0, 10.5]``
   (the error decays like :math:`e^{-\theta}` and 1e-4 needs :math:`\theta \approx 10.5`) used
   122-128 right-hand sides with RK45 (rtol 1e-3), 182-194 with DOP853 (rtol 1e-3) and 74-83
   with RK23 (rtol 1e-2, and the pinv run then missed the tolerance), each an endpoint +
-  Jacobian + metric; the Newton walk with line search converges (quadratically near the
-  goal) in 10-12 evaluations.
+  Jacobian + metric; the Newton walk converges (quadratically near the goal) in 7-12
+  evaluations.
   Every trial point of the line search is a full evaluation (so the accepted one's
-  Jacobian is reused) and is counted in ``jacobian_evaluations``.
+  Jacobian, metric and factorised inverse are reused) and is counted in
+  ``jacobian_evaluations``.
 
 Stops (``converged=False`` with a ``reason``) on: ``max_iterations``, ``time_limit_s``,
 divergence (``||e||`` above ``divergence_factor`` times the initial error, or a non-finite
 evaluation -- the last finite iterate is returned), a singular Jacobian or metric
 (detected by the Cholesky factorizations or ``cond(D) > cond_limit``) unless ``damping > 0``,
 in which case the damped (singularity-robust) step is taken and its damping recorded, and,
-in adaptive mode, a failed line search. Progress is reported only through
+in adaptive mode, a failed line search (the reason counts the rejected trials by cause) or a
+collapsed trust region. Progress is reported only through
 ``callback(iteration, error)``.
 """
 
@@ -79,6 +94,8 @@ def plan_motion(
     record_lam: bool = False,
     divergence_factor: float = 1e3,
     cond_limit: float = DEFAULT_COND_LIMIT,
+    trust_radius: float = 1.0,
+    min_alpha: float = 1e-6,
 ) -> PlanResult:
     r"""Steer ``K(lam)`` to ``goal`` by the continuation method (eq. (23)).
 
@@ -99,6 +116,10 @@ def plan_motion(
         record_lam: keep ``lam`` of every iterate in ``lam_history``.
         divergence_factor: stop when ``||e||`` exceeds this times the initial error.
         cond_limit: ``cond(D)`` above which a configuration counts as singular.
+        trust_radius: adaptive mode: initial trust radius on ``||dlam||`` relative to
+            ``max(1, ||lam0||)``.
+        min_alpha: adaptive mode: the line search gives up below this fraction of the
+            Newton step.
 
     Returns:
         A :class:`~nhplan.endogenous.results.PlanResult`.
@@ -129,6 +150,8 @@ def plan_motion(
     if mode == "fixed" and gamma > 1.0:
         raise InputError(f"plan_motion: gamma: expected 0 < gamma <= 1, found {gamma!r}")
     tol = _positive("tol", tol)
+    trust_radius = _positive("trust_radius", trust_radius)
+    min_alpha = _positive("min_alpha", min_alpha)
     time_limit_s = _positive("time_limit_s", time_limit_s, allow_none=True)
     if (
         isinstance(max_iterations, bool)
@@ -168,7 +191,10 @@ def plan_motion(
     reason = ""
     converged = err < tol
     iterations = 0
-    alpha = 1.0
+    # adaptive mode: trust radius on ||dlam|| (see the module docstring)
+    radius = trust_radius * max(1.0, float(np.linalg.norm(lam)))
+    inv = None  # the inverse at the current point, when a trial already built it
+    rejections: dict[str, int] = {}
 
     while not converged:
         if iterations >= max_iterations:
@@ -178,7 +204,8 @@ def plan_motion(
             reason = f"time limit ({time_limit_s:g} s)"
             break
         e = ev.y - goal
-        inv = right_inverse(ev.J, inverse, ev.R, cond_limit=cond_limit)
+        if inv is None:
+            inv = right_inverse(ev.J, inverse, ev.R, cond_limit=cond_limit)
         diag = inv.diagnostics
         used_damping = 0.0
         if diag.singular:
@@ -196,6 +223,7 @@ def plan_motion(
         else:
             conds.append(diag.condition)
         damps.append(used_damping)
+        inv = None
 
         if mode == "fixed":
             new_lam = lam - gamma * direction
@@ -205,20 +233,49 @@ def plan_motion(
                 break
             new_err = float(np.linalg.norm(new_ev.y - goal))
         else:
-            alpha = min(1.0, 2.0 * alpha)
+            norm_d = float(np.linalg.norm(direction))
+            alpha = 1.0 if norm_d <= radius else radius / norm_d
             accepted = False
-            while alpha >= 1e-6:
+            if not alpha >= min_alpha:
+                reason = (
+                    f"trust region collapsed (radius {radius:.3g} = {alpha:.3g} x the "
+                    f"Newton step {norm_d:.3g})"
+                )
+                break
+            while alpha >= min_alpha:
                 new_lam = lam - alpha * direction
                 new_ev = evaluate(new_lam)
-                if new_ev.finite:
+                why = ""
+                if not new_ev.finite:
+                    why = "non-finite rollout"
+                else:
                     new_err = float(np.linalg.norm(new_ev.y - goal))
-                    if new_err <= (1.0 - 1e-4 * alpha) * err:
-                        accepted = True
-                        break
+                    if not new_err <= (1.0 - 1e-4 * alpha) * err:
+                        why = "no decrease of ||e||"
+                    else:
+                        trial_inv = right_inverse(
+                            new_ev.J, inverse, new_ev.R, cond_limit=cond_limit
+                        )
+                        if trial_inv.diagnostics.singular and damping == 0.0:
+                            why = "singular Jacobian or metric"
+                        else:
+                            inv = trial_inv
+                            accepted = True
+                            break
+                rejections[why] = rejections.get(why, 0) + 1
                 alpha *= 0.5
             if not accepted:
-                reason = "line search failed (no decrease of ||e|| along the step)"
+                tried = ", ".join(f"{k} x{v}" for k, v in sorted(rejections.items()))
+                reason = f"line search failed (every trial step rejected: {tried})"
                 break
+            step = alpha * norm_d
+            if rejections:  # backtracked: the radius becomes the step that was accepted
+                radius = step
+            elif step >= 0.99 * radius and err - new_err >= 0.5 * alpha * err:
+                # the step reached the radius and gave at least half the decrease the linear
+                # model predicts (||e_new|| = (1 - alpha) ||e||): widen the region
+                radius = 2.0 * radius
+            rejections.clear()
 
         lam, ev, err = new_lam, new_ev, new_err
         iterations += 1
