@@ -298,6 +298,10 @@ def load_robot(path: str | os.PathLike, root: str = "fixed") -> Robot:
         problems = "; ".join(str(e) for e in getattr(urdf, "_errors", [])[:5])
         raise ModelError(source, f"invalid URDF: {problems}")
 
+    check_inertials(urdf, source)
+    package_dirs = _package_dirs(file, text)
+    check_meshes(urdf, file, package_dirs, source)
+
     joint = _root_joint(root)
     try:
         if joint is None:
@@ -308,4 +312,145 @@ def load_robot(path: str | os.PathLike, root: str = "fixed") -> Robot:
         raise ModelError(source, f"Pinocchio cannot build the model: {exc}") from exc
     if not sum(inertia.mass for inertia in model.inertias) > 0.0:
         raise ModelError(source, "the model has no mass (no <inertial> elements)")
-    return Robot(file, model, urdf, root, _package_dirs(file, text), source=source)
+    check_bodies(model, urdf, source)
+    return Robot(file, model, urdf, root, package_dirs, source=source)
+
+
+# -- physical validity of the inertias ---------------------------------------------------------
+def check_inertials(urdf, source: str) -> None:
+    r"""Every ``<inertial>`` of the URDF: finite numbers, mass :math:`\ge 0` [kg], no inertia
+    tensor without mass.
+
+    A link may be massless (ROS footprint links, ``<mass value="0"/>`` with a zero tensor)
+    and a light link fixed to another may carry a slightly indefinite tensor (TIAGo's
+    antennas): what matters is each moving body after fixed joints are merged, which
+    :func:`check_bodies` checks.
+
+    Raises:
+        ModelError: naming the file and the link.
+    """
+    for link in urdf.robot.links:
+        inertial = link.inertial
+        if inertial is None:
+            continue
+        mass = inertial.mass
+        where = f"link {link.name!r}: <inertial>"
+        if mass is None or not np.isfinite(mass):
+            raise ModelError(source, f"{where} mass is {mass}; expected a finite number >= 0 [kg]")
+        if mass < 0.0:
+            raise ModelError(source, f"{where} mass is {mass:g} kg; expected a mass >= 0 [kg]")
+        inertia = np.asarray(inertial.inertia if inertial.inertia is not None else 0.0, float)
+        if not np.all(np.isfinite(inertia)):
+            raise ModelError(source, f"{where} inertia has non-finite entries: {inertia.tolist()}")
+        if mass == 0.0 and np.abs(inertia).max(initial=0.0) > 0.0:
+            raise ModelError(
+                source,
+                f"{where} mass is 0 kg but its inertia tensor is not zero; expected a mass > 0 "
+                "for a body with inertia (or a zero tensor for a massless link)",
+            )
+
+
+def check_bodies(model: pin.Model, urdf, source: str) -> None:
+    r"""The bodies that joints move (fixed links merged, as Pinocchio builds them) are
+    physical, so that ``M(q)`` and ``F = G^T M G`` of eq. (10) are positive (semi-)definite:
+
+    * each body's rotational inertia about its centre of mass is positive semi-definite
+      (a negative eigenvalue [kg m^2] is refused, naming the URDF link that carries it);
+    * every joint moves some mass (the links it carries, its subtree, weigh > 0 kg).
+
+    A massless body is allowed when the links it carries have mass (a massless arm base on
+    a planar root, a dummy link between two joints). ``M`` over all of Pinocchio's joints is
+    not required to be definite: a root joint can duplicate an arm joint (the 3R arm on a
+    planar root), and only ``F`` on the system's controls matters.
+
+    Raises:
+        ModelError: naming the file, the link and the joint that moves it.
+    """
+    child = {j.name: j.child for j in urdf.robot.joints}
+    children = {j.child for j in urdf.robot.joints}
+    roots = [link.name for link in urdf.robot.links if link.name not in children]
+
+    def link_of(j: int) -> str:
+        return child.get(model.names[j], roots[0] if roots else "?")
+
+    subtree = [0.0] * model.njoints
+    for j in range(model.njoints - 1, 0, -1):
+        subtree[j] += float(model.inertias[j].mass)
+        subtree[model.parents[j]] += subtree[j]
+    for j in range(1, model.njoints):
+        link = link_of(j)
+        where = f"link {link!r} (the body moved by joint {model.names[j]!r}, fixed links merged)"
+        if not subtree[j] > 0.0:
+            raise ModelError(
+                source,
+                f"{where} and the links it carries have mass 0 kg; expected a moving body with "
+                "mass > 0 [kg] (an <inertial> with a positive <mass>)",
+            )
+        inertia = np.asarray(model.inertias[j].inertia, dtype=float)
+        eig = np.linalg.eigvalsh(0.5 * (inertia + inertia.T))
+        if eig.min() < -1e-12 * max(1.0, float(np.abs(eig).max())):
+            culprits = [
+                f"{n!r} (eigenvalues {np.array2string(e, precision=4)})"
+                for n, e in _merged_tensors(urdf, link)
+                if e.min() < 0.0
+            ]
+            blame = f"; indefinite <inertia> in link {', '.join(culprits)}" if culprits else ""
+            raise ModelError(
+                source,
+                f"{where} has a rotational inertia about its centre of mass that is not "
+                f"positive definite (eigenvalues {np.array2string(eig, precision=4)} kg m^2)"
+                f"{blame}; expected a symmetric positive-definite tensor",
+            )
+
+
+def _merged_tensors(urdf, link: str):
+    """``(name, eigenvalues)`` of the inertia tensors of ``link`` and the links fixed to it."""
+    out, todo = [], [link]
+    while todo:
+        name = todo.pop()
+        element = urdf.link_map.get(name)
+        if element is not None and element.inertial is not None:
+            tensor = np.asarray(element.inertial.inertia, dtype=float)
+            out.append((name, np.linalg.eigvalsh(0.5 * (tensor + tensor.T))))
+        todo += [j.child for j in urdf.robot.joints if j.parent == name and j.type == "fixed"]
+    return out
+
+
+# -- meshes ------------------------------------------------------------------------------------
+def _mesh_file(filename: str, urdf_file: pathlib.Path, package_dirs: list[str]):
+    """The file a URDF mesh name points to, or ``(None, where searched)``."""
+    if filename.startswith("package://"):
+        rest = filename[len("package://") :]
+        package, _, sub = rest.partition("/")
+        candidates = [pathlib.Path(d) / package / sub for d in package_dirs]
+        where = f"package {package!r} searched in {package_dirs}"
+    else:
+        text = filename[len("file://") :] if filename.startswith("file://") else filename
+        path = pathlib.Path(text)
+        candidates = [path if path.is_absolute() else urdf_file.parent / path]
+        where = f"looked for {candidates[0]}"
+    for c in candidates:
+        if c.is_file():
+            return c, ""
+    return None, where
+
+
+def check_meshes(urdf, urdf_file: pathlib.Path, package_dirs: list[str], source: str) -> None:
+    """Every ``<mesh filename=...>`` (visual and collision) resolves to an existing file.
+
+    Raises:
+        ModelError: naming the file, the link and the mesh path that does not resolve.
+    """
+    for link in urdf.robot.links:
+        for kind, group in (("visual", link.visuals), ("collision", link.collisions)):
+            for element in group:
+                mesh = getattr(element.geometry, "mesh", None)
+                if mesh is None or mesh.filename is None:
+                    continue
+                found, where = _mesh_file(str(mesh.filename), urdf_file, package_dirs)
+                if found is None:
+                    raise ModelError(
+                        source,
+                        f"link {link.name!r}: {kind} mesh {mesh.filename!r} does not resolve "
+                        f"to a file ({where})",
+                    )
