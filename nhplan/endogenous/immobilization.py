@@ -30,14 +30,17 @@ rounding); their balance is :math:`\delta \approx \epsilon^{1/3} \approx 10^{-5}
 relative error (below 1e-8 for the Pioneer and the ball). This works for any ``F(q)`` (the
 ball's metric changes with ``lambda``), since ``R`` is recomputed at the shifted points.
 
-Integration: ``scipy.integrate.solve_ivp`` with DOP853 (``rtol = 1e-10``, ``atol = 1e-12``
-by default).
+Integration: scipy's DOP853 (``rtol = 1e-10``, ``atol = 1e-12`` by default), stepped as
+``solve_ivp`` does and sampled from its dense output. When the configuration turns singular
+on the way (a failed factorization or ``cond(D) > cond_limit`` in the right-hand side) or a
+step fails, the integration stops there and the result keeps the samples computed so far,
+with ``completed = False`` and the ``reason`` (never a NaN).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import DOP853
 
 from ..exceptions import InputError
 from .endpoint import EndogenousSpace
@@ -47,6 +50,42 @@ from .results import ImmobilizationResult, Trajectory
 
 class _Singular(Exception):
     pass
+
+
+def _integrate(rhs, t_end, z0, t_eval, rtol, atol, var):
+    """DOP853 from 0 to ``t_end``, sampled at ``t_eval`` (``t_eval[0] = 0``).
+
+    Returns:
+        ``(ts, zs, reason)``: the samples reached (at least the first) and ``""`` when the
+        integration completed, else why and where it stopped.
+    """
+    ts, zs = [float(t_eval[0])], [np.array(z0, dtype=float)]
+    try:
+        solver = DOP853(rhs, 0.0, z0, t_end, rtol=rtol, atol=atol)
+    except _Singular as exc:
+        return np.asarray(ts), np.asarray(zs), f"{exc} at {var} = 0"
+    k = 1
+    while solver.status == "running":
+        try:
+            message = solver.step()
+        except _Singular as exc:
+            return np.asarray(ts), np.asarray(zs), f"{exc} at {var} = {solver.t:.4g}"
+        if solver.status == "failed":
+            where = f"{var} = {solver.t:.4g}"
+            return np.asarray(ts), np.asarray(zs), f"integration failed at {where}: {message}"
+        dense = solver.dense_output()
+        while k < len(t_eval) and t_eval[k] <= solver.t:
+            z = dense(t_eval[k])
+            if not np.all(np.isfinite(z)):
+                return (
+                    np.asarray(ts),
+                    np.asarray(zs),
+                    f"non-finite state at {var} = {t_eval[k]:.4g}",
+                )
+            ts.append(float(t_eval[k]))
+            zs.append(z)
+            k += 1
+    return np.asarray(ts), np.asarray(zs), ""
 
 
 def _check_f0(f0, length, what):
@@ -136,7 +175,9 @@ def immobilize(
         An :class:`~nhplan.endogenous.results.ImmobilizationResult`.
 
     Raises:
-        InputError: invalid arguments, or the configuration became singular on the way.
+        InputError: invalid arguments. A configuration that turns singular on the way is
+            not an error: the result then has ``completed = False``, the ``reason`` and the
+            samples computed up to there.
     """
     if inverse not in INVERSES:
         raise InputError(
@@ -199,20 +240,12 @@ def _immobilize_endogenous(
 
     theta = np.linspace(0.0, theta_end, samples)
     z0 = np.concatenate([lam0, np.zeros(s)])
-    try:
-        sol = solve_ivp(
-            rhs, (0.0, theta_end), z0, method="DOP853", t_eval=theta, rtol=rtol, atol=atol
-        )
-    except _Singular as exc:
-        raise InputError(
-            f"immobilize: the endogenous configuration became singular: {exc}"
-        ) from exc
-    if sol.status != 0 or sol.y.shape[1] != samples or not np.all(np.isfinite(sol.y)):
-        raise InputError(f"immobilize: integration of eq. (46) failed: {sol.message}")
-    lams = sol.y[:s].T.copy()
+    theta, zs, stop = _integrate(rhs, theta_end, z0, theta, rtol, atol, "theta")
+    lams = zs[:, :s].copy()
     ys = np.array([space.endpoint(lam) for lam in lams])
     drift = float(np.max(np.linalg.norm(ys - ys[0], axis=1)))
-    idx = np.unique(np.linspace(0, samples - 1, max(2, int(n_traj))).round().astype(int))
+    n_done = len(theta)
+    idx = np.unique(np.linspace(0, n_done - 1, max(2, int(n_traj))).round().astype(int))
     trajs = tuple(space.rollout(lams[i]) for i in idx)
     return ImmobilizationResult(
         theta=theta,
@@ -222,6 +255,8 @@ def _immobilize_endogenous(
         trajectories=trajs,
         inverse=inverse,
         theta_of_trajectories=theta[idx],
+        completed=not stop,
+        reason=f"stopped: {stop}" if stop else "completed",
     )
 
 
@@ -247,13 +282,8 @@ def _immobilize_holonomic(system, q0, f0, inverse, duration, samples, rtol, atol
 
     t = np.linspace(0.0, duration, samples)
     z0 = np.concatenate([q0, np.zeros(n)])
-    try:
-        sol = solve_ivp(rhs, (0.0, duration), z0, method="DOP853", t_eval=t, rtol=rtol, atol=atol)
-    except _Singular as exc:
-        raise InputError(f"immobilize: the arm became singular: {exc}") from exc
-    if sol.status != 0 or sol.y.shape[1] != samples or not np.all(np.isfinite(sol.y)):
-        raise InputError(f"immobilize: integration of eq. (41) failed: {sol.message}")
-    qs, qds = sol.y[:n].T.copy(), sol.y[n:].T.copy()
+    t, zs, stop = _integrate(rhs, duration, z0, t, rtol, atol, "t")
+    qs, qds = zs[:, :n].copy(), zs[:, n:].copy()
     ys = np.array([np.asarray(system.k(q), dtype=float) for q in qs])
     drift = float(np.max(np.linalg.norm(ys - ys[0], axis=1)))
     return ImmobilizationResult(
@@ -264,4 +294,6 @@ def _immobilize_holonomic(system, q0, f0, inverse, duration, samples, rtol, atol
         trajectories=(Trajectory(t=t, q=qs, u=qds),),
         inverse=inverse,
         theta_of_trajectories=np.array([0.0]),
+        completed=not stop,
+        reason=f"stopped: {stop}" if stop else "completed",
     )

@@ -73,6 +73,11 @@ class ImmobilizationResult:
             few samples (first, last and some between); for a holonomic system, one trajectory
             ``q(t)`` with ``u = q'(t)``.
         inverse: ``"dc"`` or ``"pinv"``.
+        completed: the integration reached ``theta_end`` (``duration``); False when it
+            stopped early (a singular configuration, a failed step), in which case the
+            arrays hold the samples computed up to there (at least ``theta = 0``).
+        reason: ``"completed"``, or why it stopped (``"singular Jacobian (sigma_min = ...)
+            at theta = 0.83"``).
     """
 
     theta: np.ndarray
@@ -82,3 +87,5 @@ class ImmobilizationResult:
     trajectories: tuple[Trajectory, ...]
     inverse: str
     theta_of_trajectories: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    completed: bool = True
+    reason: str = "completed"
