@@ -81,12 +81,16 @@ if AVAILABLE:
                         for a in range(n):
                             for b in range(s):
                                 Ss[a, b] = S[a, b] + c * dk[st - 1, a, b]
+                    # A is sparse for every kind (ball: 5 of 25 entries): skip its zeros,
+                    # keep the contiguous s-loop innermost
                     for a in range(n):
                         for b in range(s):
-                            acc = 0.0
-                            for e in range(n):
-                                acc += A[a, e] * Ss[e, b]
-                            dk[st, a, b] = acc
+                            dk[st, a, b] = 0.0
+                        for e in range(n):
+                            Aae = A[a, e]
+                            if Aae != 0.0:
+                                for b in range(s):
+                                    dk[st, a, b] += Aae * Ss[e, b]
                         for j in range(m):
                             g = G[a, j]
                             if g != 0.0:
