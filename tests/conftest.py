@@ -20,6 +20,7 @@ SHORT = {
     "tiago_base_plan": {"steps": 50},
     "tiago_reach": {"steps": 40},
     "car_parallel_park": {"steps": 60, "task.max_iterations": 20},
+    "tiago_immobilization": {"steps": 40, "task.theta_end": 0.2},
 }
 
 

@@ -17,10 +17,27 @@ kind id dispatched by :func:`nhplan.systems.kernels.kinematics`.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 
 from ..systems import kernels as _k
 from ..systems.kernels import AVAILABLE
+
+
+def _invalidate_stale_cache() -> None:
+    """numba keys this module's on-disk cache on this file's mtime only, but the kernels of
+    ``systems/kernels.py`` are compiled into it: when that file is newer, touch this one so
+    an edited kernel is never served from a stale cache (a no-op for installed packages)."""
+    try:
+        mine, theirs = os.path.getmtime(__file__), os.path.getmtime(_k.__file__)
+        if theirs > mine:
+            os.utime(__file__, None)
+    except OSError:  # read-only install: sources do not change there
+        pass
+
+
+_invalidate_stale_cache()
 
 if AVAILABLE:
     import numba
