@@ -5,7 +5,8 @@ e.g. ``0003_goal=1,0.5,-1.5708``) holding the files of SPEC sec. 4 and ``case.js
 of the summary). A case is written into ``DIR/.tmp/`` and renamed into place only when it is
 complete, so an interrupted batch never leaves a half-written case; the rerun removes the
 leftovers and runs what is missing. Cases already finished (``converged``, ``not_converged``,
-``done``) are skipped unless ``force``; failed ones (``invalid``, ``error``, ``crashed``,
+``done``, ``incomplete`` -- an immobilization stopped at a singular configuration) are skipped
+unless ``force``; failed ones (``invalid``, ``error``, ``crashed``,
 ``timeout``) are run again.
 
 Local execution uses long-lived worker processes, each running one case at a time; when a
@@ -25,6 +26,7 @@ import csv
 import io
 import json
 import logging
+import math
 import multiprocessing as mp
 import os
 import shutil
@@ -54,7 +56,7 @@ FIELDS = (
     "wall_time_s",
     "message",
 )
-DONE_STATUSES = ("converged", "not_converged", "done")
+DONE_STATUSES = ("converged", "not_converged", "done", "incomplete")
 TMP = ".tmp"
 
 
@@ -69,9 +71,23 @@ class Summary:
 # ---------------------------------------------------------------------------------------------
 # One case (runs in a worker)
 # ---------------------------------------------------------------------------------------------
+def json_safe(value):
+    """``value`` with non-finite floats as text (``"nan"``, ``"inf"``), for strict JSON: a
+    case's overrides may hold the very values that make it invalid."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return repr(value)
+    if isinstance(value, dict):
+        return {str(k): json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_safe(v) for v in value]
+    if value is None or isinstance(value, bool | int | float | str):
+        return value
+    return repr(value)
+
+
 def _row(job: dict, **kw) -> dict:
     row = dict.fromkeys(FIELDS)
-    row.update(case=job["name"], index=job["index"], overrides=job["overrides"])
+    row.update(case=job["name"], index=job["index"], overrides=json_safe(job["overrides"]))
     row.update(kw)
     return row
 
@@ -144,10 +160,10 @@ def run_job(job: dict) -> list[dict]:
                     _row(
                         job,
                         inverse=o.inverse,
-                        status="done",
+                        status="done" if o.completed else "incomplete",
                         max_drift=rec["max_drift"],
                         wall_time_s=rec["wall_time_s"],
-                        message="",
+                        message="" if o.completed else o.reason,
                     )
                 )
     write_json(tmp / "case.json", {"rows": rows})

@@ -1,6 +1,7 @@
 """The ``nhplan`` command: ``run``, ``batch``, ``view``, ``inspect`` (SPEC sec. 5).
 
-Exit codes: 0 done (every plan converged), 1 a plan did not converge (or a batch case failed),
+Exit codes: 0 done (every plan converged), 1 a plan did not converge, an immobilization
+stopped early at a singular configuration, or a batch case failed,
 2 bad input (one line on stderr, no traceback), 3 internal error (traceback only with
 ``--debug``), 130 interrupted (Ctrl-C / SIGTERM).
 """
@@ -134,7 +135,13 @@ def _cmd_run(args, rep: _Reporter) -> int:
             if not rec["converged"]:
                 code = EXIT_NOT_CONVERGED
         else:
-            rep.line(f"[{o.inverse}] max drift {rec['max_drift']:.3e}, {rec['wall_time_s']:.2f} s")
+            state = "" if o.completed else f" -- NOT completed ({o.reason})"
+            rep.line(
+                f"[{o.inverse}] max drift {rec['max_drift']:.3e} over theta in "
+                f"[0, {rec['theta'][-1]:.4g}], {rec['wall_time_s']:.2f} s{state}"
+            )
+            if not o.completed:
+                code = EXIT_NOT_CONVERGED
     rep.line(f"wrote {out}")
     return code
 
@@ -170,7 +177,7 @@ def _cmd_batch(args, rep: _Reporter) -> int:
         return EXIT_INTERRUPTED
     return (
         EXIT_OK
-        if all(r["status"] == "converged" or r["status"] == "done" for r in summary.rows)
+        if all(r["status"] in ("converged", "done") for r in summary.rows)
         else EXIT_NOT_CONVERGED
     )
 

@@ -558,7 +558,13 @@ def load_system_for(config: RunConfig):
     if key not in _SYSTEM_CACHE:
         from .systems import load_system
 
-        _SYSTEM_CACHE[key] = load_system(config.robot.urdf, kind=config.robot.system, **opts)
+        try:
+            _SYSTEM_CACHE[key] = load_system(config.robot.urdf, kind=config.robot.system, **opts)
+        except ConfigError as exc:
+            # a robot key of the run (robot.frame, robot.wheels, ...): name the run file
+            if config.source is None or exc.source == config.source:
+                raise
+            raise ConfigError(exc.path, exc.expected, exc.found, source=config.source) from None
     return _SYSTEM_CACHE[key]
 
 

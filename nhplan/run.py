@@ -36,11 +36,16 @@ class Outcome:
     inverse: str
     result: object  # PlanResult | ImmobilizationResult
     record: dict  # the content of result.json
-    reason: str  # why a plan stopped ("converged", "max_iterations (5000)", ...); "" otherwise
+    reason: str  # why it stopped: "converged", "max_iterations (5000)", "completed", ...
 
     @property
     def converged(self) -> bool | None:
         return self.record.get("converged")
+
+    @property
+    def completed(self) -> bool:
+        """An immobilization reached its end (a plan: always True)."""
+        return bool(getattr(self.result, "completed", True))
 
 
 def _finite(x) -> float | None:
@@ -182,7 +187,7 @@ def execute_run(
             reason = str(result.reason)
         else:
             record = immobilization_record(config, result, wall)
-            reason = ""
+            reason = str(getattr(result, "reason", "completed"))
         outcomes.append(Outcome(inverse, result, record, reason))
         write_outcome(out / inverse, config, system, outcomes[-1])
     write_run_files(out, config, system, outcomes)
