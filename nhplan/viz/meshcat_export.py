@@ -196,6 +196,8 @@ def build_commands(system, motions: list[Motion]) -> tuple[list[dict], dict]:
             if marker_node is not None:
                 key(marker_node, float(ti), _homogeneous(data.oMi[1]))
             base_path[i] = Tb[:3, 3]
+            if i == 0 or i == len(t) - 1:  # the robot's own extent frames the camera, too
+                all_points.extend(gdata.oMg[gi].translation.copy() for gi in range(len(geom_nodes)))
         for path, clip in clips.items():
             anim.clips[vis[path].path] = clip
 
@@ -225,7 +227,7 @@ def build_commands(system, motions: list[Motion]) -> tuple[list[dict], dict]:
         meta["duration"] = max(meta["duration"], float(t[-1] - t[0]) if len(t) else 0.0)
 
     # camera framing is done by the page (it knows three.js' frames): centre and extent
-    pts = np.vstack(all_points) if all_points else np.zeros((1, 3))
+    pts = np.vstack([np.atleast_2d(p) for p in all_points]) if all_points else np.zeros((1, 3))
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     meta["centre"] = (0.5 * (lo + hi)).tolist()
     meta["extent"] = max(float(np.max(hi - lo)), 1.0 if mobile else 1.5)
@@ -278,8 +280,9 @@ body {{ margin: 0; }}
   var T = MeshCat.THREE;
   viewer.scene.updateMatrixWorld(true);
   var c = meta.centre, d = 0.8 * meta.extent;
-  var target = viewer.scene.localToWorld(new T.Vector3(c[0], c[1], 0.0));
-  var eye = viewer.scene.localToWorld(new T.Vector3(c[0] + 0.9 * d, c[1] - 1.1 * d, 0.9 * d));
+  var target = viewer.scene.localToWorld(new T.Vector3(c[0], c[1], c[2]));
+  var eye = viewer.scene.localToWorld(
+    new T.Vector3(c[0] + 0.9 * d, c[1] - 1.1 * d, c[2] + 0.9 * d));
   viewer.camera.position.copy(eye);
   viewer.controls.target.copy(target);
   viewer.controls.update();
