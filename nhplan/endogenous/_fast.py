@@ -61,7 +61,6 @@ if AVAILABLE:
         kq = np.empty((4, n))
         dk = np.empty((4, n, s))
         qs = np.empty(n)
-        Ss = np.empty((n, s))
         S = np.zeros((n, s))
         q = q0.copy()
         Q[0] = q
@@ -90,24 +89,21 @@ if AVAILABLE:
                 for a in range(n):
                     kq[st, a] = f[a]
                 if with_sens:
-                    if st == 0:
-                        for a in range(n):
-                            for b in range(s):
-                                Ss[a, b] = S[a, b]
-                    else:
-                        for a in range(n):
-                            for b in range(s):
-                                Ss[a, b] = S[a, b] + c * dk[st - 1, a, b]
-                    # A is sparse for every kind (ball: 5 of 25 entries): skip its zeros,
-                    # keep the contiguous s-loop innermost
+                    # A is sparse for every kind (ball: 5 of 25 entries): skip its zeros, form
+                    # the stage sensitivity S + c dk_{i-1} only where A needs it, and keep the
+                    # contiguous s-loop innermost
                     for a in range(n):
                         for b in range(s):
                             dk[st, a, b] = 0.0
                         for e in range(n):
                             Aae = A[a, e]
                             if Aae != 0.0:
-                                for b in range(s):
-                                    dk[st, a, b] += Aae * Ss[e, b]
+                                if st == 0:
+                                    for b in range(s):
+                                        dk[st, a, b] += Aae * S[e, b]
+                                else:
+                                    for b in range(s):
+                                        dk[st, a, b] += Aae * (S[e, b] + c * dk[st - 1, e, b])
                         for j in range(m):
                             g = G[a, j]
                             if g != 0.0:
