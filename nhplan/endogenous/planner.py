@@ -28,10 +28,12 @@ Two modes:
   the decrease the linear model predicts (``||e_new|| = (1 - alpha) ||e||``), and becomes the
   accepted step's length after a backtrack. Why the trust region: on the car
   (``configs/car_parallel_park.yaml``) the first DC Newton step is 146 times ``||lam0||``
-  and drives the steering angle through ``pi/2`` (``tan`` blows up; 21 rad at ``alpha = 1``),
-  after which the walk stalls at ``cond(D) = 1.9e12``; with the region it converges
-  (200 steps: 82 iterations, 100 evaluations, error 7e-7, ``|delta| < 1.567``), while the
-  paper's ball case still takes 12 (DC) and 7 (pinv) evaluations.
+  and drives the steering angle through ``pi/2`` (21 rad at ``alpha = 1``); before the car
+  returned NaN outside ``|delta| < pi/2`` such trial points were accepted and the walk
+  stalled at ``cond(D) = 1.9e12``. Now a trial outside the domain is rejected as non-finite,
+  and the region saves the trials that would be: 200 steps, DC converges in 82 iterations and
+  100 evaluations with it (error 7e-7, ``|delta| <= 1.566``), 107 and 125 without; the
+  paper's ball case takes 12 (DC) and 7 (pinv) evaluations.
   It was chosen over an error-controlled integration of the theta-ODE by measurement on
   the paper's ball case (200 steps, both inverses): ``solve_ivp`` over ``theta in [0, 10.5]``
   (the error decays like :math:`e^{-\theta}` and 1e-4 needs :math:`\theta \approx 10.5`) used
