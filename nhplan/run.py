@@ -114,7 +114,31 @@ def build_space(config: RunConfig, system):
 
 
 def solve(config: RunConfig, system, inverse: str, progress: Progress | None = None, space=None):
-    """Run the solver for one inverse; returns ``(result, wall_time_s)``."""
+    """Run the solver for one inverse; returns ``(result, wall_time_s)``.
+
+    Raises:
+        ConfigError: ``lambda0`` whose rollout from ``q0`` is not finite (e.g. the car's
+            steering leaves ``|delta| < pi/2``), naming the run file.
+        InputError: any other refusal of the solver, prefixed with the run file.
+    """
+    from .exceptions import ConfigError, InputError
+
+    try:
+        return _solve(config, system, inverse, progress, space)
+    except InputError as exc:
+        if "rollout from lam0 is not finite" in str(exc):
+            raise ConfigError(
+                "lambda0",
+                f"coefficients whose rollout from q0 stays finite ({config.robot.system})",
+                "a non-finite rollout",
+                source=config.source,
+            ) from None
+        if config.source and not str(exc).startswith(config.source):
+            raise InputError(f"{config.source}: {exc}") from None
+        raise
+
+
+def _solve(config: RunConfig, system, inverse: str, progress: Progress | None, space):
     from .endogenous import immobilize, plan_motion
 
     t = config.task

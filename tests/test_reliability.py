@@ -409,3 +409,18 @@ def test_bad_cases_in_a_batch_are_recorded_and_the_others_finish(tmp_path):
     on_disk = json.loads((out / "summary.json").read_text())["rows"]
     assert [r["status"] for r in on_disk] == [r["status"] for r in rows]
     assert not (out / ".tmp").exists()
+
+
+def test_lambda0_whose_rollout_is_not_finite(tmp_path, capsys):
+    """The car's steering leaves |delta| < pi/2 under this lambda0: refused naming the key."""
+    from conftest import CONFIGS, absolute_run
+
+    data = absolute_run(CONFIGS / "car_parallel_park.yaml", {"steps": 60})
+    data["lambda0"] = [0.1, 0, 0, 0, 0, 0, 0, 3.0, 0, 0, 0, 0, 0, 0]
+    run = tmp_path / "car.yaml"
+    run.write_text(yaml.safe_dump(data))
+    load_run(run)  # the schema and the lengths are fine
+    code, err = _cli(["run", str(run), "--out", str(tmp_path / "o"), "-q"], capsys)
+    assert code == 2
+    _one_clear_line(err)
+    assert str(run) in err and "lambda0" in err and "finite" in err
