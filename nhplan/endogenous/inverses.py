@@ -19,9 +19,35 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import LinAlgError, cho_factor, cho_solve
+from scipy.linalg import LinAlgError
+from scipy.linalg.lapack import dpotrf, dpotrs
 
 from ..exceptions import InputError
+
+
+def cho_factor(A, lower=True, check_finite=True):
+    """Lower Cholesky factor of a symmetric positive definite ``A`` by LAPACK ``dpotrf``.
+
+    Same contract as :func:`scipy.linalg.cho_factor` as used here (raises ``ValueError`` on
+    non-finite input, :class:`LinAlgError` when ``A`` is not positive definite), without its
+    per-call wrapper overhead, which dominated the fixed-mode iteration on 14 x 14 metrics.
+    """
+    A = np.asarray(A, dtype=float)
+    if check_finite and not np.isfinite(A.sum()):
+        raise ValueError("array must not contain infs or NaNs")
+    c, info = dpotrf(A, lower=1, clean=0)
+    if info != 0:
+        raise LinAlgError(f"matrix not positive definite (dpotrf info = {info})")
+    return c
+
+
+def cho_solve(c, b):
+    """Solve ``A x = b`` with the factor from :func:`cho_factor` (LAPACK ``dpotrs``)."""
+    x, info = dpotrs(c, np.asarray(b, dtype=float), lower=1)
+    if info != 0:  # pragma: no cover - only on malformed arguments
+        raise LinAlgError(f"dpotrs info = {info}")
+    return x
+
 
 INVERSES = ("dc", "pinv")
 DEFAULT_COND_LIMIT = 1e12
