@@ -365,7 +365,7 @@ def bench_batch(log):
             )
             dt = time.perf_counter() - t0
             summary = json.loads((Path(d) / "summary.json").read_text())
-            cases = summary["cases"] if isinstance(summary, dict) else summary
+            cases = summary["rows"] if isinstance(summary, dict) else summary
             ncases = len(cases)
         out[f"workers_{workers}"] = dict(
             cases=ncases, wall_s=dt, cases_per_s=ncases / dt, exit_code=proc.returncode
