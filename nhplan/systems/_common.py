@@ -409,6 +409,33 @@ class BatchF:
         return 0.5 * (F + np.swapaxes(F, 1, 2))
 
 
+class ConstantVelocityMap:
+    """Mixin for kinds whose ``V(q)`` (``v_pin = V u``) does not depend on ``q``: ``self._V``."""
+
+    _V: np.ndarray
+
+    def pin_velocity_map(self, q):
+        return np.array(self._V)
+
+    def pin_velocity_map_batch(self, Q):
+        return np.broadcast_to(self._V, (np.shape(Q)[0], *self._V.shape))
+
+
+class DrivenWheelPair:
+    """Mixin for kinds driven by a detected wheel pair (``self.wheels``, ``self.base``)."""
+
+    @property
+    def radius(self) -> float:
+        """Radius [m] of the left driven wheel (the right one is in ``describe()``)."""
+        return self.wheels[0].radius
+
+    @property
+    def track(self) -> float:
+        """Distance [m] between the driven wheels' centres (``2 l`` of the paper)."""
+        a, b = (self.base.in_axle(w.centre) for w in self.wheels)
+        return float(np.linalg.norm(a - b))
+
+
 def matrix_list(a: np.ndarray) -> list:
     """JSON-safe nested lists of floats."""
     return np.asarray(a, dtype=float).tolist()

@@ -23,11 +23,19 @@ import math
 import numpy as np
 
 from ..robot import Robot
-from ._common import BatchF, PlanarBase, find_axle, fixed_configuration, matrix_list
+from ._common import (
+    BatchF,
+    ConstantVelocityMap,
+    DrivenWheelPair,
+    PlanarBase,
+    find_axle,
+    fixed_configuration,
+    matrix_list,
+)
 from .base import System
 
 
-class DifferentialDrive(BatchF, System):
+class DifferentialDrive(DrivenWheelPair, ConstantVelocityMap, BatchF, System):
     """A two-wheeled differential-drive base (e.g. Pioneer 2DX, TIAGo's PMB-2)."""
 
     kind = "differential_drive"
@@ -53,18 +61,6 @@ class DifferentialDrive(BatchF, System):
         V.setflags(write=False)
         self._V = V
         self._detect_constant_M()
-
-    # -- geometry read from the file ------------------------------------------------------
-    @property
-    def radius(self) -> float:
-        """Radius [m] of the left driven wheel (the right one is in :meth:`describe`)."""
-        return self.wheels[0].radius
-
-    @property
-    def track(self) -> float:
-        """Distance [m] between the driven wheels' centres (``2 l`` of the paper)."""
-        a, b = (self.base.in_axle(w.centre) for w in self.wheels)
-        return float(np.linalg.norm(a - b))
 
     # -- the control system ---------------------------------------------------------------
     def G(self, q):
@@ -99,12 +95,6 @@ class DifferentialDrive(BatchF, System):
         q_pin = self._q_template.copy()
         q_pin[0:4] = self.base.root_configuration(q[0], q[1], q[2])
         return q_pin
-
-    def pin_velocity_map(self, q):
-        return self._V.copy()
-
-    def pin_velocity_map_batch(self, Q):
-        return np.broadcast_to(self._V, (np.shape(Q)[0], *self._V.shape))
 
     # -- report ---------------------------------------------------------------------------
     def numba_kernel(self):

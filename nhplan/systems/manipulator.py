@@ -20,6 +20,7 @@ from ..exceptions import ConfigError
 from ..robot import Robot
 from ._common import (
     BatchF,
+    ConstantVelocityMap,
     chain_joints,
     fixed_configuration,
     frame_position,
@@ -33,7 +34,7 @@ from ._common import (
 from .base import System
 
 
-class Manipulator(BatchF, System):
+class Manipulator(ConstantVelocityMap, BatchF, System):
     """A fixed-base arm (e.g. the planar 3R arm of paper sec. 5.1)."""
 
     kind = "manipulator"
@@ -56,8 +57,8 @@ class Manipulator(BatchF, System):
         self.joints = resolve_joints(robot, joints, source)
         names = {j.name for j in self.joints}
         self._q_template = fixed_configuration(robot, fixed, source, names)
-        self._T = joint_selection(robot, self.joints)
-        self._T.setflags(write=False)
+        self._V = joint_selection(robot, self.joints)
+        self._V.setflags(write=False)
         self.state_names = tuple(joint_label(j) for j in self.joints)
         self.control_names = tuple(joint_label(j, rate=True) for j in self.joints)
         self.planar = self._is_planar()
@@ -77,7 +78,7 @@ class Manipulator(BatchF, System):
                     self.frame_index,
                     pin.ReferenceFrame.LOCAL_WORLD_ALIGNED,
                 )
-                @ self._T
+                @ self._V
             )
             if np.abs(J[[2, 3, 4]]).max() > 1e-12:
                 return False
@@ -99,7 +100,7 @@ class Manipulator(BatchF, System):
 
     def C(self, q):
         J = frame_position_jacobian(self.robot, self.pin_configuration(q), self.frame_index)
-        return J[: self._dims] @ self._T
+        return J[: self._dims] @ self._V
 
     def constraint_matrix(self, q):
         return np.zeros((0, self.n))
@@ -110,12 +111,6 @@ class Manipulator(BatchF, System):
             set_joint(q_pin, info, value)
         return q_pin
 
-    def pin_velocity_map(self, q):
-        return np.array(self._T)
-
-    def pin_velocity_map_batch(self, Q):
-        return np.broadcast_to(self._T, (np.shape(Q)[0], *self._T.shape))
-
     # -- holonomic extras (eq. (41)) -------------------------------------------------------
     def M(self, q) -> np.ndarray:
         """Inertia matrix ``M(q)`` in joint coordinates (``= F(q)``), ``(n, n)``."""
@@ -123,7 +118,7 @@ class Manipulator(BatchF, System):
 
     def M_dot(self, q, qdot) -> np.ndarray:
         r""":math:`\dot M = C + C^T` along ``qdot`` (Pinocchio's Coriolis matrix), ``(n, n)``."""
-        T = self._T
+        T = self._V
         Cc = pin.computeCoriolisMatrix(
             self.robot.model,
             self.robot.data,
@@ -141,7 +136,7 @@ class Manipulator(BatchF, System):
         r""":math:`\dot J \dot q`: the frame's classical acceleration for zero joint
         acceleration, world axes, ``(r,)``."""
         model, data = self.robot.model, self.robot.data
-        v = self._T @ np.asarray(qdot, float)
+        v = self._V @ np.asarray(qdot, float)
         pin.forwardKinematics(model, data, self.pin_configuration(q), v, np.zeros(model.nv))
         acc = pin.getFrameClassicalAcceleration(
             model, data, self.frame_index, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED

@@ -23,6 +23,8 @@ from ..exceptions import ConfigError
 from ..robot import Robot
 from ._common import (
     BatchF,
+    ConstantVelocityMap,
+    DrivenWheelPair,
     PlanarBase,
     chain_joints,
     find_axle,
@@ -37,7 +39,7 @@ from ._common import (
 from .base import System
 
 
-class MobileManipulator(BatchF, System):
+class MobileManipulator(DrivenWheelPair, ConstantVelocityMap, BatchF, System):
     """Differential-drive base + arm joints from one URDF."""
 
     kind = "mobile_manipulator"
@@ -95,15 +97,6 @@ class MobileManipulator(BatchF, System):
         self._V = V
         self._detect_constant_M()
 
-    @property
-    def radius(self) -> float:
-        return self.wheels[0].radius
-
-    @property
-    def track(self) -> float:
-        a, b = (self.base.in_axle(w.centre) for w in self.wheels)
-        return float(np.linalg.norm(a - b))
-
     # -- the control system ---------------------------------------------------------------
     def G(self, q):
         out = np.eye(self.n, self.m, k=-1)
@@ -137,12 +130,6 @@ class MobileManipulator(BatchF, System):
         for info, value in zip(self.joints, q[3:], strict=True):
             set_joint(q_pin, info, value)
         return q_pin
-
-    def pin_velocity_map(self, q):
-        return np.array(self._V)
-
-    def pin_velocity_map_batch(self, Q):
-        return np.broadcast_to(self._V, (np.shape(Q)[0], *self._V.shape))
 
     def tangent_map(self, q) -> np.ndarray:
         r"""``(nv, n)``: Pinocchio velocity for an arbitrary ``q'`` (wheel angles fixed)."""
