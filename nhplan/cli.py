@@ -142,6 +142,9 @@ def _cmd_run(args, rep: _Reporter) -> int:
             )
             if not o.completed:
                 code = EXIT_NOT_CONVERGED
+    for o in outcomes:
+        for w in o.warnings:
+            rep.line(f"[{o.inverse}] warning: {w}")
     rep.line(f"wrote {out}")
     return code
 

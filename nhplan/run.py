@@ -37,6 +37,8 @@ class Outcome:
     result: object  # PlanResult | ImmobilizationResult
     record: dict  # the content of result.json
     reason: str  # why it stopped: "converged", "max_iterations (5000)", "completed", ...
+    #: where the motion leaves the URDF's joint limits (not enforced by the method), in words
+    warnings: tuple[str, ...] = ()
 
     @property
     def converged(self) -> bool | None:
@@ -212,7 +214,9 @@ def execute_run(
         else:
             record = immobilization_record(config, result, wall)
             reason = str(getattr(result, "reason", "completed"))
-        outcomes.append(Outcome(inverse, result, record, reason))
+        q = np.asarray(main_trajectory(result).q, dtype=float)
+        warnings = tuple(system.limit_violations(q)) if hasattr(system, "limit_violations") else ()
+        outcomes.append(Outcome(inverse, result, record, reason, warnings))
         write_outcome(out / inverse, config, system, outcomes[-1])
     write_run_files(out, config, system, outcomes)
     return outcomes

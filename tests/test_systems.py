@@ -563,3 +563,25 @@ def test_unknown_kind_and_options():
         nhplan.load_system(
             TIAGO, "mobile_manipulator", frame="arm_tool_link", fixed={"arm_1_joint": 0.1}
         )
+
+
+# -- URDF joint limits (reported, not enforced) ------------------------------------------------
+def test_limit_violations_read_the_urdf_limits():
+    car = nhplan.load_system(URDF / "car.urdf", kind="car")
+    Q = np.zeros((3, 4))
+    Q[:, 3] = [0.0, 0.3, 0.6]  # Ackermann: the inner wheel turns more than the bicycle angle
+    inner = max(abs(a) for a in car.steering_angles(0.6))
+    notes = car.limit_violations(Q)
+    assert (inner > 0.7) == bool(notes), (inner, notes)
+    Q[:, 3] = [0.0, 0.2, 0.4]
+    assert car.limit_violations(Q) == []
+    Q[:, 3] = [0.0, -1.2, 0.0]
+    notes = car.limit_violations(Q)
+    assert len(notes) == 2 and all("URDF limits [-0.7, 0.7]" in n for n in notes)
+    arm = nhplan.load_system(URDF / "planar_3r.urdf", kind="manipulator", frame="ee")
+    lo, hi = arm.state_limits()
+    np.testing.assert_allclose(hi, 2 * np.pi)
+    np.testing.assert_allclose(lo, -2 * np.pi)
+    assert arm.limit_violations(np.array([[0.0, 1.0, -1.0], [7.0, 0.0, 0.0]])) == [
+        "joint1 [rad] spans [0, 7], outside the URDF limits [-6.283, 6.283]"
+    ]

@@ -421,6 +421,17 @@ class ConstantVelocityMap:
         return np.broadcast_to(self._V, (np.shape(Q)[0], *self._V.shape))
 
 
+def joint_limits(robot: Robot, joints) -> tuple[np.ndarray, np.ndarray]:
+    """URDF position limits of one-coordinate joints (``+-inf`` for the others)."""
+    lo = np.full(len(joints), -np.inf)
+    hi = np.full(len(joints), np.inf)
+    for i, info in enumerate(joints):
+        if info.nq == 1:
+            lo[i] = robot.model.lowerPositionLimit[info.idx_q]
+            hi[i] = robot.model.upperPositionLimit[info.idx_q]
+    return lo, hi
+
+
 class DrivenWheelPair:
     """Mixin for kinds driven by a detected wheel pair (``self.wheels``, ``self.base``)."""
 

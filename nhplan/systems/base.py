@@ -111,6 +111,25 @@ class System(ABC):
         compiled, or None (the solver then uses ``F_batch``)."""
         return None
 
+    def state_limits(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(lower, upper)`` position limits of the states from the URDF; ``+-inf`` where the
+        file sets none or the state is not a joint (the planner does not enforce them)."""
+        return np.full(self.n, -np.inf), np.full(self.n, np.inf)
+
+    def limit_violations(self, Q: np.ndarray, tol: float = 1e-9) -> list[str]:
+        """Plain-language notes on where the states ``Q`` ``(N, n)`` leave the URDF's limits."""
+        lo, hi = self.state_limits()
+        Q = np.atleast_2d(np.asarray(Q, dtype=float))
+        out = []
+        for i, name in enumerate(self.state_names):
+            qmin, qmax = float(np.min(Q[:, i])), float(np.max(Q[:, i]))
+            if qmin < lo[i] - tol or qmax > hi[i] + tol:
+                out.append(
+                    f"{name} spans [{qmin:.4g}, {qmax:.4g}], outside the URDF limits "
+                    f"[{lo[i]:.4g}, {hi[i]:.4g}]"
+                )
+        return out
+
     def kinetic_energy(self, q: np.ndarray, u: np.ndarray) -> float:
         """Kinetic energy ``1/2 u^T F(q) u`` [J]."""
         return 0.5 * float(u @ self.F(q) @ u)

@@ -153,6 +153,23 @@ class Car(BatchF, System):
         L, s, c = self.wheelbase, math.sin(delta), math.cos(delta)
         return np.array([L * L / ((L * s) ** 2 + (L * c - sw.y * s) ** 2) for sw in self.steered])
 
+    def limit_violations(self, Q, tol: float = 1e-9) -> list[str]:
+        """The steered wheels' Ackermann angles against their steering joints' URDF limits."""
+        out = super().limit_violations(Q, tol)
+        deltas = np.asarray(Q, dtype=float)[:, 3]
+        angles = np.array([self.steering_angles(d) for d in deltas])  # (N, wheels)
+        model = self.robot.model
+        for i, sw in enumerate(self.steered):
+            lo = model.lowerPositionLimit[sw.steer.idx_q]
+            hi = model.upperPositionLimit[sw.steer.idx_q]
+            amin, amax = float(angles[:, i].min()), float(angles[:, i].max())
+            if amin < lo - tol or amax > hi + tol:
+                out.append(
+                    f"{sw.steer.name} spans [{amin:.4g}, {amax:.4g}] rad, outside the URDF "
+                    f"limits [{lo:.4g}, {hi:.4g}]"
+                )
+        return out
+
     # -- the control system ---------------------------------------------------------------
     def G(self, q):
         if not abs(q[3]) < _HALF_PI:

@@ -26,6 +26,7 @@ from ._common import (
     frame_position,
     frame_position_jacobian,
     joint_label,
+    joint_limits,
     joint_selection,
     matrix_list,
     resolve_joints,
@@ -110,6 +111,9 @@ class Manipulator(ConstantVelocityMap, BatchF, System):
         for info, value in zip(self.joints, q, strict=True):
             set_joint(q_pin, info, value)
         return q_pin
+
+    def state_limits(self):
+        return joint_limits(self.robot, self.joints)
 
     # -- holonomic extras (eq. (41)) -------------------------------------------------------
     def M(self, q) -> np.ndarray:

@@ -32,6 +32,7 @@ from ._common import (
     frame_position,
     frame_position_jacobian,
     joint_label,
+    joint_limits,
     matrix_list,
     resolve_joints,
     set_joint,
@@ -130,6 +131,11 @@ class MobileManipulator(DrivenWheelPair, ConstantVelocityMap, BatchF, System):
         for info, value in zip(self.joints, q[3:], strict=True):
             set_joint(q_pin, info, value)
         return q_pin
+
+    def state_limits(self):
+        lo, hi = joint_limits(self.robot, self.joints)
+        inf = np.full(3, np.inf)
+        return np.concatenate([-inf, lo]), np.concatenate([inf, hi])
 
     def tangent_map(self, q) -> np.ndarray:
         r"""``(nv, n)``: Pinocchio velocity for an arbitrary ``q'`` (wheel angles fixed)."""
