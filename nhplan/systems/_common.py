@@ -421,6 +421,36 @@ class ConstantVelocityMap:
         return np.broadcast_to(self._V, (np.shape(Q)[0], *self._V.shape))
 
 
+def ordered_axle(robot: Robot, source: str, kind: str, names: list[str] | None = None):
+    """``(base, left, right)``: the axle of :func:`find_axle`, its :class:`PlanarBase`, and the
+    wheels ordered so that ``left`` is on the base's +y side."""
+    left, right = find_axle(robot, source, kind, names)
+    base = PlanarBase.from_axle(left, right)
+    if base.in_axle(left.centre)[1] < base.in_axle(right.centre)[1]:
+        left, right = right, left
+    return base, left, right
+
+
+class UnicycleKinematics:
+    """Mixin: ``d(G u)/dq`` of a differential-drive base ``(x, y, theta, ...)`` whose other
+    states (arm joints, steering) do not enter ``G`` -- only ``theta`` and ``v = u[0]`` do."""
+
+    def dGu_dq(self, q, u):
+        c, s = math.cos(q[2]), math.sin(q[2])
+        out = np.zeros((self.n, self.n))
+        out[0, 2] = -s * u[0]
+        out[1, 2] = c * u[0]
+        return out
+
+    def dGu_dq_batch(self, Q, U):
+        """:meth:`dGu_dq` at each row of ``Q`` ``(N, n)`` and ``U`` ``(N, m)``: ``(N, n, n)``."""
+        Q, U = np.atleast_2d(Q), np.atleast_2d(U)
+        out = np.zeros((Q.shape[0], self.n, self.n))
+        out[:, 0, 2] = -np.sin(Q[:, 2]) * U[:, 0]
+        out[:, 1, 2] = np.cos(Q[:, 2]) * U[:, 0]
+        return out
+
+
 def joint_limits(robot: Robot, joints) -> tuple[np.ndarray, np.ndarray]:
     """URDF position limits of one-coordinate joints (``+-inf`` for the others)."""
     lo = np.full(len(joints), -np.inf)

@@ -43,10 +43,9 @@ from ._common import (
     _TOL,
     BatchF,
     JointInfo,
-    PlanarBase,
-    find_axle,
     joint_infos,
     matrix_list,
+    ordered_axle,
     set_joint,
     wheel_radius,
     yaw_matrix,
@@ -79,10 +78,7 @@ class Car(BatchF, System):
     def __init__(self, robot: Robot, wheels=None):
         super().__init__(robot)
         source = robot.source
-        left, right = find_axle(robot, source, self.kind, wheels)
-        self.base = PlanarBase.from_axle(left, right)
-        if self.base.in_axle(left.centre)[1] < self.base.in_axle(right.centre)[1]:
-            left, right = right, left
+        self.base, left, right = ordered_axle(robot, source, self.kind, wheels)
         self.rear = (left, right)
         self.steered = self._find_steering(source)
         Ls = [self.base.in_axle(sw.steer.origin)[0] for sw in self.steered]

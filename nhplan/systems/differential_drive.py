@@ -27,15 +27,15 @@ from ._common import (
     BatchF,
     ConstantVelocityMap,
     DrivenWheelPair,
-    PlanarBase,
-    find_axle,
+    UnicycleKinematics,
     fixed_configuration,
     matrix_list,
+    ordered_axle,
 )
 from .base import System
 
 
-class DifferentialDrive(DrivenWheelPair, ConstantVelocityMap, BatchF, System):
+class DifferentialDrive(UnicycleKinematics, DrivenWheelPair, ConstantVelocityMap, BatchF, System):
     """A two-wheeled differential-drive base (e.g. Pioneer 2DX, TIAGo's PMB-2)."""
 
     kind = "differential_drive"
@@ -47,10 +47,7 @@ class DifferentialDrive(DrivenWheelPair, ConstantVelocityMap, BatchF, System):
     def __init__(self, robot: Robot, wheels: list[str] | None = None, fixed: dict | None = None):
         super().__init__(robot)
         source = robot.source
-        left, right = find_axle(robot, source, self.kind, wheels)
-        self.base = PlanarBase.from_axle(left, right)
-        if self.base.in_axle(left.centre)[1] < self.base.in_axle(right.centre)[1]:
-            left, right = right, left
+        self.base, left, right = ordered_axle(robot, source, self.kind, wheels)
         self.wheels = (left, right)
         self._q_template = fixed_configuration(robot, fixed, source, {left.joint, right.joint})
         nv = robot.model.nv
@@ -66,21 +63,6 @@ class DifferentialDrive(DrivenWheelPair, ConstantVelocityMap, BatchF, System):
     def G(self, q):
         c, s = math.cos(q[2]), math.sin(q[2])
         return np.array([[c, 0.0], [s, 0.0], [0.0, 1.0]])
-
-    def dGu_dq(self, q, u):
-        c, s = math.cos(q[2]), math.sin(q[2])
-        out = np.zeros((3, 3))
-        out[0, 2] = -s * u[0]
-        out[1, 2] = c * u[0]
-        return out
-
-    def dGu_dq_batch(self, Q, U):
-        """:meth:`dGu_dq` at each row of ``Q`` ``(N, n)`` and ``U`` ``(N, m)``: ``(N, n, n)``."""
-        Q, U = np.atleast_2d(Q), np.atleast_2d(U)
-        out = np.zeros((Q.shape[0], self.n, self.n))
-        out[:, 0, 2] = -np.sin(Q[:, 2]) * U[:, 0]
-        out[:, 1, 2] = np.cos(Q[:, 2]) * U[:, 0]
-        return out
 
     def k(self, q):
         return np.array(q[:3], dtype=float)

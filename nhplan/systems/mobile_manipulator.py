@@ -25,22 +25,22 @@ from ._common import (
     BatchF,
     ConstantVelocityMap,
     DrivenWheelPair,
-    PlanarBase,
+    UnicycleKinematics,
     chain_joints,
-    find_axle,
     fixed_configuration,
     frame_position,
     frame_position_jacobian,
     joint_label,
     joint_limits,
     matrix_list,
+    ordered_axle,
     resolve_joints,
     set_joint,
 )
 from .base import System
 
 
-class MobileManipulator(DrivenWheelPair, ConstantVelocityMap, BatchF, System):
+class MobileManipulator(UnicycleKinematics, DrivenWheelPair, ConstantVelocityMap, BatchF, System):
     """Differential-drive base + arm joints from one URDF."""
 
     kind = "mobile_manipulator"
@@ -63,10 +63,7 @@ class MobileManipulator(DrivenWheelPair, ConstantVelocityMap, BatchF, System):
             raise ConfigError("robot.heading", "true or false", heading, source)
         self.frame = str(frame)
         self.frame_index = robot.frame_id(self.frame)
-        left, right = find_axle(robot, source, self.kind, wheels)
-        self.base = PlanarBase.from_axle(left, right)
-        if self.base.in_axle(left.centre)[1] < self.base.in_axle(right.centre)[1]:
-            left, right = right, left
+        self.base, left, right = ordered_axle(robot, source, self.kind, wheels)
         self.wheels = (left, right)
         wheel_names = {left.joint, right.joint}
         if joints is None:
@@ -103,21 +100,6 @@ class MobileManipulator(DrivenWheelPair, ConstantVelocityMap, BatchF, System):
         out = np.eye(self.n, self.m, k=-1)
         c, s = math.cos(q[2]), math.sin(q[2])
         out[0, 0], out[1, 0], out[2, 0], out[2, 1] = c, s, 0.0, 1.0
-        return out
-
-    def dGu_dq(self, q, u):
-        c, s = math.cos(q[2]), math.sin(q[2])
-        out = np.zeros((self.n, self.n))
-        out[0, 2] = -s * u[0]
-        out[1, 2] = c * u[0]
-        return out
-
-    def dGu_dq_batch(self, Q, U):
-        """:meth:`dGu_dq` at each row of ``Q`` ``(N, n)`` and ``U`` ``(N, m)``: ``(N, n, n)``."""
-        Q, U = np.atleast_2d(Q), np.atleast_2d(U)
-        out = np.zeros((Q.shape[0], self.n, self.n))
-        out[:, 0, 2] = -np.sin(Q[:, 2]) * U[:, 0]
-        out[:, 1, 2] = np.cos(Q[:, 2]) * U[:, 0]
         return out
 
     def constraint_matrix(self, q):
