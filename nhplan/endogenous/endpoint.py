@@ -177,6 +177,20 @@ def _rollout(system, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens
     return Q, S, S_all
 
 
+def check_positive(source: str, name: str, value, allow_none: bool = False):
+    """``float(value)`` when it is a finite number ``> 0`` (or None when allowed), else
+    :class:`InputError` naming ``source: name``."""
+    if value is None and allow_none:
+        return None
+    try:
+        v = float(value)
+    except (TypeError, ValueError) as exc:
+        raise InputError(f"{source}: {name}: expected a number > 0, found {value!r}") from exc
+    if not np.isfinite(v) or v <= 0.0:
+        raise InputError(f"{source}: {name}: expected a finite number > 0, found {value!r}")
+    return v
+
+
 def _check_vector(name: str, value, length: int, source: str) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float)

@@ -43,7 +43,7 @@ import numpy as np
 from scipy.integrate import DOP853
 
 from ..exceptions import InputError
-from .endpoint import EndogenousSpace
+from .endpoint import EndogenousSpace, check_positive
 from .inverses import INVERSES, RightInverse
 from .results import ImmobilizationResult, Trajectory
 
@@ -212,13 +212,7 @@ def immobilize(
 
 
 def _positive(name, value):
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"immobilize: {name}: expected a number > 0, found {value!r}") from exc
-    if not np.isfinite(v) or v <= 0.0:
-        raise InputError(f"immobilize: {name}: expected a finite number > 0, found {value!r}")
-    return v
+    return check_positive("immobilize", name, value)
 
 
 def _immobilize_endogenous(

@@ -62,7 +62,7 @@ import time
 import numpy as np
 
 from ..exceptions import InputError
-from .endpoint import EndogenousSpace
+from .endpoint import EndogenousSpace, check_positive
 from .inverses import DEFAULT_COND_LIMIT, INVERSES, right_inverse
 from .results import PlanResult
 
@@ -70,15 +70,7 @@ MODES = ("fixed", "adaptive")
 
 
 def _positive(name, value, allow_none=False):
-    if value is None and allow_none:
-        return None
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise InputError(f"plan_motion: {name}: expected a number > 0, found {value!r}") from exc
-    if not np.isfinite(v) or v <= 0.0:
-        raise InputError(f"plan_motion: {name}: expected a finite number > 0, found {value!r}")
-    return v
+    return check_positive("plan_motion", name, value, allow_none)
 
 
 def plan_motion(
