@@ -298,8 +298,9 @@ def bench_case(case, repeats, casadi, log):
     if casadi:
         setup, solve, solver, endpoint, goal_v = casadi_solve(case)
         solve()  # warm-up
-        t, (dt, sol) = median_time(solve, repeats)
-        t = float(np.median([solve()[0] for _ in range(repeats)]))
+        runs = [solve() for _ in range(repeats)]  # IPOPT's own solve time, setup excluded
+        t = float(np.median([dt for dt, _ in runs]))
+        sol = runs[-1][1]
         err = float(np.linalg.norm(np.array(endpoint(sol["x"])).ravel() - goal_v))
         stats = solver.stats()
         rows.append(
