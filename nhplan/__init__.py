@@ -15,6 +15,8 @@ from .exceptions import (
     InputError,
     ModelError,
     NhplanError,
+    OptionError,
+    RolloutError,
 )
 
 __version__ = "0.1.0"
@@ -27,6 +29,10 @@ _LAZY = {
     "TrigonometricBasis": "nhplan.endogenous",
     "plan_motion": "nhplan.endogenous",
     "immobilize": "nhplan.endogenous",
+    "immobilize_endogenous": "nhplan.endogenous",
+    "immobilize_holonomic": "nhplan.endogenous",
+    "PlanOptions": "nhplan.endogenous",
+    "ImmobilizeOptions": "nhplan.endogenous",
     "PlanResult": "nhplan.endogenous",
     "ImmobilizationResult": "nhplan.endogenous",
     "Trajectory": "nhplan.endogenous",
@@ -39,6 +45,8 @@ __all__ = [
     "InputError",
     "ModelError",
     "NhplanError",
+    "OptionError",
+    "RolloutError",
     "__version__",
     *_LAZY,
 ]

@@ -113,7 +113,7 @@ def run_job(job: dict) -> list[dict]:
     ``base_dir``, ``source`` and ``out_dir``.
     """
     from .config import parse_run
-    from .exceptions import NhplanError
+    from .exceptions import ConfigError, NhplanError
     from .run import execute_run
 
     out = Path(job["out_dir"])
@@ -126,7 +126,7 @@ def run_job(job: dict) -> list[dict]:
         config = parse_run(job["data"], source=job["source"], base_dir=job["base_dir"])
         outcomes = execute_run(config, tmp)
     except NhplanError as exc:
-        status = "invalid" if type(exc).__name__ == "ConfigError" else "error"
+        status = "invalid" if isinstance(exc, ConfigError) else "error"
         rows = failure_rows(job, status, " ".join(str(exc).split()), time.perf_counter() - start)
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir(parents=True)

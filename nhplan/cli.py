@@ -116,8 +116,7 @@ def _parser() -> argparse.ArgumentParser:
 
 # ---------------------------------------------------------------------------------------------
 def _cmd_run(args, rep: _Reporter) -> int:
-    from .config import load_run
-    from .run import execute_run
+    from .run import execute_run, load_run
 
     config = load_run(args.config)
     out = Path(args.out) if args.out else Path("out") / config.name

@@ -48,3 +48,28 @@ class ConfigError(NhplanError):
 
 class InputError(NhplanError):
     """An argument to the Python API is invalid (shape, range, non-finite values)."""
+
+
+class OptionError(InputError):
+    """An option of the solver is out of range or of the wrong type.
+
+    ``owner`` is the function the option belongs to (``plan_motion``, ``immobilize``), ``name``
+    the option's field (``gamma``, ``tol``, ...), ``expected`` the range in words and ``found``
+    the value given. The YAML schema turns it into a :class:`ConfigError` naming the key path.
+    """
+
+    def __init__(self, owner: str, name: str, expected: str, found: object):
+        self.owner = owner
+        self.name = name
+        self.expected = expected
+        self.found = found
+        super().__init__(f"{owner}: {name}: expected {expected}, found {found!r}")
+
+
+class RolloutError(InputError):
+    """The rollout from the starting coefficients is not finite (``argument`` names them)."""
+
+    def __init__(self, owner: str, argument: str):
+        self.owner = owner
+        self.argument = argument
+        super().__init__(f"{owner}: {argument}: the rollout from {argument} is not finite")

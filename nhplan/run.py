@@ -5,23 +5,31 @@ r"""Execute one validated run and write its files exactly as SPEC sec. 4.
 atomically; numbers in JSON are always finite (a non-finite value would be written as
 ``null``, and never occurs for a solver result).
 
+Before that, a run is assembled here: :func:`load_run` reads and checks the YAML
+(:mod:`nhplan.config`), loads the system it names (:func:`load_system_for`, cached per
+process) and checks the lengths against it (:func:`check_dimensions`).
+
 Used by ``nhplan run`` and by every case of ``nhplan batch``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import yaml
 
 from .atomic import write_json, write_npz, write_text
-from .config import RunConfig, check_dimensions, load_system_for
+from .config.schema import RunConfig
+from .config.yaml_io import Checker
+from .exceptions import ConfigError, InputError, RolloutError
 
 log = logging.getLogger(__name__)
 
@@ -48,6 +56,80 @@ class Outcome:
     def completed(self) -> bool:
         """An immobilization reached its end (a plan: always True)."""
         return bool(getattr(self.result, "completed", True))
+
+
+# ---------------------------------------------------------------------------------------------
+# Assembling a run: the system (cached per process) and the lengths checked against it
+# ---------------------------------------------------------------------------------------------
+_SYSTEM_CACHE: dict[tuple, Any] = {}
+
+
+def load_system_for(config: RunConfig):
+    """Load (and cache per process) the system a run names.
+
+    Errors of the constraint layer (missing joints, bad URDF, unknown options) pass through as
+    the :class:`~nhplan.exceptions.NhplanError` subclasses the systems raise.
+    """
+    opts = config.robot.options()
+    key = (config.robot.urdf, config.robot.system, repr(sorted(opts.items())))
+    if key not in _SYSTEM_CACHE:
+        from .systems import load_system
+
+        try:
+            _SYSTEM_CACHE[key] = load_system(config.robot.urdf, kind=config.robot.system, **opts)
+        except ConfigError as exc:
+            # a robot key of the run (robot.frame, robot.wheels, ...): name the run file
+            if config.source is None or exc.source == config.source:
+                raise
+            raise ConfigError(exc.path, exc.expected, exc.found, source=config.source) from None
+    return _SYSTEM_CACHE[key]
+
+
+def coefficient_count(config: RunConfig, m: int) -> int:
+    """``s = m (2H + 1)`` for the trigonometric basis (SPEC sec. 1)."""
+    return m * (2 * config.basis.harmonics + 1)
+
+
+def check_dimensions(config: RunConfig, system) -> None:
+    """Phase 2: lengths of ``q0``, ``lambda0``, ``f0`` and ``goal`` against ``n, m, r, s``."""
+    c = Checker(config.source)
+    n, m, r = system.n, system.m, system.r
+    if len(config.q0) != n:
+        raise c.fail("q0", f"{n} numbers (n of {config.robot.system})", f"{len(config.q0)}")
+    if config.holonomic_immobilization:
+        if len(config.task.f0 or ()) != n:
+            raise c.fail("task.f0", f"{n} numbers (n of the manipulator)", len(config.task.f0))
+        return
+    s = coefficient_count(config, m)
+    h = config.basis.harmonics
+    if len(config.lambda0 or ()) != s:
+        raise c.fail(
+            "lambda0", f"{s} numbers (s = m (2H + 1) = {m} x {2 * h + 1})", len(config.lambda0)
+        )
+    if config.task.kind == "plan":
+        if len(config.task.goal or ()) != r:
+            names = ", ".join(getattr(system, "output_names", ()) or ())
+            extra = f": {names}" if names else ""
+            raise c.fail("task.goal", f"{r} numbers (r{extra})", len(config.task.goal))
+    else:
+        if len(config.task.f0 or ()) != s:
+            raise c.fail("task.f0", f"{s} numbers (s = m (2H + 1))", len(config.task.f0))
+
+
+def load_run(path: str | Path, check_system: bool = True) -> RunConfig:
+    """Read, validate and (by default) check a run file against its system.
+
+    Raises:
+        ConfigError: bad YAML, schema or lengths; other :class:`NhplanError` subclasses from
+            loading the robot.
+    """
+    from .config import parse_run, read_yaml
+
+    data = read_yaml(path)
+    config = parse_run(data, source=str(path), base_dir=Path(path).resolve().parent)
+    if check_system:
+        check_dimensions(config, load_system_for(config))
+    return config
 
 
 def _finite(x) -> float | None:
@@ -123,31 +205,37 @@ def solve(config: RunConfig, system, inverse: str, progress: Progress | None = N
             steering leaves ``|delta| < pi/2``), naming the run file.
         InputError: any other refusal of the solver, prefixed with the run file.
     """
-    from .exceptions import ConfigError, InputError
-
     try:
         return _solve(config, system, inverse, progress, space)
-    except InputError as exc:
-        if "rollout from lam0 is not finite" in str(exc):
+    except RolloutError as exc:
+        if exc.argument == "lam0":
             raise ConfigError(
                 "lambda0",
                 f"coefficients whose rollout from q0 stays finite ({config.robot.system})",
                 "a non-finite rollout",
                 source=config.source,
             ) from None
-        if config.source and not str(exc).startswith(config.source):
-            raise InputError(f"{config.source}: {exc}") from None
-        raise
+        raise _with_source(config, exc) from None
+    except InputError as exc:
+        raise _with_source(config, exc) from None
+
+
+def _with_source(config: RunConfig, exc: InputError) -> InputError:
+    """The solver's refusal prefixed with the run file (once)."""
+    if config.source and not str(exc).startswith(config.source):
+        return InputError(f"{config.source}: {exc}")
+    return exc
 
 
 def _solve(config: RunConfig, system, inverse: str, progress: Progress | None, space):
-    from .endogenous import immobilize, plan_motion
+    from .endogenous import immobilize_endogenous, immobilize_holonomic, plan_motion
 
     t = config.task
     start = time.perf_counter()
     if config.holonomic_immobilization:
-        result = immobilize(
-            system, np.asarray(config.q0), np.asarray(t.f0), inverse=inverse, duration=t.duration
+        options = dataclasses.replace(t.options, inverse=inverse)
+        result = immobilize_holonomic(
+            system, np.asarray(config.q0), np.asarray(t.f0), options=options
         )
     else:
         space = space if space is not None else build_space(config, system)
@@ -159,22 +247,13 @@ def _solve(config: RunConfig, system, inverse: str, progress: Progress | None, s
                 def callback(iteration, error, _inv=inverse):
                     progress(_inv, iteration, error)
 
-            result = plan_motion(
-                space,
-                lam0,
-                np.asarray(t.goal, dtype=float),
-                inverse=inverse,
-                gamma=t.gamma,
-                tol=t.tolerance,
-                mode=t.mode,
-                max_iterations=t.max_iterations,
-                damping=t.damping,
-                time_limit_s=t.time_limit_s,
-                callback=callback,
-            )
+            options = dataclasses.replace(t.options, inverse=inverse)
+            result = plan_motion(space, lam0, np.asarray(t.goal, dtype=float), options=options,
+                                 callback=callback)  # fmt: skip
         else:
-            result = immobilize(
-                space, lam0, np.asarray(t.f0, dtype=float), inverse=inverse, theta_end=t.theta_end
+            options = dataclasses.replace(t.options, inverse=inverse)
+            result = immobilize_endogenous(
+                space, lam0, np.asarray(t.f0, dtype=float), options=options
             )
     return result, time.perf_counter() - start
 
@@ -188,7 +267,7 @@ def execute_run(
     """Solve every inverse of ``config`` and write the files of SPEC sec. 4 under ``out_dir``.
 
     Args:
-        config: a validated run (:func:`nhplan.config.load_run` / ``parse_run``).
+        config: a validated run (:func:`load_run` / :func:`nhplan.config.parse_run`).
         out_dir: the output folder (created).
         progress: optional ``progress(inverse, iteration, error)`` for plans.
         system: the loaded system (default: loaded from the config, cached per process).

@@ -13,7 +13,8 @@ import pytest
 from conftest import ROOT
 
 from nhplan.cli import main
-from nhplan.config import load_run, load_system_for
+from nhplan.config import load_run
+from nhplan.run import load_system_for
 
 CHROMIUM = "/usr/bin/chromium"
 ARTIFACTS = ROOT / "artifacts"

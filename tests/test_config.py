@@ -159,7 +159,7 @@ def test_holonomic_immobilization_refuses_space_keys():
 def test_f0_length_checked_against_s():
     data = absolute_run(CONFIGS / "pioneer_immobilization.yaml", {"task.f0": [0.0] * 17})
     cfg = parse_run(data, base_dir=ROOT)
-    from nhplan.config import check_dimensions, load_system_for
+    from nhplan.run import check_dimensions, load_system_for
 
     with pytest.raises(ConfigError) as info:
         check_dimensions(cfg, load_system_for(cfg))

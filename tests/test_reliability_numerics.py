@@ -24,7 +24,8 @@ from reference import Unicycle  # noqa: E402
 import nhplan  # noqa: E402
 from nhplan.batch import run_batch  # noqa: E402
 from nhplan.cli import main  # noqa: E402
-from nhplan.config import load_batch, load_run, load_system_for  # noqa: E402
+from nhplan.config import load_batch, load_run  # noqa: E402
+from nhplan.run import load_system_for  # noqa: E402
 from nhplan.run import build_space  # noqa: E402
 
 URDF = ROOT / "urdf"

@@ -2,8 +2,9 @@
 
 from .basis import Basis, TrigonometricBasis
 from .endpoint import EndogenousSpace, Evaluation
-from .immobilization import immobilize
+from .immobilization import immobilize, immobilize_endogenous, immobilize_holonomic
 from .inverses import RightInverse, right_inverse
+from .options import ImmobilizeOptions, PlanOptions
 from .planner import plan_motion
 from .results import ImmobilizationResult, PlanResult, Trajectory
 
@@ -12,11 +13,15 @@ __all__ = [
     "EndogenousSpace",
     "Evaluation",
     "ImmobilizationResult",
+    "ImmobilizeOptions",
+    "PlanOptions",
     "PlanResult",
     "RightInverse",
     "Trajectory",
     "TrigonometricBasis",
     "immobilize",
+    "immobilize_endogenous",
+    "immobilize_holonomic",
     "plan_motion",
     "right_inverse",
 ]

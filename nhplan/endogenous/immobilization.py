@@ -39,12 +39,15 @@ with ``completed = False`` and the ``reason`` (never a NaN).
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 from scipy.integrate import DOP853
 
 from ..exceptions import InputError
-from .endpoint import EndogenousSpace, check_positive
-from .inverses import INVERSES, RightInverse
+from .endpoint import EndogenousSpace
+from .inverses import RightInverse
+from .options import ImmobilizeOptions
 from .results import ImmobilizationResult, Trajectory
 
 
@@ -134,42 +137,61 @@ def directional_derivatives(space: EndogenousSpace, lam, v, fd_step: float = 1e-
     return scale * (ep.J - em.J), scale * (ep.R - em.R)
 
 
-def _samples_of(samples, name="samples"):
-    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)) or samples < 2:
-        raise InputError(f"immobilize: {name}: expected an integer >= 2, found {samples!r}")
-    return int(samples)
+_OPTION_NAMES = frozenset(f.name for f in dataclasses.fields(ImmobilizeOptions))
 
 
-def immobilize(
-    space_or_system,
-    lam0_or_q0,
-    f0,
-    inverse: str = "dc",
-    theta_end: float = 2.0,
-    duration: float | None = None,
-    samples: int = 101,
-    rtol: float = 1e-10,
-    atol: float = 1e-12,
-    fd_step: float = 1e-5,
-    n_trajectories: int = 5,
-    cond_limit: float = 1e12,
+def _options(options: ImmobilizeOptions | None, kwargs: dict) -> ImmobilizeOptions:
+    """``options`` (default ``ImmobilizeOptions()``) with the keyword arguments replacing fields."""
+    unknown = sorted(set(kwargs) - _OPTION_NAMES)
+    if unknown:
+        raise TypeError(f"immobilize() got an unexpected keyword argument {unknown[0]!r}")
+    if options is None:
+        return ImmobilizeOptions(**kwargs)
+    if not isinstance(options, ImmobilizeOptions):
+        raise InputError(
+            f"immobilize: options: expected an ImmobilizeOptions, found {type(options).__name__}"
+        )
+    return dataclasses.replace(options, **kwargs) if kwargs else options
+
+
+def immobilize(space_or_system, start, f0, *, options=None, **kwargs) -> ImmobilizationResult:
+    r"""Solve the immobilization problem: eq. (46) in an endogenous space, eq. (41) for a
+    holonomic system (SPEC sec. 2).
+
+    ``immobilize(space, lam0, f0, ...)`` is :func:`immobilize_endogenous`,
+    ``immobilize(arm, q0, f0, duration=..., ...)`` is :func:`immobilize_holonomic`; the
+    keyword arguments are the fields of :class:`~nhplan.endogenous.options.ImmobilizeOptions`.
+
+    Raises:
+        InputError: ``space_or_system`` is neither an :class:`EndogenousSpace` nor a
+            holonomic system, or an argument is invalid.
+    """
+    if isinstance(space_or_system, EndogenousSpace):
+        return immobilize_endogenous(space_or_system, start, f0, options=options, **kwargs)
+    if not getattr(space_or_system, "holonomic", False):
+        raise InputError(
+            "immobilize: space_or_system: expected an EndogenousSpace or a holonomic system, "
+            f"found {type(space_or_system).__name__} (non-holonomic: wrap it in an "
+            "EndogenousSpace)"
+        )
+    return immobilize_holonomic(space_or_system, start, f0, options=options, **kwargs)
+
+
+def immobilize_endogenous(
+    space: EndogenousSpace, lam0, f0, *, options: ImmobilizeOptions | None = None, **kwargs
 ) -> ImmobilizationResult:
-    r"""Solve the immobilization problem (eq. (46) or, for a holonomic system, eq. (41)).
+    r"""Immobilization in the endogenous space, eq. (46), over ``theta in [0, theta_end]``.
 
     Args:
-        space_or_system: an :class:`EndogenousSpace` (eq. (46), in ``theta``) or a holonomic
-            system (``holonomic = True``; eq. (41), in time).
-        lam0_or_q0: initial coefficients ``(s,)``, or initial joint positions ``(n,)``
-            (with zero initial velocity).
-        f0: the internal force, ``(s,)`` or ``(n,)``.
-        inverse: ``"dc"`` or ``"pinv"``.
-        theta_end: end of the ``theta`` interval (endogenous space).
-        duration: end time [s] (holonomic system; required there).
-        samples: number of equally spaced samples of the result.
-        rtol, atol: tolerances of DOP853.
-        fd_step: relative central-difference step of ``J'`` and ``R'`` (endogenous space).
-        n_trajectories: how many motions ``q(t)`` to keep (endogenous space).
-        cond_limit: ``cond(D)`` above which a configuration counts as singular.
+        space: the endogenous configuration space.
+        lam0: initial coefficients ``(s,)`` (with ``lambda'(0) = 0``).
+        f0: the internal force, ``(s,)``.
+        options: an :class:`~nhplan.endogenous.options.ImmobilizeOptions`; its fields may
+            also be given (or replaced) as keyword arguments: ``inverse`` (``"dc"`` or
+            ``"pinv"``), ``theta_end``, ``samples`` (equally spaced samples of the result),
+            ``rtol``/``atol`` (DOP853), ``fd_step`` (relative central-difference step of
+            ``J'`` and ``R'``), ``n_trajectories`` (motions ``q(t)`` kept), ``cond_limit``
+            (``cond(D)`` above which a configuration counts as singular).
 
     Returns:
         An :class:`~nhplan.endogenous.results.ImmobilizationResult`.
@@ -179,49 +201,13 @@ def immobilize(
             not an error: the result then has ``completed = False``, the ``reason`` and the
             samples computed up to there.
     """
-    if inverse not in INVERSES:
-        raise InputError(
-            f"immobilize: inverse: expected one of {list(INVERSES)}, found {inverse!r}"
-        )
-    samples = _samples_of(samples)
-    if isinstance(space_or_system, EndogenousSpace):
-        return _immobilize_endogenous(
-            space_or_system,
-            lam0_or_q0,
-            f0,
-            inverse,
-            theta_end,
-            samples,
-            rtol,
-            atol,
-            fd_step,
-            n_trajectories,
-            cond_limit,
-        )
-    system = space_or_system
-    if not getattr(system, "holonomic", False):
-        raise InputError(
-            "immobilize: space_or_system: expected an EndogenousSpace or a holonomic system, "
-            f"found {type(system).__name__} (non-holonomic: wrap it in an EndogenousSpace)"
-        )
-    if duration is None:
-        raise InputError("immobilize: duration: expected a time > 0 [s] for a holonomic system")
-    return _immobilize_holonomic(
-        system, lam0_or_q0, f0, inverse, duration, samples, rtol, atol, cond_limit
-    )
-
-
-def _positive(name, value):
-    return check_positive("immobilize", name, value)
-
-
-def _immobilize_endogenous(
-    space, lam0, f0, inverse, theta_end, samples, rtol, atol, fd_step, n_traj, cond_limit
-):
+    o = _options(options, kwargs)
+    inverse, theta_end, samples = o.inverse, o.theta_end, o.samples
+    rtol, atol, fd_step, cond_limit = o.rtol, o.atol, o.fd_step, o.cond_limit
+    n_traj = o.n_trajectories
     lam0 = space.check_lam(lam0, "lam0")
     s = space.s
     f0 = _check_f0(f0, s, "one per coefficient")
-    theta_end = _positive("theta_end", theta_end)
 
     def rhs(_theta, z):
         lam, v = z[:s], z[s:]
@@ -254,7 +240,31 @@ def _immobilize_endogenous(
     )
 
 
-def _immobilize_holonomic(system, q0, f0, inverse, duration, samples, rtol, atol, cond_limit):
+def immobilize_holonomic(
+    system, q0, f0, *, options: ImmobilizeOptions | None = None, **kwargs
+) -> ImmobilizationResult:
+    r"""Immobilization of a holonomic system (``holonomic = True``), eq. (41), in time.
+
+    Args:
+        system: a holonomic system (``M, M_dot, J, Jdot_qdot, k``).
+        q0: initial joint positions ``(n,)`` (with zero initial velocity).
+        f0: the internal force, ``(n,)``.
+        options: an :class:`~nhplan.endogenous.options.ImmobilizeOptions` (or its fields as
+            keyword arguments, see :func:`immobilize_endogenous`); ``duration`` [s] is
+            required here, ``theta_end``, ``fd_step`` and ``n_trajectories`` are unused.
+
+    Returns:
+        An :class:`~nhplan.endogenous.results.ImmobilizationResult` whose ``theta`` is the
+        time and whose ``lam`` holds the joint positions.
+
+    Raises:
+        InputError: invalid arguments (see :func:`immobilize_endogenous`).
+    """
+    o = _options(options, kwargs)
+    if o.duration is None:
+        raise InputError("immobilize: duration: expected a time > 0 [s] for a holonomic system")
+    inverse, duration, samples = o.inverse, o.duration, o.samples
+    rtol, atol, cond_limit = o.rtol, o.atol, o.cond_limit
     n = int(system.n)
     try:
         q0 = np.asarray(q0, dtype=float)
@@ -263,7 +273,6 @@ def _immobilize_holonomic(system, q0, f0, inverse, duration, samples, rtol, atol
     if q0.shape != (n,) or not np.all(np.isfinite(q0)):
         raise InputError(f"immobilize: q0: expected {n} finite numbers, found shape {q0.shape}")
     f0 = _check_f0(f0, n, "one per joint")
-    duration = _positive("duration", duration)
 
     def rhs(_t, z):
         q, qd = z[:n], z[n:]

@@ -1,0 +1,199 @@
+"""Batch files: a base run expanded into cases by ``sweep`` (a grid) or ``cases`` (a list).
+
+A batch file::
+
+    name: str                      # default: the file's stem
+    base: PATH | {run mapping}     # the run every case starts from
+    common: {key.path: value}      # overrides applied to every case (not part of its name)
+    sweep: {key.path: [values]}    # a grid over one or more key paths, or
+    cases: [{key.path: value, ...}, ...]   # a list of partial overrides (nested or dotted)
+
+Each case gets a stable folder name from its index and overrides (:func:`case_name`).
+"""
+
+from __future__ import annotations
+
+import copy
+import itertools
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..exceptions import ConfigError, NhplanError
+from .schema import (
+    BASIS_KEYS,
+    OUTPUT_KEYS,
+    ROBOT_KEYS,
+    RUN_KEYS,
+    TASK_COMMON,
+    TASK_IMM,
+    TASK_PLAN,
+    resolve_urdf,
+)
+from .yaml_io import Checker, read_yaml
+
+_BATCH_KEYS = {"name", "base", "common", "sweep", "cases"}
+
+
+@dataclass(frozen=True)
+class Case:
+    """One run of a batch: its index, stable folder name, overrides and merged run mapping."""
+
+    index: int
+    name: str
+    overrides: dict
+    data: dict
+
+
+@dataclass(frozen=True)
+class BatchConfig:
+    name: str
+    base: dict
+    base_dir: str
+    cases: tuple[Case, ...]
+    source: str | None = None
+
+
+def set_path(data: dict, key_path: str, value: Any) -> None:
+    """Set ``data[a][b][c] = value`` for ``key_path = "a.b.c"`` (creating mappings)."""
+    parts = key_path.split(".")
+    node = data
+    for part in parts[:-1]:
+        if not isinstance(node.get(part), dict):
+            node[part] = {}
+        node = node[part]
+    node[parts[-1]] = copy.deepcopy(value)
+
+
+def _flatten(overrides: dict, prefix: str = "") -> dict:
+    """Nested overrides -> dotted key paths (mappings under ``robot.fixed`` stay leaves)."""
+    flat: dict[str, Any] = {}
+    for key, value in overrides.items():
+        path = f"{prefix}{key}"
+        if isinstance(value, dict) and path != "robot.fixed":
+            flat.update(_flatten(value, path + "."))
+        else:
+            flat[path] = value
+    return flat
+
+
+_KNOWN_PATHS = (
+    {k for k in RUN_KEYS if k not in ("robot", "task", "basis", "output")}
+    | {f"robot.{k}" for k in ROBOT_KEYS}
+    | {f"task.{k}" for k in TASK_COMMON | TASK_PLAN | TASK_IMM}
+    | {f"basis.{k}" for k in BASIS_KEYS}
+    | {f"output.{k}" for k in OUTPUT_KEYS}
+)
+
+
+def _slug(value: Any) -> str:
+    if isinstance(value, list | tuple):
+        text = ",".join(_slug(v) for v in value)
+    elif isinstance(value, float):
+        text = f"{value:.6g}"
+    else:
+        text = str(value)
+    return re.sub(r"[^A-Za-z0-9.,=+-]+", "_", text)
+
+
+def case_name(index: int, overrides: dict) -> str:
+    """A stable folder name from the case's index and overrides, e.g. ``0003_goal=1,0,-1.57``."""
+    parts = [f"{k.split('.')[-1]}={_slug(v)}" for k, v in overrides.items()]
+    tail = "_".join(parts)
+    if len(tail) > 80:
+        tail = tail[:80]
+    return f"{index:04d}" + (f"_{tail}" if tail else "")
+
+
+def load_batch(path: str | Path) -> BatchConfig:
+    """Read a batch file: ``base`` plus ``sweep`` (a grid) or ``cases`` (a list of overrides).
+
+    Each case's mapping is only checked against the schema when it runs (so that one bad case
+    is recorded and the others go on); the key paths of ``sweep`` and ``cases`` are checked here.
+
+    Raises:
+        ConfigError: bad batch file, unknown key path, empty sweep, unreadable base.
+    """
+    path = Path(path)
+    source = str(path)
+    c = Checker(source)
+    data = read_yaml(path)
+    if not isinstance(data, dict):
+        raise c.fail("<root>", "a mapping with base and sweep or cases", type(data).__name__)
+    c.mapping(data, "<root>")
+    c.keys(data, "", _BATCH_KEYS)
+    base_dir = path.resolve().parent
+    if "base" not in data:
+        raise c.fail("base", "a run file path or a run mapping", "nothing")
+    base = data["base"]
+    if isinstance(base, str):
+        base_path = Path(base)
+        base_path = base_path if base_path.is_absolute() else base_dir / base_path
+        base_data = read_yaml(base_path)
+        if not isinstance(base_data, dict):
+            raise ConfigError("<root>", "a mapping of run keys", base_data, source=str(base_path))
+        run_dir = base_path.resolve().parent
+        base_data.setdefault("name", base_path.stem)
+    elif isinstance(base, dict):
+        base_data = copy.deepcopy(base)
+        run_dir = base_dir
+    else:
+        raise c.fail("base", "a run file path or a run mapping", base)
+    # Resolve the URDF now, so the cases carry an absolute path.
+    robot = base_data.get("robot")
+    if isinstance(robot, dict) and isinstance(robot.get("urdf"), str):
+        robot["urdf"] = resolve_urdf(
+            robot["urdf"].strip(), run_dir, Checker(source), "base.robot.urdf"
+        )
+
+    if "common" in data:
+        common = _flatten(c.mapping(data["common"], "common"))
+        for key, value in common.items():
+            if key not in _KNOWN_PATHS:
+                raise c.fail(f"common.{key}", "a key path of the run schema", key)
+            set_path(base_data, key, value)
+
+    if ("sweep" in data) == ("cases" in data):
+        raise c.fail(
+            "sweep", "exactly one of 'sweep' or 'cases'", sorted(set(data) & {"sweep", "cases"})
+        )
+    override_list: list[dict] = []
+    if "sweep" in data:
+        sweep = c.mapping(data["sweep"], "sweep")
+        if not sweep:
+            raise c.fail("sweep", "at least one key path with a list of values", sweep)
+        for key, values in sweep.items():
+            if key not in _KNOWN_PATHS:
+                raise c.fail(
+                    f"sweep.{key}", f"a key path of the run schema ({sorted(_KNOWN_PATHS)})", key
+                )
+            if not isinstance(values, list) or not values:
+                raise c.fail(f"sweep.{key}", "a non-empty list of values", values)
+        keys = list(sweep)
+        for combo in itertools.product(*(sweep[k] for k in keys)):
+            override_list.append(dict(zip(keys, combo, strict=True)))
+    else:
+        cases = data["cases"]
+        if not isinstance(cases, list) or not cases:
+            raise c.fail("cases", "a non-empty list of override mappings", cases)
+        for i, case in enumerate(cases):
+            c.mapping(case, f"cases[{i}]")
+            flat = _flatten(case)
+            for key in flat:
+                if key not in _KNOWN_PATHS:
+                    raise c.fail(f"cases[{i}].{key}", "a key path of the run schema", key)
+            override_list.append(flat)
+
+    name = c.string(data["name"], "name") if "name" in data else path.stem
+    built = []
+    for i, overrides in enumerate(override_list):
+        merged = copy.deepcopy(base_data)
+        for key, value in overrides.items():
+            set_path(merged, key, value)
+        merged["name"] = f"{merged.get('name', name)}/{case_name(i, overrides)}"
+        built.append(Case(i, case_name(i, overrides), overrides, merged))
+    names = [b.name for b in built]
+    if len(set(names)) != len(names):  # truncated slugs could collide; the index prefix prevents it
+        raise NhplanError(f"{source}: case names are not unique")
+    return BatchConfig(name, base_data, str(run_dir), tuple(built), source=source)

@@ -1,0 +1,399 @@
+r"""The run schema of SPEC sec. 3 (the batch file's is in :mod:`nhplan.config.batch`).
+
+A run file is read with :func:`yaml.safe_load`-equivalent parsing (a safe loader that also
+refuses duplicate keys), then checked in two phases:
+
+1. **schema** (:func:`parse_run`): every key known, every value of the right type, finite and
+   in range; paths resolved relative to the YAML file;
+   the ranges of the solver's options are checked by the solver's own
+   :class:`~nhplan.endogenous.options.PlanOptions` / ``ImmobilizeOptions`` (where their
+   defaults live), the error naming the key path;
+2. **dimensions** (:func:`nhplan.run.check_dimensions`): the system is loaded and the
+   lengths of ``q0`` (``n``), ``lambda0`` and ``f0`` (``s = m (2H + 1)``, or ``n`` for a holonomic
+   immobilization), and ``goal`` (``r``) are checked against it.
+
+Every refusal is a :class:`~nhplan.exceptions.ConfigError` carrying the key path
+(``task.goal``), what was expected, what was found and the file.
+
+Schema (keys marked * are nhplan extensions where SPEC is silent)::
+
+    name: str                      # default: the file's stem
+    robot:
+      urdf: PATH                   # relative to the YAML file, absolute, or
+                                   # "erd:<path>" inside example-robot-data's robots/ folder,
+                                   # e.g. erd:tiago_description/robots/tiago_no_hand.urdf
+      system: differential_drive | rolling_ball | manipulator | mobile_manipulator | car
+      frame: str                   # manipulator, mobile_manipulator: output frame
+      joints: [str, ...]           # mobile_manipulator: arm joints that move
+      fixed: {joint: number}       # mobile_manipulator: values of joints held still
+      wheels: [left, right]        # differential_drive, mobile_manipulator: the driven pair
+                                   # when the URDF has several
+      heading: bool                # mobile_manipulator: output also the base heading
+    q0: [number] * n               # numbers may also be written "pi/2", "-pi", "2*pi/3", "1e-4"
+    horizon: number > 0            # T [s]; not for a holonomic immobilization
+    basis: {kind: trigonometric, harmonics: int >= 0}     # default harmonics 3
+    lambda0: [number] * s          # not for a holonomic immobilization
+    steps: int >= 1                # RK4 steps, default 200
+    task:
+      kind: plan | immobilize
+      inverse: dc | pinv | [dc, pinv]                     # default dc
+      # plan:
+      goal: [number] * r
+      mode: fixed | adaptive       # default fixed
+      gamma: number                # (0, 1] in fixed mode, > 0 in adaptive; default 0.02
+      tolerance: number > 0        # default 1e-4
+      max_iterations: int >= 1     # default 5000
+      time_limit_s*: number > 0    # wall-clock limit per plan, default none
+      damping*: number >= 0        # damped step allowed near singularities, default 0 (none)
+      # immobilize:
+      f0: [number] * s             # (length n for a holonomic system)
+      theta_end*: number > 0       # non-holonomic: end of the continuation, default 2.0
+      duration*: number > 0        # holonomic (manipulator): time span [s], default 10.0
+    output:
+      animation*: bool             # write animation.html, default true
+      plots*: bool                 # write the PNG plots, default true
+
+A batch file::
+
+    name: str                      # default: the file's stem
+    base: PATH | {run mapping}     # the run every case starts from
+    common: {key.path: value}      # overrides applied to every case (not part of its name)
+    sweep: {key.path: [values]}    # a grid over one or more key paths, or
+    cases: [{key.path: value, ...}, ...]   # a list of partial overrides (nested or dotted)
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..endogenous.inverses import INVERSES
+from ..endogenous.options import DEFAULT_DURATION, MODES, ImmobilizeOptions, PlanOptions
+from ..exceptions import OptionError
+from .yaml_io import Checker
+
+SYSTEM_KINDS = ("differential_drive", "rolling_ball", "manipulator", "mobile_manipulator", "car")
+HOLONOMIC_KINDS = ("manipulator",)
+TASK_KINDS = ("plan", "immobilize")
+BASIS_KINDS = ("trigonometric",)
+
+ROBOT_KEYS = {"urdf", "system", "frame", "joints", "fixed", "wheels", "heading"}
+RUN_KEYS = {"name", "robot", "q0", "horizon", "basis", "lambda0", "steps", "task", "output"}
+BASIS_KEYS = {"kind", "harmonics"}
+OUTPUT_KEYS = {"animation", "plots"}
+TASK_COMMON = {"kind", "inverse"}
+TASK_PLAN = {"goal", "mode", "gamma", "tolerance", "max_iterations", "time_limit_s", "damping"}
+TASK_IMM = {"f0", "theta_end", "duration"}
+#: YAML key of ``task`` -> field of the solver's options, where the two differ (SPEC sec. 2, 3)
+OPTION_FIELD = {"tolerance": "tol"}
+_YAML_KEY = {v: k for k, v in OPTION_FIELD.items()}
+
+
+def solver_options(check: Checker, cls, values: dict, task: dict):
+    """``cls(**values)`` (a :class:`PlanOptions` or :class:`ImmobilizeOptions`).
+
+    The solver checks the ranges; its :class:`~nhplan.exceptions.OptionError` becomes a
+    :class:`~nhplan.exceptions.ConfigError` naming the key path (``task.tolerance`` for the
+    field ``tol``) and the value as written in the file.
+    """
+    try:
+        return cls(**values)
+    except OptionError as exc:
+        key = _YAML_KEY.get(exc.name, exc.name)
+        raise check.fail(f"task.{key}", exc.expected, task.get(key, exc.found)) from None
+
+
+# ---------------------------------------------------------------------------------------------
+# The run configuration
+# ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RobotConfig:
+    """``robot:`` -- the URDF (absolute path) and the system kind with its options."""
+
+    urdf: str
+    system: str
+    frame: str | None = None
+    joints: tuple[str, ...] | None = None
+    fixed: tuple[tuple[str, float], ...] | None = None
+    wheels: tuple[str, str] | None = None
+    heading: bool | None = None
+    urdf_spec: str = ""  # as written in the file (e.g. "erd:..."), for the resolved config
+
+    def options(self) -> dict:
+        """Keyword options for :func:`nhplan.load_system` (the YAML robot keys)."""
+        opts: dict[str, Any] = {}
+        if self.frame is not None:
+            opts["frame"] = self.frame
+        if self.joints is not None:
+            opts["joints"] = list(self.joints)
+        if self.fixed is not None:
+            opts["fixed"] = dict(self.fixed)
+        if self.wheels is not None:
+            opts["wheels"] = list(self.wheels)
+        if self.heading is not None:
+            opts["heading"] = self.heading
+        return opts
+
+
+@dataclass(frozen=True)
+class BasisConfig:
+    kind: str = "trigonometric"
+    harmonics: int = 3
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """``task:`` -- the kind, the inverses, the goal or force and the solver's options.
+
+    ``options`` is the solver's own :class:`~nhplan.endogenous.options.PlanOptions` or
+    :class:`~nhplan.endogenous.options.ImmobilizeOptions` (for the first inverse; a run
+    replaces ``inverse`` per inverse), where the defaults and ranges live.
+    """
+
+    kind: str
+    options: PlanOptions | ImmobilizeOptions
+    inverse: tuple[str, ...] = ("dc",)
+    goal: tuple[float, ...] | None = None
+    f0: tuple[float, ...] | None = None
+
+    def __getattr__(self, name: str):
+        # task.gamma, task.mode, task.theta_end, ...: the option's field; task.tolerance: tol
+        options = self.__dict__.get("options")
+        field_name = OPTION_FIELD.get(name, name)
+        if options is not None and field_name in options.__dataclass_fields__:
+            return getattr(options, field_name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    animation: bool = True
+    plots: bool = True
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """A validated run (SPEC sec. 3). Sequences are tuples; paths are absolute."""
+
+    name: str
+    robot: RobotConfig
+    q0: tuple[float, ...]
+    task: TaskConfig
+    horizon: float | None = None
+    basis: BasisConfig = field(default_factory=BasisConfig)
+    lambda0: tuple[float, ...] | None = None
+    steps: int = 200
+    output: OutputConfig = field(default_factory=OutputConfig)
+    source: str | None = None
+
+    @property
+    def holonomic_immobilization(self) -> bool:
+        """True for eq. (41): a manipulator immobilized in time, without an endogenous space."""
+        return self.robot.system in HOLONOMIC_KINDS and self.task.kind == "immobilize"
+
+    def to_dict(self) -> dict:
+        """The resolved run as plain YAML-able data (defaults filled in, paths absolute)."""
+        robot: dict[str, Any] = {"urdf": self.robot.urdf, "system": self.robot.system}
+        robot.update(self.robot.options())
+        task: dict[str, Any] = {"kind": self.task.kind, "inverse": list(self.task.inverse)}
+        t = self.task
+        if t.kind == "plan":
+            task.update(
+                goal=list(t.goal or ()),
+                mode=t.mode,
+                gamma=t.gamma,
+                tolerance=t.tolerance,
+                max_iterations=t.max_iterations,
+                damping=t.damping,
+            )
+            if t.time_limit_s is not None:
+                task["time_limit_s"] = t.time_limit_s
+        else:
+            task["f0"] = list(t.f0 or ())
+            if self.holonomic_immobilization:
+                task["duration"] = t.duration
+            else:
+                task["theta_end"] = t.theta_end
+        out: dict[str, Any] = {"name": self.name, "robot": robot, "q0": list(self.q0)}
+        if not self.holonomic_immobilization:
+            out["horizon"] = self.horizon
+            out["basis"] = asdict(self.basis)
+            out["lambda0"] = list(self.lambda0 or ())
+            out["steps"] = self.steps
+        out["task"] = task
+        out["output"] = asdict(self.output)
+        return out
+
+
+def resolve_urdf(spec: str, base_dir: Path, check: Checker, path: str = "robot.urdf") -> str:
+    """Resolve ``robot.urdf``: absolute, relative to the YAML file, or ``erd:<path>``."""
+    if spec.startswith("erd:"):
+        rel = spec[4:].lstrip("/")
+        try:
+            from example_robot_data.robots_loader import getModelPath
+
+            root = Path(getModelPath(rel))
+        except Exception as exc:  # the loader raises IOError with its own message
+            raise check.fail(
+                path, "a file inside example-robot-data's robots folder", spec
+            ) from exc
+        resolved = (root / rel).resolve()
+    else:
+        p = Path(spec).expanduser()
+        resolved = (p if p.is_absolute() else base_dir / p).resolve()
+    if not resolved.is_file():
+        raise check.fail(path, "an existing URDF file", str(resolved))
+    return str(resolved)
+
+
+def parse_run(
+    data: Any, source: str | None = None, base_dir: str | Path | None = None
+) -> RunConfig:
+    """Check a run mapping against the schema (phase 1) and return a :class:`RunConfig`.
+
+    Args:
+        data: the mapping read from YAML.
+        source: the file name, for messages.
+        base_dir: where relative paths start (default: the directory of ``source`` or cwd).
+
+    Raises:
+        ConfigError: with the key path, what was expected and what was found.
+    """
+    c = Checker(source)
+    if base_dir is None:
+        base_dir = Path(source).parent if source else Path.cwd()
+    base_dir = Path(base_dir)
+    if not isinstance(data, dict):
+        raise c.fail("<root>", "a mapping of run keys", type(data).__name__)
+    c.mapping(data, "<root>")
+    c.keys(data, "", RUN_KEYS)
+
+    name = data.get("name", Path(source).stem if source else "run")
+    name = c.string(name, "name") if "name" in data else str(name)
+
+    if "robot" not in data:
+        raise c.fail("robot", "a robot mapping with urdf and system", "nothing")
+    robot_d = c.mapping(data["robot"], "robot")
+    c.keys(robot_d, "robot", ROBOT_KEYS)
+    for key in ("urdf", "system"):
+        if key not in robot_d:
+            raise c.fail(f"robot.{key}", "a value", "nothing")
+    system = c.choice(robot_d["system"], "robot.system", SYSTEM_KINDS)
+    urdf_spec = c.string(robot_d["urdf"], "robot.urdf")
+    urdf = resolve_urdf(urdf_spec, base_dir, c)
+    frame = c.string(robot_d["frame"], "robot.frame") if "frame" in robot_d else None
+    joints = None
+    if "joints" in robot_d:
+        j = robot_d["joints"]
+        if not isinstance(j, list) or not j:
+            raise c.fail("robot.joints", "a non-empty list of joint names", j)
+        joints = tuple(c.string(v, f"robot.joints[{i}]") for i, v in enumerate(j))
+        if len(set(joints)) != len(joints):
+            raise c.fail("robot.joints", "distinct joint names", list(joints))
+    fixed = None
+    if "fixed" in robot_d:
+        f = c.mapping(robot_d["fixed"], "robot.fixed")
+        fixed = tuple((k, c.number(v, f"robot.fixed.{k}")) for k, v in f.items())
+    wheels = None
+    if "wheels" in robot_d:
+        w = robot_d["wheels"]
+        if not isinstance(w, list) or len(w) != 2:
+            raise c.fail("robot.wheels", "a list of two joint names [left, right]", w)
+        wheels = tuple(c.string(v, f"robot.wheels[{i}]") for i, v in enumerate(w))
+    heading = c.boolean(robot_d["heading"], "robot.heading") if "heading" in robot_d else None
+    robot = RobotConfig(urdf, system, frame, joints, fixed, wheels, heading, urdf_spec=urdf_spec)
+
+    if "q0" not in data:
+        raise c.fail("q0", "a list of numbers (the initial state)", "nothing")
+    q0 = c.vector(data["q0"], "q0")
+
+    if "task" not in data:
+        raise c.fail("task", "a task mapping", "nothing")
+    task_d = c.mapping(data["task"], "task")
+    if "kind" not in task_d:
+        raise c.fail("task.kind", f"one of {list(TASK_KINDS)}", "nothing")
+    kind = c.choice(task_d["kind"], "task.kind", TASK_KINDS)
+    holonomic_imm = system in HOLONOMIC_KINDS and kind == "immobilize"
+    if kind == "plan":
+        c.keys(task_d, "task", TASK_COMMON | TASK_PLAN, " for task kind plan")
+    else:
+        allowed = TASK_COMMON | {"f0"} | ({"duration"} if holonomic_imm else {"theta_end"})
+        c.keys(task_d, "task", allowed, f" for task kind immobilize with system {system}")
+
+    inv = task_d.get("inverse", "dc")
+    if isinstance(inv, str):
+        inverse = (c.choice(inv, "task.inverse", INVERSES),)
+    elif isinstance(inv, list) and inv:
+        inverse = tuple(c.choice(v, f"task.inverse[{i}]", INVERSES) for i, v in enumerate(inv))
+        if len(set(inverse)) != len(inverse):
+            raise c.fail("task.inverse", "distinct inverse names", inv)
+    else:
+        raise c.fail("task.inverse", f"one of {list(INVERSES)} or a list of them", inv)
+
+    tkw: dict[str, Any] = {"kind": kind, "inverse": inverse}
+    if kind == "plan":
+        if "goal" not in task_d:
+            raise c.fail("task.goal", "a list of numbers (the desired output)", "nothing")
+        tkw["goal"] = c.vector(task_d["goal"], "task.goal")
+        okw: dict[str, Any] = {"inverse": inverse[0]}
+        okw["mode"] = c.choice(task_d.get("mode", "fixed"), "task.mode", MODES)
+        if "gamma" in task_d:
+            okw["gamma"] = c.number(task_d["gamma"], "task.gamma")
+        if "tolerance" in task_d:
+            okw["tol"] = c.number(task_d["tolerance"], "task.tolerance")
+        if "max_iterations" in task_d:  # YAML asks for at least one step (the API allows 0)
+            okw["max_iterations"] = c.integer(task_d["max_iterations"], "task.max_iterations", 1)
+        if task_d.get("time_limit_s") is not None:
+            okw["time_limit_s"] = c.number(task_d["time_limit_s"], "task.time_limit_s")
+        if "damping" in task_d:
+            okw["damping"] = c.number(task_d["damping"], "task.damping")
+        tkw["options"] = solver_options(c, PlanOptions, okw, task_d)
+    else:
+        if "f0" not in task_d:
+            raise c.fail("task.f0", "a list of numbers (the internal force)", "nothing")
+        tkw["f0"] = c.vector(task_d["f0"], "task.f0")
+        okw = {"inverse": inverse[0]}
+        if holonomic_imm:
+            okw["duration"] = DEFAULT_DURATION
+        for key in ("theta_end", "duration"):
+            if key in task_d:
+                okw[key] = c.number(task_d[key], f"task.{key}")
+        tkw["options"] = solver_options(c, ImmobilizeOptions, okw, task_d)
+    task = TaskConfig(**tkw)
+
+    kw: dict[str, Any] = {}
+    space_keys = ("horizon", "basis", "lambda0", "steps")
+    if holonomic_imm:
+        for key in space_keys:
+            if key in data:
+                raise c.fail(
+                    key,
+                    "no endogenous-space key for a holonomic immobilization "
+                    "(eq. 41 runs in time; use task.duration)",
+                    f"key {key!r}",
+                )
+    else:
+        if "horizon" not in data:
+            raise c.fail("horizon", "a number > 0 (the control horizon T [s])", "nothing")
+        kw["horizon"] = c.positive(data["horizon"], "horizon")
+        if "basis" in data:
+            b = c.mapping(data["basis"], "basis")
+            c.keys(b, "basis", BASIS_KEYS)
+            bkind = c.choice(b.get("kind", "trigonometric"), "basis.kind", BASIS_KINDS)
+            harmonics = c.integer(b.get("harmonics", 3), "basis.harmonics", 0)
+            kw["basis"] = BasisConfig(bkind, harmonics)
+        if "lambda0" not in data:
+            raise c.fail("lambda0", "a list of numbers (the initial coefficients)", "nothing")
+        kw["lambda0"] = c.vector(data["lambda0"], "lambda0")
+        if "steps" in data:
+            kw["steps"] = c.integer(data["steps"], "steps", 1)
+
+    if "output" in data:
+        o = c.mapping(data["output"], "output")
+        c.keys(o, "output", OUTPUT_KEYS)
+        kw["output"] = OutputConfig(
+            animation=c.boolean(o.get("animation", True), "output.animation"),
+            plots=c.boolean(o.get("plots", True), "output.plots"),
+        )
+    return RunConfig(name=name, robot=robot, q0=q0, task=task, source=source, **kw)

@@ -1,0 +1,177 @@
+"""Strict YAML reading and the scalar checks every key of a run or batch file goes through.
+
+* :func:`read_yaml` / :func:`parse_yaml_text`: a safe loader that also refuses duplicate keys;
+  every failure is a :class:`~nhplan.exceptions.ConfigError`.
+* :class:`Checker`: type checks (mapping, known keys, number, integer, vector, string, choice,
+  boolean) raising :class:`~nhplan.exceptions.ConfigError` with the key path and the file.
+  Numbers may be written ``"pi/2"``, ``"-2*pi/3"`` or ``"1e-4"`` (which YAML 1.1 reads as a
+  string).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ..exceptions import ConfigError
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """A safe loader that refuses duplicate keys in a mapping."""
+
+
+def _construct_mapping(loader: _StrictLoader, node: yaml.MappingNode, deep: bool = False):
+    loader.flatten_mapping(node)
+    seen: dict[Any, Any] = {}
+    for key_node, value_node in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        try:
+            hash(key)
+        except TypeError as exc:
+            raise yaml.constructor.ConstructorError(
+                None, None, f"unhashable key {key!r}", key_node.start_mark
+            ) from exc
+        if key in seen:
+            line = key_node.start_mark.line + 1
+            raise yaml.constructor.ConstructorError(
+                None, None, f"duplicate key {key!r} (line {line})", key_node.start_mark
+            )
+        seen[key] = loader.construct_object(value_node, deep=deep)
+    return seen
+
+
+_StrictLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
+
+
+def read_yaml(path: str | Path) -> Any:
+    """Read a YAML file safely (no object construction, duplicate keys refused).
+
+    Raises:
+        ConfigError: the file is missing, unreadable, or not valid YAML.
+    """
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ConfigError("<file>", "an existing YAML file", str(path), source=str(path)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError("<file>", "a readable UTF-8 file", str(exc), source=str(path)) from None
+    return parse_yaml_text(text, source=str(path))
+
+
+def parse_yaml_text(text: str, source: str = "<string>") -> Any:
+    """Parse YAML text with the strict safe loader; errors become :class:`ConfigError`."""
+    try:
+        return yaml.load(text, Loader=_StrictLoader)  # noqa: S506 -- a SafeLoader subclass
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None) or getattr(exc, "context_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        problem = getattr(exc, "problem", None) or str(exc)
+        raise ConfigError("<yaml>", "valid YAML", f"{problem}{where}", source=source) from None
+
+
+# ---------------------------------------------------------------------------------------------
+# Scalar checks
+# ---------------------------------------------------------------------------------------------
+_FLOAT_RE = re.compile(r"^[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$")
+_PI_RE = re.compile(r"^([-+]?)(?:(\d+\.?\d*|\.\d+)\s*\*\s*)?pi(?:\s*/\s*(\d+\.?\d*|\.\d+))?$")
+
+
+class Checker:
+    """Value checks that raise :class:`ConfigError` with the key path and the file."""
+
+    def __init__(self, source: str | None):
+        self.source = source
+
+    def fail(self, path: str, expected: str, found: object = None) -> ConfigError:
+        return ConfigError(path, expected, found, source=self.source)
+
+    def mapping(self, value: Any, path: str) -> dict:
+        if not isinstance(value, dict):
+            raise self.fail(path, "a mapping", value)
+        for key in value:
+            if not isinstance(key, str):
+                raise self.fail(path, "string keys", key)
+        return value
+
+    def keys(self, value: dict, path: str, allowed: set[str], why: str = "") -> None:
+        unknown = sorted(set(value) - allowed)
+        if unknown:
+            prefix = f"{path}." if path else ""
+            raise self.fail(
+                f"{prefix}{unknown[0]}",
+                f"one of the keys {sorted(allowed)}{why}",
+                f"unknown key {unknown[0]!r}",
+            )
+
+    def number(self, value: Any, path: str) -> float:
+        if isinstance(value, bool):
+            raise self.fail(path, "a number", value)
+        if isinstance(value, int | float):
+            x = float(value)
+        elif isinstance(value, str):
+            x = _parse_number_text(value.strip())
+            if x is None:
+                raise self.fail(path, "a number", value)
+        else:
+            raise self.fail(path, "a number", value)
+        if not math.isfinite(x):
+            raise self.fail(path, "a finite number", value)
+        return x
+
+    def integer(self, value: Any, path: str, minimum: int | None = None) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            if isinstance(value, float) and value.is_integer():
+                value = int(value)
+            else:
+                raise self.fail(path, "an integer", value)
+        if minimum is not None and value < minimum:
+            raise self.fail(path, f"an integer >= {minimum}", value)
+        return int(value)
+
+    def positive(self, value: Any, path: str) -> float:
+        x = self.number(value, path)
+        if x <= 0:
+            raise self.fail(path, "a number > 0", value)
+        return x
+
+    def vector(self, value: Any, path: str) -> tuple[float, ...]:
+        if not isinstance(value, list | tuple):
+            raise self.fail(path, "a list of numbers", value)
+        if len(value) == 0:
+            raise self.fail(path, "a non-empty list of numbers", value)
+        return tuple(self.number(v, f"{path}[{i}]") for i, v in enumerate(value))
+
+    def string(self, value: Any, path: str) -> str:
+        if not isinstance(value, str) or not value.strip():
+            raise self.fail(path, "a non-empty string", value)
+        return value.strip()
+
+    def choice(self, value: Any, path: str, choices: tuple[str, ...]) -> str:
+        if not isinstance(value, str) or value not in choices:
+            raise self.fail(path, f"one of {list(choices)}", value)
+        return value
+
+    def boolean(self, value: Any, path: str) -> bool:
+        if not isinstance(value, bool):
+            raise self.fail(path, "true or false", value)
+        return value
+
+
+def _parse_number_text(text: str) -> float | None:
+    """``"1e-4"`` (YAML 1.1 reads it as a string), ``"pi/2"``, ``"-2*pi/3"``; else None."""
+    if _FLOAT_RE.match(text):
+        return float(text)
+    m = _PI_RE.match(text.replace(" ", ""))
+    if m:
+        sign = -1.0 if m.group(1) == "-" else 1.0
+        factor = float(m.group(2)) if m.group(2) else 1.0
+        divisor = float(m.group(3)) if m.group(3) else 1.0
+        if divisor == 0:
+            return None
+        return sign * factor * math.pi / divisor
+    return None
