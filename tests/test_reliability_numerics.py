@@ -25,8 +25,7 @@ import nhplan  # noqa: E402
 from nhplan.batch import run_batch  # noqa: E402
 from nhplan.cli import main  # noqa: E402
 from nhplan.config import load_batch, load_run  # noqa: E402
-from nhplan.run import load_system_for  # noqa: E402
-from nhplan.run import build_space  # noqa: E402
+from nhplan.run import build_space, load_system_for  # noqa: E402
 
 URDF = ROOT / "urdf"
 BALL_Q0 = [0.0, 0.0, 0.0, math.pi / 4, math.pi / 2]

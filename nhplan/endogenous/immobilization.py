@@ -26,9 +26,13 @@ and of ``R`` along the unit direction :math:`d = \lambda'/\|\lambda'\|`,
 The truncation error is :math:`O(\delta^2)` and the rounding error
 :math:`O(\epsilon\,\|J\| / \delta)` with :math:`\epsilon \approx 10^{-15}` (the rollout's own
 rounding); their balance is :math:`\delta \approx \epsilon^{1/3} \approx 10^{-5}`. We use
-``fd_step = 1e-5`` (times ``max(1, ||lambda||)``); the test suite measures the resulting
-relative error (below 1e-8 for the Pioneer and the ball). This works for any ``F(q)`` (the
+``fd_step = 1e-5`` (times ``max(1, ||lambda||)``; the measured error is in
+``docs/solver-notes.md``). This works for any ``F(q)`` (the
 ball's metric changes with ``lambda``), since ``R`` is recomputed at the shifted points.
+
+Entry points: :func:`immobilize_endogenous` (eq. (46)), :func:`immobilize_holonomic`
+(eq. (41)) and :func:`immobilize`, which picks one by its first argument (SPEC sec. 2); the
+options are :class:`~nhplan.endogenous.options.ImmobilizeOptions`.
 
 Integration: scipy's DOP853 (``rtol = 1e-10``, ``atol = 1e-12`` by default), stepped as
 ``solve_ivp`` does and sampled from its dense output. When the configuration turns singular
