@@ -422,3 +422,81 @@ def test_ball_on_the_pole_singular_metric_stops_or_damps():
         res = plan_motion(space, lam, goal, inverse=inverse, mode="adaptive", damping=1e-3)
         assert res.converged and res.error < 1e-4 and res.damping[0] == 1e-3
         assert np.all(np.isfinite(res.lam)) and np.all(np.isfinite(res.condition_history))
+
+
+# -- the solver's options: one object, checked once -----------------------------------------
+def test_plan_options_object_and_keywords_give_the_same_walk(ball_space):
+    from nhplan.endogenous import PlanOptions
+
+    goal = [1.0, 0.0, -math.pi / 2]
+    by_kw = plan_motion(ball_space, ball_lam0(), goal, mode="adaptive", tol=1e-6)
+    opts = PlanOptions(mode="adaptive", tol=1e-6)
+    by_obj = plan_motion(ball_space, ball_lam0(), goal, options=opts)
+    assert by_kw.converged and by_kw.error < 1e-6
+    assert np.array_equal(by_kw.lam, by_obj.lam) and by_kw.iterations == by_obj.iterations
+    # keywords replace the fields of the object: a tolerance 100x looser stops earlier
+    loose = plan_motion(ball_space, ball_lam0(), goal, options=opts, tol=1e-4)
+    assert loose.error < 1e-4 and loose.iterations <= by_obj.iterations
+    assert opts.tol == 1e-6  # frozen: the object given is not changed
+
+
+def test_plan_options_validated_once_with_fields():
+    from nhplan import OptionError
+    from nhplan.endogenous import PlanOptions
+
+    assert PlanOptions().gamma == 0.02 and PlanOptions().tol == 1e-4
+    assert PlanOptions(mode="adaptive", gamma=1.5).gamma == 1.5  # > 1 only refused in fixed
+    for kw, name, expected in [
+        ({"gamma": 1.5}, "gamma", "a number in (0, 1] in fixed mode"),
+        ({"gamma": 0.0, "mode": "adaptive"}, "gamma", "a number > 0"),
+        ({"tol": -1.0}, "tol", "a number > 0"),
+        ({"tol": math.nan}, "tol", "a finite number > 0"),
+        ({"damping": -0.1}, "damping", "a number >= 0"),
+        ({"max_iterations": 2.5}, "max_iterations", "an integer >= 0"),
+        ({"mode": "newton"}, "mode", "one of ['fixed', 'adaptive']"),
+    ]:
+        with pytest.raises(OptionError) as info:
+            PlanOptions(**kw)
+        assert isinstance(info.value, InputError)
+        assert (info.value.name, info.value.expected) == (name, expected)
+        assert str(info.value).startswith(f"plan_motion: {name}: expected {expected}")
+
+
+def test_plan_motion_refuses_unknown_keywords_and_non_options(ball_space):
+    with pytest.raises(TypeError, match="tolerance"):
+        plan_motion(ball_space, ball_lam0(), [1.0, 0.0, 0.0], tolerance=1e-4)
+    with pytest.raises(InputError, match="PlanOptions"):
+        plan_motion(ball_space, ball_lam0(), [1.0, 0.0, 0.0], options={"tol": 1e-4})
+
+
+def test_non_finite_start_is_a_rollout_error_naming_lam0(ball_space):
+    from nhplan import RolloutError
+
+    lam = ball_lam0()
+    lam[0] = 1e300  # finite coefficients whose rollout overflows
+    with pytest.raises(RolloutError) as info, np.errstate(all="ignore"):
+        plan_motion(ball_space, lam, [1.0, 0.0, 0.0])
+    assert info.value.argument == "lam0" and isinstance(info.value, InputError)
+
+
+def test_immobilize_dispatches_to_the_endogenous_and_holonomic_functions(pioneer_space):
+    import nhplan
+    from nhplan.endogenous import ImmobilizeOptions, immobilize_endogenous
+
+    f0 = np.zeros(18)
+    f0[1] = 0.3
+    kw = dict(theta_end=0.2, samples=5, rtol=1e-8, atol=1e-10)
+    a = nhplan.immobilize(pioneer_space, pioneer_lam0(), f0, **kw)
+    b = immobilize_endogenous(pioneer_space, pioneer_lam0(), f0, options=ImmobilizeOptions(**kw))
+    assert np.array_equal(a.lam, b.lam) and a.completed and a.max_drift < 1e-8
+    arm = nhplan.load_system(
+        Path(__file__).parent.parent / "urdf" / "planar_3r.urdf", kind="manipulator", frame="ee"
+    )
+    q0, f = [0.0, math.pi / 3, 0.0], [0.0, 0.0981, 0.0]
+    h1 = nhplan.immobilize(arm, q0, f, duration=0.5, samples=5)
+    h2 = nhplan.immobilize_holonomic(arm, q0, f, options=ImmobilizeOptions(duration=0.5, samples=5))
+    assert np.array_equal(h1.lam, h2.lam) and h1.theta[-1] == 0.5 and h1.max_drift < 1e-6
+    with pytest.raises(InputError, match="duration"):
+        nhplan.immobilize_holonomic(arm, q0, f)
+    with pytest.raises(InputError, match="EndogenousSpace or a holonomic system"):
+        nhplan.immobilize(Unicycle(), [0.0, 0.0, 0.0], f)
