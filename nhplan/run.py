@@ -145,13 +145,15 @@ def _list(a) -> list:
     return [_list(v) for v in arr] if arr.ndim > 1 else [_finite(v) for v in arr]
 
 
+def _record(config: RunConfig, result, task: str, fields: dict, wall_time_s: float) -> dict:
+    """``result.json``: the run's name, system, inverse and task, ``fields``, the wall time."""
+    head = {"name": config.name, "system": config.robot.system, "inverse": result.inverse}
+    return {**head, "task": task, **fields, "wall_time_s": float(wall_time_s)}
+
+
 def plan_record(config: RunConfig, result, wall_time_s: float) -> dict:
     """``result.json`` of a plan, keys exactly as SPEC sec. 4."""
-    return {
-        "name": config.name,
-        "system": config.robot.system,
-        "inverse": result.inverse,
-        "task": "plan",
+    fields = {
         "converged": bool(result.converged),
         "iterations": int(result.iterations),
         "jacobian_evaluations": int(result.jacobian_evaluations),
@@ -159,22 +161,18 @@ def plan_record(config: RunConfig, result, wall_time_s: float) -> dict:
         "goal": _list(result.goal),
         "y_final": _list(result.y),
         "lambda": _list(result.lam),
-        "wall_time_s": float(wall_time_s),
     }
+    return _record(config, result, "plan", fields, wall_time_s)
 
 
 def immobilization_record(config: RunConfig, result, wall_time_s: float) -> dict:
     """``result.json`` of an immobilization, keys exactly as SPEC sec. 4."""
-    return {
-        "name": config.name,
-        "system": config.robot.system,
-        "inverse": result.inverse,
-        "task": "immobilize",
+    fields = {
         "theta": _list(result.theta),
         "y": _list(result.y),
         "max_drift": _finite(result.max_drift),
-        "wall_time_s": float(wall_time_s),
     }
+    return _record(config, result, "immobilize", fields, wall_time_s)
 
 
 def main_trajectory(result):

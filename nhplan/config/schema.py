@@ -53,13 +53,10 @@ Schema (keys marked * are nhplan extensions where SPEC is silent)::
       animation*: bool             # write animation.html, default true
       plots*: bool                 # write the PNG plots, default true
 
-A batch file::
-
-    name: str                      # default: the file's stem
-    base: PATH | {run mapping}     # the run every case starts from
-    common: {key.path: value}      # overrides applied to every case (not part of its name)
-    sweep: {key.path: [values]}    # a grid over one or more key paths, or
-    cases: [{key.path: value, ...}, ...]   # a list of partial overrides (nested or dotted)
+The defaults and ranges of ``task``'s solver keys are the fields of
+:class:`~nhplan.endogenous.options.PlanOptions` and ``ImmobilizeOptions`` (``tolerance`` is the
+field ``tol``); the YAML-only defaults are ``duration`` (``DEFAULT_DURATION``) and
+``max_iterations >= 1`` (the API also allows 0).
 """
 
 from __future__ import annotations

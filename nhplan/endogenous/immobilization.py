@@ -43,15 +43,13 @@ with ``completed = False`` and the ``reason`` (never a NaN).
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 from scipy.integrate import DOP853
 
 from ..exceptions import InputError
 from .endpoint import EndogenousSpace
 from .inverses import RightInverse
-from .options import ImmobilizeOptions
+from .options import ImmobilizeOptions, with_overrides
 from .results import ImmobilizationResult, Trajectory
 
 
@@ -141,23 +139,6 @@ def directional_derivatives(space: EndogenousSpace, lam, v, fd_step: float = 1e-
     return scale * (ep.J - em.J), scale * (ep.R - em.R)
 
 
-_OPTION_NAMES = frozenset(f.name for f in dataclasses.fields(ImmobilizeOptions))
-
-
-def _options(options: ImmobilizeOptions | None, kwargs: dict) -> ImmobilizeOptions:
-    """``options`` (default ``ImmobilizeOptions()``) with the keyword arguments replacing fields."""
-    unknown = sorted(set(kwargs) - _OPTION_NAMES)
-    if unknown:
-        raise TypeError(f"immobilize() got an unexpected keyword argument {unknown[0]!r}")
-    if options is None:
-        return ImmobilizeOptions(**kwargs)
-    if not isinstance(options, ImmobilizeOptions):
-        raise InputError(
-            f"immobilize: options: expected an ImmobilizeOptions, found {type(options).__name__}"
-        )
-    return dataclasses.replace(options, **kwargs) if kwargs else options
-
-
 def immobilize(space_or_system, start, f0, *, options=None, **kwargs) -> ImmobilizationResult:
     r"""Solve the immobilization problem: eq. (46) in an endogenous space, eq. (41) for a
     holonomic system (SPEC sec. 2).
@@ -205,7 +186,7 @@ def immobilize_endogenous(
             not an error: the result then has ``completed = False``, the ``reason`` and the
             samples computed up to there.
     """
-    o = _options(options, kwargs)
+    o = with_overrides(ImmobilizeOptions, "immobilize", options, kwargs)
     inverse, theta_end, samples = o.inverse, o.theta_end, o.samples
     rtol, atol, fd_step, cond_limit = o.rtol, o.atol, o.fd_step, o.cond_limit
     n_traj = o.n_trajectories
@@ -264,7 +245,7 @@ def immobilize_holonomic(
     Raises:
         InputError: invalid arguments (see :func:`immobilize_endogenous`).
     """
-    o = _options(options, kwargs)
+    o = with_overrides(ImmobilizeOptions, "immobilize", options, kwargs)
     if o.duration is None:
         raise InputError("immobilize: duration: expected a time > 0 [s] for a holonomic system")
     inverse, duration, samples = o.inverse, o.duration, o.samples

@@ -11,12 +11,13 @@ field's name, the range in words and the value found.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..exceptions import OptionError
+from ..exceptions import InputError, OptionError
 from .inverses import DEFAULT_COND_LIMIT, INVERSES
 
 MODES = ("fixed", "adaptive")
@@ -60,6 +61,25 @@ def _integer(owner, name, value, minimum):
 
 def _set(obj, name, value):
     object.__setattr__(obj, name, value)
+
+
+def with_overrides(cls, owner: str, options, overrides: dict):
+    """``options`` (default ``cls()``) with the keyword arguments ``overrides`` replacing fields.
+
+    Raises:
+        TypeError: a keyword that is not a field of ``cls`` (as Python does for a function).
+        InputError: ``options`` is not a ``cls``.
+    """
+    unknown = sorted(set(overrides) - {f.name for f in dataclasses.fields(cls)})
+    if unknown:
+        raise TypeError(f"{owner}() got an unexpected keyword argument {unknown[0]!r}")
+    if options is None:
+        return cls(**overrides)
+    if not isinstance(options, cls):
+        raise InputError(
+            f"{owner}: options: expected a {cls.__name__}, found {type(options).__name__}"
+        )
+    return dataclasses.replace(options, **overrides) if overrides else options
 
 
 @dataclass(frozen=True)

@@ -41,7 +41,6 @@ collapsed trust region. Progress is reported only through
 
 from __future__ import annotations
 
-import dataclasses
 import time
 
 import numpy as np
@@ -49,12 +48,10 @@ import numpy as np
 from ..exceptions import InputError, RolloutError
 from .endpoint import EndogenousSpace
 from .inverses import right_inverse
-from .options import MODES, PlanOptions
+from .options import MODES, PlanOptions, with_overrides
 from .results import PlanResult
 
 __all__ = ["MODES", "PlanOptions", "plan_motion"]
-
-_OPTION_NAMES = frozenset(f.name for f in dataclasses.fields(PlanOptions))
 
 
 def plan_motion(
@@ -119,7 +116,7 @@ def plan_motion(
         raise InputError(
             f"plan_motion: goal: expected {space.r} finite numbers, found {goal.tolist()}"
         )
-    opts = _options(options, kwargs)
+    opts = with_overrides(PlanOptions, "plan_motion", options, kwargs)
 
     start = time.perf_counter()
     n_eval = 0
@@ -201,20 +198,6 @@ def plan_motion(
         damping=np.asarray(damps),
         lam_history=np.asarray(lams) if lams is not None else None,
     )
-
-
-def _options(options: PlanOptions | None, kwargs: dict) -> PlanOptions:
-    """``options`` (default ``PlanOptions()``) with the keyword arguments replacing fields."""
-    unknown = sorted(set(kwargs) - _OPTION_NAMES)
-    if unknown:
-        raise TypeError(f"plan_motion() got an unexpected keyword argument {unknown[0]!r}")
-    if options is None:
-        return PlanOptions(**kwargs)
-    if not isinstance(options, PlanOptions):
-        raise InputError(
-            f"plan_motion: options: expected a PlanOptions, found {type(options).__name__}"
-        )
-    return dataclasses.replace(options, **kwargs) if kwargs else options
 
 
 def _direction(ev, e, inv, opts: PlanOptions):
