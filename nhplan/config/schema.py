@@ -154,13 +154,38 @@ class TaskConfig:
     goal: tuple[float, ...] | None = None
     f0: tuple[float, ...] | None = None
 
-    def __getattr__(self, name: str):
-        # task.gamma, task.mode, task.theta_end, ...: the option's field; task.tolerance: tol
-        options = self.__dict__.get("options")
-        field_name = OPTION_FIELD.get(name, name)
-        if options is not None and field_name in options.__dataclass_fields__:
-            return getattr(options, field_name)
-        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
+    # the solver's options by their YAML names (``tolerance`` is the field ``tol``)
+    @property
+    def mode(self) -> str:
+        return self.options.mode
+
+    @property
+    def gamma(self) -> float:
+        return self.options.gamma
+
+    @property
+    def tolerance(self) -> float:
+        return self.options.tol
+
+    @property
+    def max_iterations(self) -> int:
+        return self.options.max_iterations
+
+    @property
+    def time_limit_s(self) -> float | None:
+        return self.options.time_limit_s
+
+    @property
+    def damping(self) -> float:
+        return self.options.damping
+
+    @property
+    def theta_end(self) -> float:
+        return self.options.theta_end
+
+    @property
+    def duration(self) -> float | None:
+        return self.options.duration
 
 
 @dataclass(frozen=True)
