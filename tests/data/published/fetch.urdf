@@ -1,4 +1,4 @@
-<!-- Source: https://github.com/ZebraDevs/fetch_ros, path fetch_description/robots/fetch.urdf, commit 0dbc193d45f663e31f17430eb426ab60e7f81845; Fetch Robotics' own description (repository license BSD-3-Clause; the package's meshes are CC-BY-SA and are not shipped). Copied as published (the file has no XML declaration). -->
+<!-- Source: https://github.com/ZebraDevs/fetch_ros, path fetch_description/robots/fetch.urdf, commit 0dbc193d45f663e31f17430eb426ab60e7f81845; Fetch Robotics' own description; license of fetch_description (its package.xml, v0.8.2 at commit c10411b495c93fd60a85bc0d708ecedc62493047): CreativeCommons-Attribution-NonCommercial-ShareAlike-4.0-International (an earlier package.xml says Proprietary); meshes not shipped. Copied as published (the file has no XML declaration). -->
 <robot name="fetch">
   <!-- Added here so gazebo doesnt complain. Removing this gives warning:
   The root link base_link has an inertia specified in the URDF, but KDL does not support a root link with an inertia.

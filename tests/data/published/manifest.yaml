@@ -275,7 +275,7 @@ robots:
       repo: ZebraDevs/fetch_ros
       path: fetch_description/robots/fetch.urdf
       commit: 0dbc193d45f663e31f17430eb426ab60e7f81845
-      license: BSD-3-Clause (repository; the meshes are CC-BY-SA and are not shipped)
+      license: CC-BY-NC-SA-4.0 (fetch_description/package.xml v0.8.2, commit c10411b; an older package.xml says Proprietary)
     kind: mobile_manipulator
     options:
       frame: gripper_link
@@ -311,6 +311,51 @@ robots:
       diag(0.002, 0, 0) is positive semi-definite (two zero eigenvalues) and breaks the
       triangle inequality; today it passes the inertia check. bellows_joint (prismatic) and the
       head joints are held at neutral.
+
+  # ------------------------------------------------------------------------------------------
+  - file: stretch_s2.urdf
+    robot: Hello Robot Stretch (S2 SolidWorks export; mobile manipulator)
+    source:
+      repo: hello-robot/stretch_ros
+      path: stretch_description/urdf/cad_to_urdf/stretch_description_S2.SLDASM.urdf
+      commit: fc31b28889bb4671931bf0ee3fe861bec7910da6
+      license: none found for this path in the stored copy
+    kind: mobile_manipulator
+    options:
+      frame: link_wrist_yaw
+      joints: [joint_lift, joint_arm_l0]
+      # wheels are meshes only (visual and collision), meshes not at hand: r = the axle height
+      # above base_link, which sits on the floor (joint z 0.0508 = 2 in; Stretch's wheels are
+      # 4 in across)
+      wheel_radius: 0.0508
+    expect: load
+    radius: 0.0508
+    radius_from: option wheel_radius (mesh-only wheels; value = axle height above base_link)
+    # joint_left_wheel at (0, +0.17035, 0.0508), joint_right_wheel at (0, -0.17035, 0.0508) on
+    # base_link (the root), rpy "-1.570796327 0 0", axis (0 0 -1): Rx(-pi/2) (0,0,-1) =
+    # (0, -1, 0) for both. track = 0.17035 - (-0.17035) = 0.3407
+    track: 0.3407
+    wheelbase: null
+    # base 17.384389 + 2 wheels x 0.20773 + 5 aruco links x 0.000917 + laser 0.216007 + mast
+    # 1.764017 + lift 1.987167 + arm l4 0.235626 + l3 0.146817 + l2 0.130565 + l1 0.113658
+    # + l0 0.427734 + wrist_yaw 0.054422 + respeaker 0.025175 + head 0.681871 + head_pan
+    # 0.062462 + head_tilt 0.283548 + camera 0.072 + base_imu 0.00092 = 24.006423
+    mass: 24.006423
+    # wheel inertia diag(5.4e-5, 5.4e-5, 5.1e-5), inertial origin xyz (0, 0, +-0.02765) on the
+    # spin axis z, no rpy: I_spin = izz = 5.1e-05 each; sum 1.02e-04
+    spin_inertia: 1.02e-04
+    # 24.006423 + 1.02e-04 / 0.0508^2 = 24.006423 + 0.0395250791 = 24.0459480791
+    forward_F: 24.0459480791
+    today:
+      load_system: "ConfigError: robot.wheel_radius: expected an option of system 'mobile_manipulator' (valid: frame, joints, fixed, wheels, heading), found 'wheel_radius'"
+      inspect: "nhplan inspect --frame link_wrist_yaw: error: link 'base_link': visual mesh 'package://stretch_description_S2.SLDASM/meshes/base_link.STL' does not resolve to a file (package 'stretch_description_S2.SLDASM' searched in [...])"
+      next_without_meshes: "(without wheel_radius) ConstraintError: mobile_manipulator: no wheel pair found ...; rejected: joint_left_wheel (link 'link_left_wheel' has no cylinder or sphere geometry), joint_right_wheel (link 'link_right_wheel' has no cylinder or sphere geometry)"
+    notes: >-
+      The wheel joints are type="revolute" with limits lower = upper = 0 (the exporter's
+      default): they must still count as wheels (the planner does not enforce limits; wheel
+      angles are not states). The telescoping arm is four prismatic joints in series
+      (joint_arm_l3 .. l0); the options move the lift and the last stage and hold the rest at
+      0. Every link's mesh is in package "stretch_description_S2.SLDASM", which does not exist.
 
   # ------------------------------------------------------------------------------------------
   - file: mit_racecar.urdf
