@@ -8,6 +8,14 @@
 # to the digits written here. Meshes are not shipped: every file references meshes that do not
 # resolve here, on purpose.
 #
+# Second cross-check (2026-12-14, diagnosis only, no code changed): with check_meshes disabled,
+# the axis tolerance _TOL raised to 1e-3 and the missing radius supplied, all in memory, today's
+# constraint layer derives radius, track, wheelbase, mass and F[0,0] equal to the values here
+# (to 1e-4) for every loadable entry with one wheel pair named (the `alternatives` of the
+# skid-steer bases) and for bullet_racecar with its duplicate material removed. The four-wheel
+# skid-steer values (options {}) follow the issue's model (all four spins in F) and have no
+# implementation to compare with yet.
+#
 # Fields
 #   file          the URDF in this directory
 #   robot, source where it comes from (repository, path, commit, license); also in the file's
