@@ -199,13 +199,24 @@ class Robot:
     def mass_matrix(self, q_pin: np.ndarray) -> np.ndarray:
         r"""Joint-space inertia :math:`M(q_{pin})`, ``(nv, nv)``, Pinocchio's velocity coordinates.
 
-        Composite rigid body algorithm, symmetrised from its upper triangle. When the matrix
-        was found not to depend on the configuration (:attr:`mass_matrix_is_constant`) the
-        cached matrix is returned (read-only).
+        Composite rigid body algorithm, symmetrised from its upper triangle. (A system caches
+        it when it is constant over the configurations the system reaches:
+        :meth:`constant_mass_matrix`.)
         """
-        if self.mass_matrix_is_constant:
-            return self._constant_M
         return self._crba(q_pin)
+
+    def constant_mass_matrix(self, configurations) -> np.ndarray | None:
+        r"""``M`` at the first configuration (read-only) when ``crba`` gives the same matrix,
+        within ``CONSTANT_RTOL`` relative to its largest entry, at every one of
+        ``configurations``; else None. The one "is M constant" test of nhplan."""
+        first, *rest = configurations
+        M0 = self._crba(first)
+        scale = max(1.0, float(np.abs(M0).max()))
+        for q in rest:
+            if np.abs(self._crba(q) - M0).max() > CONSTANT_RTOL * scale:
+                return None
+        M0.setflags(write=False)
+        return M0
 
     def kinetic_energy(self, q_pin: np.ndarray, v_pin: np.ndarray) -> float:
         """Kinetic energy [J] of the whole multibody (Pinocchio's ``computeKineticEnergy``)."""
@@ -231,17 +242,11 @@ class Robot:
 
     @functools.cached_property
     def mass_matrix_is_constant(self) -> bool:
-        r"""True when ``crba`` gives the same matrix (``1e-12`` relative) at 6 seeded random
-        configurations (and the neutral one): e.g. a free-flying single rigid body, or a planar
-        base whose wheels are axisymmetric. The matrix is then cached."""
-        M0 = self._crba(self.neutral())
-        scale = max(1.0, float(np.abs(M0).max()))
-        for q in self.random_configurations(6, seed=12345):
-            if np.abs(self._crba(q) - M0).max() > CONSTANT_RTOL * scale:
-                return False
-        M0.setflags(write=False)
-        self._constant_M = M0
-        return True
+        r"""True when ``M`` is the same (:meth:`constant_mass_matrix`) at the neutral and 6
+        seeded random configurations: e.g. a free-flying single rigid body, or a planar base
+        whose wheels are axisymmetric."""
+        configurations = [self.neutral(), *self.random_configurations(6, seed=12345)]
+        return self.constant_mass_matrix(configurations) is not None
 
     @property
     def total_mass(self) -> float:

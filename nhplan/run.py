@@ -274,9 +274,8 @@ def write_animation(path: Path, config: RunConfig, system, outcomes: list[Outcom
 
 
 def _floor_path(system, q) -> np.ndarray:
-    """An (N, 3) path for the page: the base on the floor, or a manipulator's output."""
-    from .viz.plots import xy_path
-
-    p = xy_path(system, q)
+    """An (N, 3) path for the page: the system's :meth:`~nhplan.systems.System.planar_path`
+    (the base on the floor, or a manipulator's output) just above the floor."""
+    p = system.planar_path(q)
     z = np.full((len(p), 1), 0.002)
     return np.hstack([p, z])

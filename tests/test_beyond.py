@@ -200,9 +200,6 @@ def test_car_outside_the_bicycle_domain_is_nan(car):
     inside, outside = np.array([0, 0, 0.3, 1.5]), np.array([0, 0, 0.3, -1.6])
     assert np.all(np.isfinite(car.G(inside))) and np.all(np.isnan(car.G(outside)))
     assert np.all(np.isnan(car.dGu_dq(outside, np.ones(2))))
-    batch = car.dGu_dq_batch(np.array([inside, outside]), np.ones((2, 2)))
-    assert np.all(np.isfinite(batch[0])) and np.all(np.isnan(batch[1]))
-    np.testing.assert_allclose(batch[0], car.dGu_dq(inside, np.ones(2)), atol=1e-15)
     if kernels.AVAILABLE:  # the compiled kinematics agree
         kind, prm = car.numba_kernel()
         for q, finite in ((inside, True), (outside, False)):

@@ -406,17 +406,6 @@ def test_F_batch_equals_F(name):
         np.testing.assert_allclose(F, V.T @ M @ V, rtol=1e-10, atol=1e-14)
 
 
-@pytest.mark.parametrize("name", ALL)
-def test_dGu_dq_batch_equals_dGu_dq(name):
-    s = system(name)
-    rng = np.random.default_rng(8)
-    Q, U = rng.uniform(-1.2, 1.2, size=(6, s.n)), rng.normal(size=(6, s.m))
-    batch = s.dGu_dq_batch(Q, U)
-    assert batch.shape == (6, s.n, s.n)
-    for q, u, A in zip(Q, U, batch, strict=True):
-        np.testing.assert_allclose(A, s.dGu_dq(q, u), atol=1e-15)
-
-
 def test_constant_mass_matrix_where_physics_says():
     assert system("pioneer").mass_matrix_is_constant
     assert system("ball").mass_matrix_is_constant

@@ -34,6 +34,8 @@ FAKE = types.SimpleNamespace(
     control_names=("v [m/s]", "omega [rad/s]"),
     output_names=("x [m]", "y [m]", "theta [rad]"),
     holonomic=False,
+    planar_path=lambda Q: np.atleast_2d(Q)[:, :2],  # the System hooks plots ask
+    output_path=lambda Q: None,
 )
 
 

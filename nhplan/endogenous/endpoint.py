@@ -19,9 +19,13 @@ basis the products of basis functions are trigonometric polynomials of degree ``
 the (periodic) trapezoid rule on ``N`` intervals is exact for them when ``N > 2H``: with
 constant ``F`` the computed :math:`\mathscr R` is exactly ``blockdiag(F_{ij} I)``.
 
-Performance: the sequential part (the RK4 recursion) is one function, :func:`_rollout`,
-working on preallocated arrays so it can be replaced by a compiled kernel; the basis on all
-stage times is computed once per space, and controls, metric and quadrature are vectorised.
+Two implementations of the same discrete map: :func:`_rollout` in NumPy (the reference, and
+the path of any :class:`~nhplan.systems.base.ControlSystem` without a compiled form) and
+:func:`fast_rollout`, the numba kernel :func:`nhplan.systems.kernels.rollout` (the path of
+every URDF kind when numba is importable), fused in one loop over preallocated arrays, with
+the kind's kinematics dispatched by its kernel id (:meth:`~nhplan.systems.System.numba_kernel`).
+The basis on all stage times is computed once per space, and controls, metric and quadrature
+are vectorised.
 """
 
 from __future__ import annotations
@@ -31,7 +35,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import InputError
-from ._fast import fast_metric, fast_rollout
+from ..systems import kernels
+from ..systems.base import ControlSystem, System
 from .basis import Basis
 from .results import Trajectory
 
@@ -75,7 +80,7 @@ def _rollout(system, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens
 
     Two passes. (1) The sequential forward pass of RK4 stores the stage states ``q_{k,i}`` and
     ``G(q_{k,i})``. (2) The linearisation, batched over the grid: with ``A_i = dGu_dq`` at the
-    stages (``system.dGu_dq_batch(Qs, Us)`` when the system provides it), the step map
+    stages, the step map
     ``q_{k+1} = Psi(q_k, lam)`` has the exact derivatives
 
     .. math::
@@ -140,12 +145,9 @@ def _rollout(system, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens
     Us[:, 0] = u_nodes[:-1]
     Us[:, 1] = Us[:, 2] = u_mid
     Us[:, 3] = u_nodes[1:]
-    if hasattr(system, "dGu_dq_batch"):
-        As = np.asarray(system.dGu_dq_batch(Qs.reshape(-1, n), Us.reshape(-1, m)), dtype=float)
-    else:
-        A = system.dGu_dq
-        pairs = zip(Qs.reshape(-1, n), Us.reshape(-1, m), strict=True)
-        As = np.array([A(qq, uu) for qq, uu in pairs])
+    A = system.dGu_dq
+    pairs = zip(Qs.reshape(-1, n), Us.reshape(-1, m), strict=True)
+    As = np.array([A(qq, uu) for qq, uu in pairs])
     As = As.reshape(N, 4, n, n)
     Ps = (p_nodes[:-1], p_mid, p_mid, p_nodes[1:])
     GP = [(Gs[:, i, :, :, None] * Ps[i][:, None, None, :]).reshape(N, n, s) for i in range(4)]
@@ -175,6 +177,47 @@ def _rollout(system, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens
         for k in range(N):
             S = Phi[k] @ S + Gam[k]
     return Q, S, S_all
+
+
+def fast_rollout(kernel_spec, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens):
+    """Drop-in for ``endpoint._rollout``: returns ``(Q, S_T, S_all)`` the same way."""
+    kind, prm = kernel_spec
+    N = u_mid.shape[0]
+    n = q0.shape[0]
+    s = u_nodes.shape[1] * p_nodes.shape[1]
+    Q = np.empty((N + 1, n))
+    S_all = np.empty((N + 1 if keep_sens else 1, n, s if with_sens else 0))
+    kernels.rollout(
+        int(kind),
+        np.asarray(prm, dtype=float),
+        np.ascontiguousarray(q0, dtype=float),
+        float(h),
+        np.ascontiguousarray(u_nodes),
+        np.ascontiguousarray(u_mid),
+        np.ascontiguousarray(p_nodes),
+        np.ascontiguousarray(p_mid),
+        bool(with_sens),
+        Q,
+        S_all,
+    )
+    if not with_sens:
+        return Q, None, None
+    if keep_sens:
+        return Q, S_all[-1].copy(), S_all
+    return Q, S_all[0], None
+
+
+def fast_metric(metric_spec, Q, weights, p_nodes, m):
+    """``R`` on the nodes through a compiled ``F`` kernel (see :meth:`~nhplan.systems.System.numba_metric_kernel`)."""
+    kind, prm = metric_spec
+    return kernels.metric(
+        int(kind),
+        np.asarray(prm, dtype=float),
+        np.ascontiguousarray(Q),
+        np.ascontiguousarray(weights),
+        np.ascontiguousarray(p_nodes),
+        int(m),
+    )
 
 
 def check_positive(source: str, name: str, value, allow_none: bool = False):
@@ -209,8 +252,9 @@ class EndogenousSpace:
     r"""The parametrised endogenous configuration space :math:`\lambda \in \mathbf R^s`.
 
     Args:
-        system: a driftless system with ``n, m, r, G(q), dGu_dq(q, u), k(q), C(q), F(q)``
-            (optionally ``F_batch(Q)``), see :mod:`nhplan.systems.base`.
+        system: a :class:`~nhplan.systems.base.ControlSystem` (``n, m, r, G(q),
+            dGu_dq(q, u), k(q), C(q), F(q)``); a :class:`~nhplan.systems.System` also gives
+            its compiled forms and ``F_batch``.
         q0: initial state, ``(n,)``.
         horizon: control horizon ``T`` [s], ``> 0``.
         basis: the control basis (e.g. :class:`~nhplan.endogenous.basis.TrigonometricBasis`).
@@ -221,7 +265,7 @@ class EndogenousSpace:
             ``steps < 1``.
     """
 
-    def __init__(self, system, q0, horizon: float, basis: Basis, steps: int = 200):
+    def __init__(self, system: ControlSystem, q0, horizon: float, basis: Basis, steps: int = 200):
         src = "EndogenousSpace"
         if not isinstance(basis, Basis):
             raise InputError(f"{src}: basis: expected a Basis, found {type(basis).__name__}")
@@ -254,14 +298,14 @@ class EndogenousSpace:
         # p_k p_k^T on the nodes, (K, sp^2): the metric is then one small matrix product
         self._pp = (self._p_nodes[:, :, None] * self._p_nodes[:, None, :]).reshape(N + 1, -1)
         # the compiled rollout when the system has a kernel (numba), else the NumPy one
-        spec = system.numba_kernel() if hasattr(system, "numba_kernel") else None
+        urdf_kind = isinstance(system, System)
+        spec = system.numba_kernel() if urdf_kind else None
         if spec is not None:
             self._rollout, self._rollout_arg = fast_rollout, spec
         else:
             self._rollout, self._rollout_arg = _rollout, system
         self.compiled = self._rollout is fast_rollout
-        mspec = system.numba_metric_kernel() if hasattr(system, "numba_metric_kernel") else None
-        self._metric_spec = mspec
+        self._metric_spec = system.numba_metric_kernel() if urdf_kind else None
 
     # -- inputs -----------------------------------------------------------------------------
     def check_lam(self, lam, name: str = "lam") -> np.ndarray:
@@ -317,7 +361,7 @@ class EndogenousSpace:
         system = self.system
         if self._metric_spec is not None:
             return fast_metric(self._metric_spec, Q, self.weights, self._p_nodes, self.m)
-        if hasattr(system, "F_batch"):
+        if isinstance(system, System):
             Fs = np.asarray(system.F_batch(Q), dtype=float)
         else:
             Fs = np.stack([np.asarray(system.F(q), dtype=float) for q in Q])

@@ -1,5 +1,9 @@
 """The constraint layer: a URDF becomes a driftless control system ``q' = G(q) u, y = k(q)``
-with the inertia ``F(q) = G^T M G`` of eq. (10) from Pinocchio. One kind per module.
+with the inertia ``F(q) = G^T M G`` of eq. (10) from Pinocchio. One kind per module
+(``differential_drive``, ``rolling_ball``, ``manipulator``, ``mobile_manipulator``, ``car``)
+over the contract of :mod:`.base`; the pieces read from a URDF are in :mod:`.wheels` (wheel
+detection, axle, radius, track) and :mod:`.joints` (joint facts, ``joints``/``fixed``
+options, limits, labels); :mod:`.kernels` holds every compiled (numba) function.
 
 Use :func:`load_system`; the options are the YAML ``robot:`` keys of SPEC sec. 3.
 """
@@ -11,7 +15,7 @@ import os
 
 from ..exceptions import ConfigError
 from ..robot import load_robot
-from .base import System
+from .base import ControlSystem, System, check_options
 
 #: kind -> (module, class, Pinocchio root joint)
 KINDS = {
@@ -22,7 +26,7 @@ KINDS = {
     "car": ("car", "Car", "planar"),
 }
 
-__all__ = ["KINDS", "System", "load_system", "system_class"]
+__all__ = ["KINDS", "ControlSystem", "System", "load_system", "system_class"]
 
 
 def system_class(kind: str) -> type[System]:
@@ -53,8 +57,6 @@ def load_system(path: str | os.PathLike, kind: str, **options) -> System:
         ModelError: missing or malformed URDF; ``ConstraintError`` (a subclass) when the
             constraint layer cannot derive the system (e.g. no wheel pair).
     """
-    from ._common import check_options
-
     cls = system_class(kind)
     check_options(kind, options, cls.options, str(path))
     robot = load_robot(path, root=KINDS[kind][2])

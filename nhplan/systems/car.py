@@ -39,18 +39,10 @@ import numpy as np
 
 from ..exceptions import ConstraintError
 from ..robot import Robot
-from ._common import (
-    _TOL,
-    BatchF,
-    JointInfo,
-    joint_infos,
-    matrix_list,
-    ordered_axle,
-    set_joint,
-    wheel_radius,
-    yaw_matrix,
-)
-from .base import System
+from . import kernels
+from .base import System, matrix_list
+from .joints import JointInfo, joint_infos, set_joint
+from .wheels import _TOL, driven_axle, unicycle_dGu_dq, wheel_radius, yaw_matrix
 
 #: the bicycle model's domain is |delta| < pi/2 (see the module docstring)
 _HALF_PI = 0.5 * math.pi
@@ -66,7 +58,7 @@ class SteeredWheel:
     axis0: np.ndarray  # wheel axis at zero steering, root frame (horizontal, unit)
 
 
-class Car(BatchF, System):
+class Car(System):
     """Kinematic bicycle / Ackermann car."""
 
     kind = "car"
@@ -78,8 +70,8 @@ class Car(BatchF, System):
     def __init__(self, robot: Robot, wheels=None):
         super().__init__(robot)
         source = robot.source
-        self.base, left, right = ordered_axle(robot, source, self.kind, wheels)
-        self.rear = (left, right)
+        self.axle = driven_axle(robot, source, self.kind, wheels)
+        self.base, self.rear = self.axle.base, self.axle.wheels
         self.steered = self._find_steering(source)
         Ls = [self.base.in_axle(sw.steer.origin)[0] for sw in self.steered]
         if max(Ls) - min(Ls) > _TOL:
@@ -93,11 +85,8 @@ class Car(BatchF, System):
                 f"car: expected the steering axes ahead of the rear axle; found wheelbase "
                 f"{self.wheelbase:.6g} m",
             )
-        self._V_rear = np.zeros((robot.model.nv, 2))  # coefficients of (v, omega)
-        self._V_rear[0:3] = self.base.body_velocity_map()
-        for w in self.rear:
-            self._V_rear[w.info.idx_v] = self.base.spin_row(w)
-        self._detect_constant_M()
+        self._V_rear = self.axle.velocity_map(robot.model.nv)  # coefficients of (v, omega)
+        self.detect_constant_M()
 
     def _find_steering(self, source: str) -> tuple[SteeredWheel, ...]:
         infos = joint_infos(self.robot)
@@ -176,21 +165,8 @@ class Car(BatchF, System):
     def dGu_dq(self, q, u):
         if not abs(q[3]) < _HALF_PI:
             return np.full((4, 4), np.nan)
-        c, s = math.cos(q[2]), math.sin(q[2])
-        out = np.zeros((4, 4))
-        out[0, 2] = -s * u[0]
-        out[1, 2] = c * u[0]
+        out = unicycle_dGu_dq(q, u, 4)
         out[2, 3] = u[0] / (self.wheelbase * math.cos(q[3]) ** 2)
-        return out
-
-    def dGu_dq_batch(self, Q, U):
-        """:meth:`dGu_dq` at each row of ``Q`` ``(N, n)`` and ``U`` ``(N, m)``: ``(N, n, n)``."""
-        Q, U = np.atleast_2d(Q), np.atleast_2d(U)
-        out = np.zeros((Q.shape[0], 4, 4))
-        out[:, 0, 2] = -np.sin(Q[:, 2]) * U[:, 0]
-        out[:, 1, 2] = np.cos(Q[:, 2]) * U[:, 0]
-        out[:, 2, 3] = U[:, 0] / (self.wheelbase * np.cos(Q[:, 3]) ** 2)
-        out[~(np.abs(Q[:, 3]) < _HALF_PI)] = np.nan
         return out
 
     def k(self, q):
@@ -230,21 +206,13 @@ class Car(BatchF, System):
             V[sw.wheel.idx_v, 0] = np.cross(axis, ez) @ vc / sw.radius
         return V
 
-    # -- report ---------------------------------------------------------------------------
-    def numba_kernel(self):
-        """The compiled kinematics of this kind (see :mod:`nhplan.systems.kernels`)."""
-        from . import kernels
-
-        return (
-            None
-            if not kernels.AVAILABLE
-            else (kernels.CAR, np.array([self.wheelbase], dtype=float))
-        )
+    # -- compiled form and report ---------------------------------------------------------
+    def kinematics_kernel(self):
+        return kernels.CAR, np.array([self.wheelbase], dtype=float)
 
     def describe(self, q0=None) -> dict:
         q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
         out = super().describe()
-        a, b = (self.base.in_axle(w.centre) for w in self.rear)
         out.update(
             rear_wheels=[
                 {"side": side, "joint": w.joint, "radius": w.radius}
@@ -260,8 +228,8 @@ class Car(BatchF, System):
                 for sw in self.steered
             ],  # fmt: skip
             wheelbase=self.wheelbase,
-            track=float(np.linalg.norm(a - b)),
-            radius=self.rear[0].radius,
+            track=self.axle.track,
+            radius=self.axle.radius,
             mass=self.robot.total_mass,
             mass_matrix_constant=self.mass_matrix_is_constant,
             q0=matrix_list(q0),

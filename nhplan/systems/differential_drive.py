@@ -8,7 +8,7 @@ of eq. (1) in these coordinates and its null space (eq. (2)):
 .. math::  A(q) = [-\sin\theta,\ \cos\theta,\ 0], \qquad
            G(q) = \begin{bmatrix}\cos\theta & 0\\ \sin\theta & 0\\ 0 & 1\end{bmatrix}.
 
-The wheels' spin rates follow from rolling (``_common`` module doc), so the kinetic energy
+The wheels' spin rates follow from rolling (:mod:`.wheels` module doc), so the kinetic energy
 ``1/2 u^T F u`` with ``F = V^T M V`` (eq. (10)) counts every body of the URDF as Pinocchio
 sees it: chassis, casters (fixed links), the wheels' translation and spin, and any other
 joints held fixed (at neutral, or at the ``fixed`` values). Wheel angles are not states: they
@@ -23,19 +23,13 @@ import math
 import numpy as np
 
 from ..robot import Robot
-from ._common import (
-    BatchF,
-    ConstantVelocityMap,
-    DrivenWheelPair,
-    UnicycleKinematics,
-    fixed_configuration,
-    matrix_list,
-    ordered_axle,
-)
-from .base import System
+from . import kernels
+from .base import System, matrix_list
+from .joints import fixed_configuration
+from .wheels import driven_axle, unicycle_dGu_dq
 
 
-class DifferentialDrive(UnicycleKinematics, DrivenWheelPair, ConstantVelocityMap, BatchF, System):
+class DifferentialDrive(System):
     """A two-wheeled differential-drive base (e.g. Pioneer 2DX, TIAGo's PMB-2)."""
 
     kind = "differential_drive"
@@ -47,22 +41,21 @@ class DifferentialDrive(UnicycleKinematics, DrivenWheelPair, ConstantVelocityMap
     def __init__(self, robot: Robot, wheels: list[str] | None = None, fixed: dict | None = None):
         super().__init__(robot)
         source = robot.source
-        self.base, left, right = ordered_axle(robot, source, self.kind, wheels)
-        self.wheels = (left, right)
-        self._q_template = fixed_configuration(robot, fixed, source, {left.joint, right.joint})
-        nv = robot.model.nv
-        V = np.zeros((nv, 2))
-        V[0:3] = self.base.body_velocity_map()
-        for w in self.wheels:
-            V[w.info.idx_v] = self.base.spin_row(w)
-        V.setflags(write=False)
-        self._V = V
-        self._detect_constant_M()
+        self.axle = driven_axle(robot, source, self.kind, wheels)
+        self.base, self.wheels = self.axle.base, self.axle.wheels
+        self.radius, self.track = self.axle.radius, self.axle.track
+        names = {w.joint for w in self.wheels}
+        self._q_template = fixed_configuration(robot, fixed, source, names)
+        self.set_constant_velocity_map(self.axle.velocity_map(robot.model.nv))
+        self.detect_constant_M()
 
     # -- the control system ---------------------------------------------------------------
     def G(self, q):
         c, s = math.cos(q[2]), math.sin(q[2])
         return np.array([[c, 0.0], [s, 0.0], [0.0, 1.0]])
+
+    def dGu_dq(self, q, u):
+        return unicycle_dGu_dq(q, u, self.n)
 
     def k(self, q):
         return np.array(q[:3], dtype=float)
@@ -78,21 +71,12 @@ class DifferentialDrive(UnicycleKinematics, DrivenWheelPair, ConstantVelocityMap
         q_pin[0:4] = self.base.root_configuration(q[0], q[1], q[2])
         return q_pin
 
-    # -- report ---------------------------------------------------------------------------
-    def numba_kernel(self):
-        """The compiled kinematics of this kind (see :mod:`nhplan.systems.kernels`)."""
-        from . import kernels
+    # -- compiled forms and report --------------------------------------------------------
+    def kinematics_kernel(self):
+        return kernels.UNICYCLE_CHAIN, np.array([], dtype=float)
 
-        return (
-            None if not kernels.AVAILABLE else (kernels.UNICYCLE_CHAIN, np.array([], dtype=float))
-        )
-
-    def numba_metric_kernel(self):
+    def metric_kernel(self):
         """``F`` is constant when Pinocchio's M is (checked at load): pass it as is."""
-        from . import kernels
-
-        if not kernels.AVAILABLE or self._M_const is None:
-            return None
         return kernels.CONST_F, self.F(np.zeros(self.n)).ravel()
 
     def describe(self, q0=None) -> dict:

@@ -1,7 +1,8 @@
-r"""Compiled (numba) kinematics kernels of the constraint kinds, for the fast rollout.
+r"""Every compiled (numba) function of nhplan: the kinds' kinematics, ``F`` for constant
+``M``, and the fused RK4 rollout and metric that inline them.
 
-Each kernel has the signature ``kernel(q, u, prm, f, A, G)`` and writes, for the state ``q``
-and control ``u`` of its kind,
+Each kinematics kernel has the signature ``kernel(q, u, prm, f, A, G)`` and writes, for the
+state ``q`` and control ``u`` of its kind,
 
 * ``f = G(q) u``   (``(n,)``),
 * ``A = d(G(q) u)/dq``   (``(n, n)``, eq. (6)),
@@ -9,17 +10,34 @@ and control ``u`` of its kind,
 
 with the kind's constants in the float array ``prm``. They are the same closed forms as the
 kinds' NumPy methods (``G``, ``dGu_dq``), which stay the reference: the test suite checks each
-kernel against them at random states to 1e-14.
+kernel against them at random states to 1e-14. A kind names its kernel by the id below
+(:meth:`nhplan.systems.System.kinematics_kernel`); :func:`kinematics` dispatches on it.
 
-numba is used because the RK4 recursion with sensitivities is inherently sequential (800
-small stage evaluations for 200 steps): as Python calls it costs milliseconds, compiled it
-costs about a tenth of one (measured in ``scripts/bench.py``). Without numba importable,
-:data:`AVAILABLE` is False and the solver falls back to its NumPy path.
+:func:`rollout` is the same discrete map as :func:`nhplan.endogenous.endpoint._rollout` --
+RK4 on the grid with ``u`` at ``t_k, t_k + h/2, t_k + h`` -- and the same exact chain rule
+through every stage,
+
+.. math::
+    k_i = G(q_i) u_i, \qquad dk_i = A(q_i, u_i)\, S_i + G(q_i) P(t_i), \qquad
+    S_i = S_k + c_i h\, dk_{i-1},
+
+    q_{k+1} = q_k + \tfrac h6 (k_1 + 2k_2 + 2k_3 + k_4), \qquad
+    S_{k+1} = S_k + \tfrac h6 (dk_1 + 2dk_2 + 2dk_3 + dk_4),
+
+fused in one loop over preallocated arrays. ``G P`` is applied through its block structure
+(``u_j = p(t) . lam_j``), so a stage costs ``O(n^2 s)``.
+
+All of them live in this one file because numba's on-disk cache (``cache=True``, under
+``__pycache__``) is keyed on the source file of each compiled function only: a kernel edited
+here invalidates the cached rollout that inlines it. Without numba importable,
+:data:`AVAILABLE` is False and the solver uses its NumPy path (see README for why numba).
 """
 
 from __future__ import annotations
 
 import math
+
+import numpy as np
 
 try:  # pragma: no cover - exercised when numba is installed (it is a dependency)
     import numba
@@ -224,3 +242,117 @@ def _inertia(kind, q, prm, F, work):
 
 kinematics = _jit(_kinematics)
 inertia = _jit(_inertia)
+
+
+# -- the fused RK4 rollout with exact discrete sensitivities, and the metric ------------------
+# In this module so that numba's on-disk cache, which is keyed on a function's own source
+# file, is invalidated whenever a kernel they inline changes.
+def _rollout(kind, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, Q, S_all):
+    """Fill ``Q`` ``(N+1, n)`` and, when ``with_sens``, ``S_all`` ``(N+1 or 1, n, s)``.
+
+    ``S_all`` with one row keeps only the running sensitivity (the final one on return);
+    with ``N+1`` rows it keeps every node's.
+    """
+    N = u_mid.shape[0]
+    n = q0.shape[0]
+    m = u_nodes.shape[1]
+    sp = p_nodes.shape[1]
+    s = m * sp
+    keep = S_all.shape[0] == N + 1
+    f = np.empty(n)
+    A = np.empty((n, n))
+    G = np.empty((n, m))
+    kq = np.empty((4, n))
+    dk = np.empty((4, n, s))
+    qs = np.empty(n)
+    S = np.zeros((n, s))
+    q = q0.copy()
+    Q[0] = q
+    if with_sens:
+        S_all[0] = 0.0
+    coef = (0.0, 0.5, 0.5, 1.0)
+    for k in range(N):
+        for st in range(4):
+            c = coef[st] * h
+            if st == 0:
+                for a in range(n):
+                    qs[a] = q[a]
+            else:
+                for a in range(n):
+                    qs[a] = q[a] + c * kq[st - 1, a]
+            if st == 0:
+                uu = u_nodes[k]
+                pp = p_nodes[k]
+            elif st == 3:
+                uu = u_nodes[k + 1]
+                pp = p_nodes[k + 1]
+            else:
+                uu = u_mid[k]
+                pp = p_mid[k]
+            kinematics(kind, qs, uu, prm, f, A, G)
+            for a in range(n):
+                kq[st, a] = f[a]
+            if with_sens:
+                # A is sparse for every kind (ball: 5 of 25 entries): skip its zeros, form
+                # the stage sensitivity S + c dk_{i-1} only where A needs it, and keep the
+                # contiguous s-loop innermost
+                for a in range(n):
+                    for b in range(s):
+                        dk[st, a, b] = 0.0
+                    for e in range(n):
+                        Aae = A[a, e]
+                        if Aae != 0.0:
+                            if st == 0:
+                                for b in range(s):
+                                    dk[st, a, b] += Aae * S[e, b]
+                            else:
+                                for b in range(s):
+                                    dk[st, a, b] += Aae * (S[e, b] + c * dk[st - 1, e, b])
+                    for j in range(m):
+                        g = G[a, j]
+                        if g != 0.0:
+                            for c2 in range(sp):
+                                dk[st, a, j * sp + c2] += g * pp[c2]
+        h6 = h / 6.0
+        for a in range(n):
+            q[a] = q[a] + h6 * (kq[0, a] + 2.0 * kq[1, a] + 2.0 * kq[2, a] + kq[3, a])
+        Q[k + 1] = q
+        if with_sens:
+            for a in range(n):
+                for b in range(s):
+                    S[a, b] += h6 * (
+                        dk[0, a, b] + 2.0 * dk[1, a, b] + 2.0 * dk[2, a, b] + dk[3, a, b]
+                    )
+            if keep:
+                S_all[k + 1] = S
+    if with_sens and not keep:
+        S_all[0] = S
+
+
+def _metric(kind, prm, Q, w, p_nodes, m):
+    r"""``R = sum_k w_k P_k^T F(q_k) P_k`` with ``F`` from :func:`inertia`, ``(m sp, m sp)``."""
+    K = Q.shape[0]
+    sp = p_nodes.shape[1]
+    R = np.zeros((m * sp, m * sp))
+    F = np.empty((m, m))
+    work = np.empty(64)
+    for k in range(K):
+        inertia(kind, Q[k], prm, F, work)
+        p = p_nodes[k]
+        for a in range(m):
+            for b in range(a, m):
+                c = w[k] * F[a, b]
+                for i in range(sp):
+                    ci = c * p[i]
+                    for j in range(sp):
+                        R[a * sp + i, b * sp + j] += ci * p[j]
+    for a in range(m):
+        for b in range(a + 1, m):
+            for i in range(sp):
+                for j in range(sp):
+                    R[b * sp + j, a * sp + i] = R[a * sp + i, b * sp + j]
+    return R
+
+
+rollout = _jit(_rollout)
+metric = _jit(_metric)

@@ -18,9 +18,9 @@ import pinocchio as pin
 
 from ..exceptions import ConfigError
 from ..robot import Robot
-from ._common import (
-    BatchF,
-    ConstantVelocityMap,
+from . import kernels
+from .base import System, matrix_list
+from .joints import (
     chain_joints,
     fixed_configuration,
     frame_position,
@@ -28,14 +28,12 @@ from ._common import (
     joint_label,
     joint_limits,
     joint_selection,
-    matrix_list,
     resolve_joints,
     set_joint,
 )
-from .base import System
 
 
-class Manipulator(ConstantVelocityMap, BatchF, System):
+class Manipulator(System):
     """A fixed-base arm (e.g. the planar 3R arm of paper sec. 5.1)."""
 
     kind = "manipulator"
@@ -58,14 +56,13 @@ class Manipulator(ConstantVelocityMap, BatchF, System):
         self.joints = resolve_joints(robot, joints, source)
         names = {j.name for j in self.joints}
         self._q_template = fixed_configuration(robot, fixed, source, names)
-        self._V = joint_selection(robot, self.joints)
-        self._V.setflags(write=False)
+        self.set_constant_velocity_map(joint_selection(robot, self.joints))
         self.state_names = tuple(joint_label(j) for j in self.joints)
         self.control_names = tuple(joint_label(j, rate=True) for j in self.joints)
         self.planar = self._is_planar()
         self._dims = 2 if self.planar else 3
         self.output_names = ("x [m]", "y [m]", "z [m]")[: self._dims]
-        self._detect_constant_M()
+        self.detect_constant_M()
 
     def _is_planar(self) -> bool:
         rng = np.random.default_rng(7)
@@ -91,10 +88,6 @@ class Manipulator(ConstantVelocityMap, BatchF, System):
 
     def dGu_dq(self, q, u):
         return np.zeros((self.n, self.n))
-
-    def dGu_dq_batch(self, Q, U):
-        """Zeros ``(N, n, n)``: ``G = I``."""
-        return np.zeros((np.shape(Q)[0], self.n, self.n))
 
     def k(self, q):
         return frame_position(self.robot, self.pin_configuration(q), self.frame_index)[: self._dims]
@@ -147,12 +140,17 @@ class Manipulator(ConstantVelocityMap, BatchF, System):
         )
         return np.array(acc.linear[: self._dims])
 
-    # -- report ---------------------------------------------------------------------------
-    def numba_kernel(self):
-        """The compiled kinematics of this kind (see :mod:`nhplan.systems.kernels`)."""
-        from . import kernels
+    # -- drawing, compiled form and report ----------------------------------------------
+    def planar_path(self, Q):
+        """The output frame's ``(x, y)`` along ``Q`` (the arm's base does not move)."""
+        return self.output_xy(Q)
 
-        return None if not kernels.AVAILABLE else (kernels.IDENTITY, np.array([], dtype=float))
+    def display_frame(self):
+        """The animation follows the output frame."""
+        return "frame", self.frame_index
+
+    def kinematics_kernel(self):
+        return kernels.IDENTITY, np.array([], dtype=float)
 
     def describe(self, q0=None) -> dict:
         q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)

@@ -21,26 +21,22 @@ import numpy as np
 
 from ..exceptions import ConfigError
 from ..robot import Robot
-from ._common import (
-    BatchF,
-    ConstantVelocityMap,
-    DrivenWheelPair,
-    UnicycleKinematics,
+from . import kernels
+from .base import System, matrix_list
+from .joints import (
     chain_joints,
     fixed_configuration,
     frame_position,
     frame_position_jacobian,
     joint_label,
     joint_limits,
-    matrix_list,
-    ordered_axle,
     resolve_joints,
     set_joint,
 )
-from .base import System
+from .wheels import driven_axle, unicycle_dGu_dq
 
 
-class MobileManipulator(UnicycleKinematics, DrivenWheelPair, ConstantVelocityMap, BatchF, System):
+class MobileManipulator(System):
     """Differential-drive base + arm joints from one URDF."""
 
     kind = "mobile_manipulator"
@@ -63,9 +59,10 @@ class MobileManipulator(UnicycleKinematics, DrivenWheelPair, ConstantVelocityMap
             raise ConfigError("robot.heading", "true or false", heading, source)
         self.frame = str(frame)
         self.frame_index = robot.frame_id(self.frame)
-        self.base, left, right = ordered_axle(robot, source, self.kind, wheels)
-        self.wheels = (left, right)
-        wheel_names = {left.joint, right.joint}
+        self.axle = driven_axle(robot, source, self.kind, wheels)
+        self.base, self.wheels = self.axle.base, self.axle.wheels
+        self.radius, self.track = self.axle.radius, self.axle.track
+        wheel_names = {w.joint for w in self.wheels}
         if joints is None:
             joints = [j for j in chain_joints(robot, self.frame_index) if j not in wheel_names]
             if not joints:
@@ -86,14 +83,11 @@ class MobileManipulator(UnicycleKinematics, DrivenWheelPair, ConstantVelocityMap
         self.output_names = ("x [m]", "y [m]", "z [m]") + (("theta [rad]",) if heading else ())
         nv = robot.model.nv
         V = np.zeros((nv, 2 + na))
-        V[0:3, 0:2] = self.base.body_velocity_map()
-        for w in self.wheels:
-            V[w.info.idx_v, 0:2] = self.base.spin_row(w)
+        V[:, 0:2] = self.axle.velocity_map(nv)
         for col, info in enumerate(self.joints):
             V[info.idx_v, 2 + col] = 1.0
-        V.setflags(write=False)
-        self._V = V
-        self._detect_constant_M()
+        self.set_constant_velocity_map(V)
+        self.detect_constant_M()
 
     # -- the control system ---------------------------------------------------------------
     def G(self, q):
@@ -101,6 +95,9 @@ class MobileManipulator(UnicycleKinematics, DrivenWheelPair, ConstantVelocityMap
         c, s = math.cos(q[2]), math.sin(q[2])
         out[0, 0], out[1, 0], out[2, 0], out[2, 1] = c, s, 0.0, 1.0
         return out
+
+    def dGu_dq(self, q, u):
+        return unicycle_dGu_dq(q, u, self.n)
 
     def constraint_matrix(self, q):
         out = np.zeros((1, self.n))
@@ -138,14 +135,13 @@ class MobileManipulator(UnicycleKinematics, DrivenWheelPair, ConstantVelocityMap
             C = np.vstack([C, np.eye(1, self.n, 2)])
         return C
 
-    # -- report ---------------------------------------------------------------------------
-    def numba_kernel(self):
-        """The compiled kinematics of this kind (see :mod:`nhplan.systems.kernels`)."""
-        from . import kernels
+    # -- drawing, compiled form and report ----------------------------------------------
+    def output_path(self, Q):
+        """The output frame's ``(x, y)`` along ``Q`` (drawn beside the base's path)."""
+        return self.output_xy(Q)
 
-        return (
-            None if not kernels.AVAILABLE else (kernels.UNICYCLE_CHAIN, np.array([], dtype=float))
-        )
+    def kinematics_kernel(self):
+        return kernels.UNICYCLE_CHAIN, np.array([], dtype=float)
 
     def describe(self, q0=None) -> dict:
         q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)

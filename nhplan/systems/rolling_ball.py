@@ -26,8 +26,8 @@ import pinocchio as pin
 
 from ..exceptions import ConstraintError
 from ..robot import Robot
-from ._common import BatchF, matrix_list
-from .base import System
+from . import kernels
+from .base import System, matrix_list
 
 
 def rot_zyz(phi, theta, psi) -> np.ndarray:
@@ -61,11 +61,12 @@ def _sphere_of(robot: Robot):
     return None, None
 
 
-class RollingBall(BatchF, System):
+class RollingBall(System):
     """A ball rolling without slipping or spinning on the plane (paper sec. 5.2)."""
 
     kind = "rolling_ball"
     options = ()
+    rolling_markers = True
     state_names = ("x [m]", "y [m]", "phi [rad]", "theta [rad]", "psi [rad]")
     control_names = ("phi' [rad/s]", "theta' [rad/s]")
     output_names = ("x [m]", "y [m]", "psi [rad]")
@@ -100,7 +101,7 @@ class RollingBall(BatchF, System):
         self.inertia = np.asarray(inertia.inertia) + self.mass * (
             float(off @ off) * np.eye(3) - np.outer(off, off)
         )
-        self._detect_constant_M()
+        self.detect_constant_M()
 
     # -- the control system ---------------------------------------------------------------
     def G(self, q):
@@ -123,21 +124,6 @@ class RollingBall(BatchF, System):
         out[1, 3] = -R * c4 * c5 * u1
         out[1, 4] = R * s4 * s5 * u1 + R * c5 * u2
         out[4, 3] = s4 * u1
-        return out
-
-    def dGu_dq_batch(self, Q, U):
-        """:meth:`dGu_dq` at each row of ``Q`` ``(N, n)`` and ``U`` ``(N, m)``: ``(N, n, n)``."""
-        Q, U = np.atleast_2d(Q), np.atleast_2d(U)
-        R = self.radius
-        s4, c4 = np.sin(Q[:, 3]), np.cos(Q[:, 3])
-        s5, c5 = np.sin(Q[:, 4]), np.cos(Q[:, 4])
-        u1, u2 = U[:, 0], U[:, 1]
-        out = np.zeros((Q.shape[0], 5, 5))
-        out[:, 0, 3] = R * c4 * s5 * u1
-        out[:, 0, 4] = R * s4 * c5 * u1 - R * s5 * u2
-        out[:, 1, 3] = -R * c4 * c5 * u1
-        out[:, 1, 4] = R * s4 * s5 * u1 + R * c5 * u2
-        out[:, 4, 3] = s4 * u1
         return out
 
     def k(self, q):
@@ -195,23 +181,13 @@ class RollingBall(BatchF, System):
     def pin_velocity_map(self, q):
         return self.pin_velocity_map_batch(np.asarray(q, float)[None, :])[0]
 
-    # -- report ---------------------------------------------------------------------------
-    def numba_kernel(self):
-        """The compiled kinematics of this kind (see :mod:`nhplan.systems.kernels`)."""
-        from . import kernels
+    # -- compiled forms and report --------------------------------------------------------
+    def kinematics_kernel(self):
+        return kernels.BALL, np.array([self.radius], dtype=float)
 
-        return (
-            None if not kernels.AVAILABLE else (kernels.BALL, np.array([self.radius], dtype=float))
-        )
-
-    def numba_metric_kernel(self):
-        """``F`` compiled from Pinocchio's (constant, cached) body mass matrix, or None."""
-        from . import kernels
-
-        if not kernels.AVAILABLE or self._M_const is None:
-            return None
-        prm = np.concatenate([[self.radius], self.centre, self._M_const.ravel()])
-        return kernels.BALL_F, prm
+    def metric_kernel(self):
+        """``F`` compiled from Pinocchio's (constant, cached) body mass matrix."""
+        return kernels.BALL_F, np.concatenate([[self.radius], self.centre, self._M_const.ravel()])
 
     def describe(self, q0=None) -> dict:
         q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)

@@ -14,9 +14,10 @@ Scene layout (paths under ``/meshcat/nhplan/<label>/``, one ``<label>`` per moti
 * ``robot/gNNN`` -- one animated node per visual geometry of the URDF (Pinocchio's visual
   model, meshes included), carrying the geometry's world placement ``oMg`` at each sample;
   the geometry itself (with its mesh scale) is its child;
-* ``base`` -- an animated node at the tracked frame (the root joint of a mobile robot, the
-  output frame of a fixed-base arm), with a small triad;
-* ``markers`` -- for a rolling ball, small spheres on its surface that roll with it;
+* ``base`` -- an animated node at the frame ``system.display_frame()`` names (the root joint
+  of a mobile robot, the output frame of a fixed-base arm), with a small triad;
+* ``markers`` -- for a rolling body (``system.rolling_markers``: the ball), small spheres on
+  its surface that roll with it;
 * ``trace`` -- the tracked frame's path (on the floor for a mobile robot).
 
 The base pose over time comes from the system's ``pin_configuration(q)`` for each sample of
@@ -82,17 +83,6 @@ def _viewer():
     return meshcat.Visualizer(window=window), window
 
 
-def _tracked_frame(robot, system) -> tuple[str, int | None]:
-    """What ``base`` follows: ('joint', 1) for a mobile root, ('frame', id) for an output frame."""
-    model = robot.model
-    if getattr(robot, "root", "fixed") != "fixed" and model.njoints > 1:
-        return "joint", 1
-    frame = getattr(system, "frame", None) or getattr(system, "frame_name", None)
-    if isinstance(frame, str) and model.existFrame(frame):
-        return "frame", model.getFrameId(frame)
-    return "frame", model.nframes - 1
-
-
 def _homogeneous(M) -> np.ndarray:
     return np.asarray(M.homogeneous, dtype=float)
 
@@ -112,7 +102,8 @@ def build_commands(system, motions: list[Motion]) -> tuple[list[dict], dict]:
     """Build the meshcat commands (lowered dicts) and the page metadata for ``motions``.
 
     Args:
-        system: anything with ``robot`` (``model``, ``visual_model``, ``root``) and ``kind``.
+        system: a :class:`~nhplan.systems.System` (its ``robot``, ``display_frame()`` and
+            ``rolling_markers``).
         motions: the motions to play (same robot), the first in the URDF's colours.
 
     Returns:
@@ -130,10 +121,10 @@ def build_commands(system, motions: list[Motion]) -> tuple[list[dict], dict]:
     data = model.createData()
     gdata = pin.GeometryData(vmodel)
     vis, window = _viewer()
-    kind = getattr(system, "kind", "")
-    mobile = getattr(robot, "root", "fixed") != "fixed"
-    track_kind, track_id = _tracked_frame(robot, system)
-    radius = _ball_radius(vmodel) if kind == "rolling_ball" else None
+    kind = system.kind
+    mobile = robot.root != "fixed"
+    track_kind, track_id = system.display_frame()
+    radius = _ball_radius(vmodel) if system.rolling_markers else None
 
     anim = Animation(default_framerate=1)
     meta: dict = {"labels": [], "nodes": {}, "duration": 0.0, "kind": kind, "mobile": mobile}

@@ -1,7 +1,9 @@
 r"""Plots of plans and immobilizations (matplotlib, Agg backend: no display is ever opened).
 
 Each function returns a :class:`matplotlib.figure.Figure`; :func:`save` writes it atomically.
-Only finite data are drawn (a non-finite sample is dropped, never plotted as NaN).
+Only finite data are drawn (a non-finite sample is dropped, never plotted as NaN). What is
+drawn in the plane is the system's to say (:meth:`~nhplan.systems.System.planar_path`,
+:meth:`~nhplan.systems.System.output_path`).
 """
 
 from __future__ import annotations
@@ -20,24 +22,9 @@ COLORS = {"dc": "tab:blue", "pinv": "tab:red"}
 LABELS = {"dc": "J#DC (dynamically consistent)", "pinv": "J#P (pseudoinverse)"}
 
 
-def _names(system, attr: str, count: int, prefix: str) -> list[str]:
-    names = list(getattr(system, attr, ()) or ())
+def _names(names, count: int, prefix: str) -> list[str]:
+    names = list(names or ())
     return names if len(names) == count else [f"{prefix}{i + 1}" for i in range(count)]
-
-
-def xy_path(system, q: np.ndarray) -> np.ndarray:
-    """The path drawn in the plane: the base ``(x, y)``, or a manipulator's output ``k(q)[:2]``."""
-    q = np.atleast_2d(np.asarray(q, dtype=float))
-    if getattr(system, "kind", "") == "manipulator":
-        return np.array([np.asarray(system.k(qi), dtype=float)[:2] for qi in q])
-    return q[:, :2]
-
-
-def output_path(system, q: np.ndarray) -> np.ndarray | None:
-    """For a mobile manipulator, the output frame's ``(x, y)`` along ``q`` (else None)."""
-    if getattr(system, "kind", "") != "mobile_manipulator":
-        return None
-    return np.array([np.asarray(system.k(qi), dtype=float)[:2] for qi in np.atleast_2d(q)])
 
 
 def _finite_rows(a: np.ndarray) -> np.ndarray:
@@ -48,9 +35,9 @@ def _finite_rows(a: np.ndarray) -> np.ndarray:
 
 
 def _draw_path(ax, system, traj, goal, label, color, start=True):
-    p = _finite_rows(xy_path(system, traj.q))
+    p = _finite_rows(system.planar_path(traj.q))
     ax.plot(p[:, 0], p[:, 1], color=color, label=label, lw=1.6)
-    e = output_path(system, traj.q)
+    e = system.output_path(traj.q)
     if e is not None:
         e = _finite_rows(e)
         ax.plot(e[:, 0], e[:, 1], color=color, ls="--", lw=1.0, label=f"{label}: output frame")
@@ -79,7 +66,7 @@ def controls(system, traj, title: str = "controls") -> Figure:
     """Controls ``u(t)``."""
     fig, ax = plt.subplots(figsize=(7, 4))
     u = np.asarray(traj.u, dtype=float)
-    names = _names(system, "control_names", u.shape[1], "u")
+    names = _names(system.control_names, u.shape[1], "u")
     for j in range(u.shape[1]):
         ok = np.isfinite(u[:, j])
         ax.plot(traj.t[ok], u[ok, j], label=names[j])
@@ -96,7 +83,7 @@ def states(system, traj, title: str = "states") -> Figure:
     """States ``q(t)``, one panel per state."""
     q = np.asarray(traj.q, dtype=float)
     n = q.shape[1]
-    names = _names(system, "state_names", n, "q")
+    names = _names(system.state_names, n, "q")
     cols = 2 if n > 3 else 1
     rows = int(np.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(7 * cols / 1.4, 1.8 * rows + 0.8), squeeze=False)
@@ -137,11 +124,11 @@ def immobilization_output(system, result, title: str = "") -> Figure:
     r"""Output ``y(theta) - y(0)`` over ``theta`` (time for a holonomic system)."""
     fig, ax = plt.subplots(figsize=(6, 4))
     y = np.asarray(result.y, dtype=float)
-    names = _names(system, "output_names", y.shape[1], "y")
+    names = _names(system.output_names, y.shape[1], "y")
     ok = np.all(np.isfinite(y), axis=1)
     for j in range(y.shape[1]):
         ax.plot(result.theta[ok], y[ok, j] - y[0, j], label=f"{names[j]} - {names[j]}(0)")
-    holo = getattr(system, "holonomic", False)
+    holo = system.holonomic
     ax.set_xlabel("t [s]" if holo else r"$\theta$")
     ax.set_ylabel("output drift")
     ax.set_title(title or f"output, {result.inverse}: max drift {result.max_drift:.3g}")
@@ -160,14 +147,11 @@ def immobilization_paths(system, result, title: str = "") -> Figure:
     return fig
 
 
-def _arm_points(system, q) -> np.ndarray | None:
-    """Joint positions of a planar arm in the plane (from Pinocchio), or None."""
-    robot = getattr(system, "robot", None)
-    if robot is None or not hasattr(system, "pin_configuration"):
-        return None
+def _arm_points(system, q) -> np.ndarray:
+    """Joint positions of a planar arm in the plane (from Pinocchio)."""
     import pinocchio as pin
 
-    model = robot.model
+    model = system.robot.model
     data = model.createData()
     pin.forwardKinematics(model, data, system.pin_configuration(q))
     pts = [data.oMi[j].translation[:2].copy() for j in range(1, model.njoints)]
@@ -176,24 +160,23 @@ def _arm_points(system, q) -> np.ndarray | None:
 
 
 def _draw_immobilization_paths(ax, system, result):
-    holo = getattr(system, "holonomic", False)
+    holo = system.holonomic
     if holo and result.trajectories:
         traj = result.trajectories[0]
         idx = np.linspace(0, len(traj.t) - 1, 8).astype(int)
         cmap = plt.get_cmap("viridis")
         for k, i in enumerate(idx):
             pts = _arm_points(system, traj.q[i])
-            if pts is not None:
-                c = cmap(k / max(len(idx) - 1, 1))
-                ax.plot(pts[:, 0], pts[:, 1], "-o", color=c, ms=3, label=f"t = {traj.t[i]:.1f} s")
-        p = _finite_rows(xy_path(system, traj.q))
+            c = cmap(k / max(len(idx) - 1, 1))
+            ax.plot(pts[:, 0], pts[:, 1], "-o", color=c, ms=3, label=f"t = {traj.t[i]:.1f} s")
+        p = _finite_rows(system.planar_path(traj.q))
         ax.plot(p[:, 0], p[:, 1], "k*", ms=10, label="end effector")
     else:
         cmap = plt.get_cmap("viridis")
         thetas = np.asarray(result.theta_of_trajectories, dtype=float)
         count = len(result.trajectories)
         for k, traj in enumerate(result.trajectories):
-            p = _finite_rows(xy_path(system, traj.q))
+            p = _finite_rows(system.planar_path(traj.q))
             lab = f"theta = {thetas[k]:.2f}" if len(thetas) == count else f"#{k}"
             ax.plot(p[:, 0], p[:, 1], color=cmap(k / max(count - 1, 1)), label=lab)
             if k == 0 and len(p):
@@ -222,7 +205,7 @@ def compare(system, results, task: str, title: str = "") -> Figure:
             top.set_title(f"{LABELS.get(inv, inv)}\nerror {res.error:.2e}, {res.iterations} it.")
             traj = res.trajectory
             q = np.asarray(traj.q, dtype=float)
-            names = _names(system, "state_names", q.shape[1], "q")
+            names = _names(system.state_names, q.shape[1], "q")
             for j in range(q.shape[1]):
                 bottom.plot(traj.t, q[:, j], label=names[j])
             bottom.set_xlabel("t [s]")
@@ -235,7 +218,7 @@ def compare(system, results, task: str, title: str = "") -> Figure:
             y = np.asarray(res.y, dtype=float)
             drift = np.linalg.norm(y - y[0], axis=1)
             bottom.semilogy(res.theta, np.maximum(drift, 1e-17), color=COLORS.get(inv))
-            holo = getattr(system, "holonomic", False)
+            holo = system.holonomic
             bottom.set_xlabel("t [s]" if holo else r"$\theta$")
             bottom.set_ylabel(r"$\|y - y(0)\|$")
             bottom.grid(True, which="both", alpha=0.3)
