@@ -208,7 +208,8 @@ def fast_rollout(kernel_spec, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, 
 
 
 def fast_metric(metric_spec, Q, weights, p_nodes, m):
-    """``R`` on the nodes through a compiled ``F`` kernel (see :meth:`~nhplan.systems.System.numba_metric_kernel`)."""
+    """``R`` on the nodes through a compiled ``F`` kernel (see
+    :meth:`~nhplan.systems.System.numba_metric_kernel`)."""
     kind, prm = metric_spec
     return kernels.metric(
         int(kind),
