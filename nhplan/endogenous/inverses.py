@@ -30,7 +30,7 @@ def cho_factor(A, lower=True, check_finite=True):
 
     Same contract as :func:`scipy.linalg.cho_factor` as used here (raises ``ValueError`` on
     non-finite input, :class:`LinAlgError` when ``A`` is not positive definite), without its
-    per-call wrapper overhead, which dominated the fixed-mode iteration on 14 x 14 metrics.
+    per-call wrapper overhead (docs/systems-notes.md).
     """
     A = np.asarray(A, dtype=float)
     if check_finite and not np.isfinite(A.sum()):

@@ -273,8 +273,9 @@ class System(ABC):
         return "frame", model.nframes - 1
 
     # -- report -----------------------------------------------------------------------------
-    def describe(self) -> dict:
-        """What the constraint layer derived, as plain data (for ``nhplan inspect``)."""
+    def describe(self, q0: np.ndarray | None = None) -> dict:
+        """What the constraint layer derived, as plain data (for ``nhplan inspect``); kinds
+        add their geometry, then :meth:`describe_at` ``q0`` (default zeros)."""
         return {
             "kind": self.kind,
             "n": self.n,
@@ -285,3 +286,15 @@ class System(ABC):
             "outputs": list(self.output_names),
             "urdf": str(self.robot.path),
         }
+
+    def describe_at(self, q0: np.ndarray, output: bool = False) -> dict:
+        """The tail of :meth:`describe`: whether ``M`` is constant, ``q0``, (``y0 = k(q0)``
+        when ``output``), ``G(q0)`` and ``F(q0)``."""
+        out = {"mass_matrix_constant": self.mass_matrix_is_constant, "q0": matrix_list(q0)}
+        if output:
+            out["y0"] = matrix_list(self.k(q0))
+        out.update(G=matrix_list(self.G(q0)), F=matrix_list(self.F(q0)))
+        return out
+
+    def _q0(self, q0) -> np.ndarray:
+        return np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)

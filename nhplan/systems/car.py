@@ -25,9 +25,8 @@ beyond it the front wheel points backwards). Outside that domain ``G`` and ``dGu
 so a rollout that steers across it is non-finite: the planner's adaptive line search then
 backtracks into the domain, its fixed mode stops with "diverged (non-finite rollout)", and
 immobilization reports a singular configuration -- instead of an RK4 step silently jumping over
-the singularity (measured on parallel parking with the DC inverse: without the guard the
-adaptive run ends "singular Jacobian", or converges with ``|delta|`` up to 2.6 rad; with it, it
-converges). The URDF's steering limits are not enforced by the planner.
+the singularity (see docs/systems-notes.md). The URDF's steering limits are not enforced by
+the planner.
 """
 
 from __future__ import annotations
@@ -40,7 +39,7 @@ import numpy as np
 from ..exceptions import ConstraintError
 from ..robot import Robot
 from . import kernels
-from .base import System, matrix_list
+from .base import System
 from .joints import JointInfo, joint_infos, set_joint
 from .wheels import _TOL, driven_axle, unicycle_dGu_dq, wheel_radius, yaw_matrix
 
@@ -211,7 +210,7 @@ class Car(System):
         return kernels.CAR, np.array([self.wheelbase], dtype=float)
 
     def describe(self, q0=None) -> dict:
-        q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
+        q0 = self._q0(q0)
         out = super().describe()
         out.update(
             rear_wheels=[
@@ -231,9 +230,6 @@ class Car(System):
             track=self.axle.track,
             radius=self.axle.radius,
             mass=self.robot.total_mass,
-            mass_matrix_constant=self.mass_matrix_is_constant,
-            q0=matrix_list(q0),
-            G=matrix_list(self.G(q0)),
-            F=matrix_list(self.F(q0)),
+            **self.describe_at(q0),
         )
         return out

@@ -80,7 +80,7 @@ class DifferentialDrive(System):
         return kernels.CONST_F, self.F(np.zeros(self.n)).ravel()
 
     def describe(self, q0=None) -> dict:
-        q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
+        q0 = self._q0(q0)
         out = super().describe()
         out["wheels"] = [
             {
@@ -98,9 +98,6 @@ class DifferentialDrive(System):
             mass=self.robot.total_mass,
             root_link=self.robot.root_link,
             axle_origin_in_root=matrix_list(self.base.origin),
-            mass_matrix_constant=self.mass_matrix_is_constant,
-            q0=matrix_list(q0),
-            G=matrix_list(self.G(q0)),
-            F=matrix_list(self.F(q0)),
+            **self.describe_at(q0),
         )
         return out

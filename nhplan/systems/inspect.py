@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import inspect
 import math
 
 import numpy as np
@@ -47,8 +46,7 @@ def inspect_json(system: System, q0=None) -> dict:
     entry of ``|A(q0) G(q0)|``, zero up to rounding).
     """
     q = _q0(system, q0)
-    takes_q0 = "q0" in inspect.signature(system.describe).parameters
-    info = system.describe(q) if takes_q0 else system.describe()
+    info = system.describe(q)
     F = system.F(q)
     eig = np.linalg.eigvalsh(F)
     info["F_eigenvalues"] = eig

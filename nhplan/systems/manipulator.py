@@ -19,7 +19,7 @@ import pinocchio as pin
 from ..exceptions import ConfigError
 from ..robot import Robot
 from . import kernels
-from .base import System, matrix_list
+from .base import System
 from .joints import (
     chain_joints,
     fixed_configuration,
@@ -153,17 +153,13 @@ class Manipulator(System):
         return kernels.IDENTITY, np.array([], dtype=float)
 
     def describe(self, q0=None) -> dict:
-        q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
+        q0 = self._q0(q0)
         out = super().describe()
         out.update(
             frame=self.frame,
             joints=[j.name for j in self.joints],
             planar=self.planar,
             mass=self.robot.total_mass,
-            mass_matrix_constant=self.mass_matrix_is_constant,
-            q0=matrix_list(q0),
-            y0=matrix_list(self.k(q0)),
-            G=matrix_list(self.G(q0)),
-            F=matrix_list(self.F(q0)),
+            **self.describe_at(q0, output=True),
         )
         return out

@@ -144,7 +144,7 @@ class MobileManipulator(System):
         return kernels.UNICYCLE_CHAIN, np.array([], dtype=float)
 
     def describe(self, q0=None) -> dict:
-        q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
+        q0 = self._q0(q0)
         out = super().describe()
         out["wheels"] = [
             {"side": side, "joint": w.joint, "radius": w.radius,
@@ -157,10 +157,6 @@ class MobileManipulator(System):
             radius=self.radius,
             track=self.track,
             mass=self.robot.total_mass,
-            mass_matrix_constant=self.mass_matrix_is_constant,
-            q0=matrix_list(q0),
-            y0=matrix_list(self.k(q0)),
-            G=matrix_list(self.G(q0)),
-            F=matrix_list(self.F(q0)),
+            **self.describe_at(q0, output=True),
         )
         return out

@@ -109,7 +109,7 @@ class RollingBall(System):
         q4, q5 = float(q[3]), float(q[4])
         s4, c4 = math.sin(q4), math.cos(q4)
         s5, c5 = math.sin(q5), math.cos(q5)
-        # flat tuple then reshape: the hot path of the rollout (one call per RK4 stage)
+        # flat tuple then reshape: one call per RK4 stage in the NumPy rollout
         flat = (R * s4 * s5, R * c5, -R * s4 * c5, R * s5, 1.0, 0.0, 0.0, 1.0, -c4, 0.0)
         return np.array(flat).reshape(5, 2)
 
@@ -190,7 +190,7 @@ class RollingBall(System):
         return kernels.BALL_F, np.concatenate([[self.radius], self.centre, self._M_const.ravel()])
 
     def describe(self, q0=None) -> dict:
-        q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
+        q0 = self._q0(q0)
         out = super().describe()
         out.update(
             radius=self.radius,
@@ -198,9 +198,6 @@ class RollingBall(System):
             inertia_about_centre=matrix_list(self.inertia),
             sphere_centre_in_link=matrix_list(self.centre),
             root_link=self.robot.root_link,
-            mass_matrix_constant=self.mass_matrix_is_constant,
-            q0=matrix_list(q0),
-            G=matrix_list(self.G(q0)),
-            F=matrix_list(self.F(q0)),
+            **self.describe_at(q0),
         )
         return out

@@ -27,6 +27,17 @@ def _names(names, count: int, prefix: str) -> list[str]:
     return names if len(names) == count else [f"{prefix}{i + 1}" for i in range(count)]
 
 
+def _finish(fig, ax, xlabel: str, ylabel: str, title: str, grid: str = "major") -> Figure:
+    """Labels, title, grid and legend of a one-axes figure, laid out."""
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, which=grid, alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    return fig
+
+
 def _finite_rows(a: np.ndarray) -> np.ndarray:
     a = np.asarray(a, dtype=float)
     if a.ndim == 1:
@@ -70,13 +81,7 @@ def controls(system, traj, title: str = "controls") -> Figure:
     for j in range(u.shape[1]):
         ok = np.isfinite(u[:, j])
         ax.plot(traj.t[ok], u[ok, j], label=names[j])
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("u")
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, "t [s]", "u", title)
 
 
 def states(system, traj, title: str = "states") -> Figure:
@@ -111,13 +116,7 @@ def error_history(results, title: str = "error per iteration") -> Figure:
         it = np.arange(len(e))
         ok = np.isfinite(e) & (e > 0)
         ax.semilogy(it[ok], e[ok], color=COLORS.get(res.inverse), label=LABELS.get(res.inverse))
-    ax.set_xlabel("iteration")
-    ax.set_ylabel(r"$\|K(\lambda) - y_d\|$")
-    ax.set_title(title)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return fig
+    return _finish(fig, ax, "iteration", r"$\|K(\lambda) - y_d\|$", title, grid="both")
 
 
 def immobilization_output(system, result, title: str = "") -> Figure:
@@ -128,14 +127,9 @@ def immobilization_output(system, result, title: str = "") -> Figure:
     ok = np.all(np.isfinite(y), axis=1)
     for j in range(y.shape[1]):
         ax.plot(result.theta[ok], y[ok, j] - y[0, j], label=f"{names[j]} - {names[j]}(0)")
-    holo = system.holonomic
-    ax.set_xlabel("t [s]" if holo else r"$\theta$")
-    ax.set_ylabel("output drift")
-    ax.set_title(title or f"output, {result.inverse}: max drift {result.max_drift:.3g}")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    return fig
+    xlabel = "t [s]" if system.holonomic else r"$\theta$"
+    title = title or f"output, {result.inverse}: max drift {result.max_drift:.3g}"
+    return _finish(fig, ax, xlabel, "output drift", title)
 
 
 def immobilization_paths(system, result, title: str = "") -> Figure:
