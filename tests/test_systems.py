@@ -574,3 +574,54 @@ def test_limit_violations_read_the_urdf_limits():
     assert arm.limit_violations(np.array([[0.0, 1.0, -1.0], [7.0, 0.0, 0.0]])) == [
         "joint1 [rad] spans [0, 7], outside the URDF limits [-6.283, 6.283]"
     ]
+
+
+# -- the System contract: hooks the solver and the faces ask ---------------------------------
+def test_every_kind_and_the_references_satisfy_the_solver_protocol():
+    from reference import Ball, Unicycle
+
+    from nhplan.systems import ControlSystem
+
+    for name in ALL:
+        assert isinstance(system(name), ControlSystem)
+    assert isinstance(Unicycle(), ControlSystem) and isinstance(Ball(), ControlSystem)
+    assert not isinstance(object(), ControlSystem)
+
+
+def test_drawing_hooks_follow_the_kind():
+    Q = np.random.default_rng(12).uniform(-1.0, 1.0, size=(4, 3))
+    pioneer, arm, ball = system("pioneer"), system("arm3r"), system("ball")
+    np.testing.assert_array_equal(pioneer.planar_path(Q), Q[:, :2])
+    assert pioneer.output_path(Q) is None
+    ee = np.array([arm.k(q)[:2] for q in Q])
+    np.testing.assert_array_equal(arm.planar_path(Q), ee)
+    assert pioneer.display_frame() == ("joint", 1)
+    assert arm.display_frame() == ("frame", arm.robot.frame_id("ee"))
+    assert ball.rolling_markers and not pioneer.rolling_markers and not arm.rolling_markers
+    mm = system("tiago_mm")
+    Qm = np.random.default_rng(13).uniform(-0.5, 0.5, size=(3, mm.n))
+    np.testing.assert_array_equal(mm.planar_path(Qm), Qm[:, :2])
+    np.testing.assert_array_equal(mm.output_path(Qm), np.array([mm.k(q)[:2] for q in Qm]))
+
+
+def test_the_car_and_the_differential_drive_share_the_axle_pieces():
+    """The car's rear-axle velocity map is the one a differential drive on the same axle has."""
+    car = system("car")
+    dd = nhplan.load_system(URDF / "car.urdf", "differential_drive")
+    assert [w.joint for w in car.rear] == [w.joint for w in dd.wheels]
+    np.testing.assert_array_equal(car.axle.velocity_map(car.robot.model.nv), dd.pin_velocity_map(0))
+    # straight ahead (delta = 0) the car's V(q) for v is the drive's V column for v plus the
+    # front wheels' spin
+    V = car.pin_velocity_map(np.zeros(4))[:, 0]
+    rear = [w.info.idx_v for w in car.rear] + [0, 1, 2]
+    np.testing.assert_allclose(V[rear], dd.pin_velocity_map(0)[rear, 0], atol=1e-15)
+
+
+def test_constant_mass_matrix_is_one_test_at_the_given_configurations():
+    arm = system("arm3r").robot
+    q0, q1 = np.zeros(3), np.array([0.0, 1.0, 0.0])
+    assert arm.constant_mass_matrix([q0, q0]) is not None
+    assert arm.constant_mass_matrix([q0, q1]) is None
+    M = arm.constant_mass_matrix([q0])
+    np.testing.assert_array_equal(M, arm.mass_matrix(q0))
+    assert not M.flags.writeable
