@@ -272,12 +272,7 @@ class EndogenousSpace:
             raise InputError(f"{src}: basis: expected a Basis, found {type(basis).__name__}")
         if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 1:
             raise InputError(f"{src}: steps: expected an integer >= 1, found {steps!r}")
-        try:
-            T = float(horizon)
-        except (TypeError, ValueError) as exc:
-            raise InputError(f"{src}: horizon: expected a number > 0, found {horizon!r}") from exc
-        if not np.isfinite(T) or T <= 0.0:
-            raise InputError(f"{src}: horizon: expected a finite number > 0 [s], found {horizon!r}")
+        T = check_positive(src, "horizon [s]", horizon)
         self.system = system
         self.n, self.m, self.r = int(system.n), int(system.m), int(system.r)
         self.q0 = _check_vector("q0", q0, self.n, src)

@@ -41,7 +41,7 @@ from ..robot import Robot
 from . import kernels
 from .base import System
 from .joints import JointInfo, joint_infos, set_joint
-from .wheels import _TOL, driven_axle, unicycle_dGu_dq, wheel_radius, yaw_matrix
+from .wheels import GEOMETRY_TOL, driven_axle, unicycle_dGu_dq, wheel_radius, yaw_matrix
 
 #: the bicycle model's domain is |delta| < pi/2 (see the module docstring)
 _HALF_PI = 0.5 * math.pi
@@ -73,12 +73,12 @@ class Car(System):
         self.base, self.rear = self.axle.base, self.axle.wheels
         self.steered = self._find_steering(source)
         Ls = [self.base.in_axle(sw.steer.origin)[0] for sw in self.steered]
-        if max(Ls) - min(Ls) > _TOL:
+        if max(Ls) - min(Ls) > GEOMETRY_TOL:
             raise ConstraintError(
                 source, f"car: the steering axes are not on one line across the car (x = {Ls})"
             )
         self.wheelbase = float(np.mean(Ls))
-        if not self.wheelbase > _TOL:
+        if not self.wheelbase > GEOMETRY_TOL:
             raise ConstraintError(
                 source,
                 f"car: expected the steering axes ahead of the rear axle; found wheelbase "
@@ -92,18 +92,22 @@ class Car(System):
         by_index = {i.index: i for i in infos.values()}
         out = []
         for info in infos.values():
-            if info.parent != 1 or info.kind != "revolute" or abs(abs(info.axis[2]) - 1) > _TOL:
+            if (
+                info.parent != 1
+                or info.kind != "revolute"
+                or abs(abs(info.axis[2]) - 1) > GEOMETRY_TOL
+            ):
                 continue
             children = [
                 c for c in by_index.values()
-                if c.parent == info.index and c.kind == "revolute" and abs(c.axis[2]) < _TOL
+                if c.parent == info.index and c.kind == "revolute" and abs(c.axis[2]) < GEOMETRY_TOL
             ]  # fmt: skip
             for child in children:
                 radius, why = wheel_radius(self.robot, child.name)
                 if radius is None:
                     continue
                 offset = child.origin - info.origin
-                if np.linalg.norm(offset[:2]) > _TOL:
+                if np.linalg.norm(offset[:2]) > GEOMETRY_TOL:
                     raise ConstraintError(
                         source,
                         f"car: wheel {child.name!r} is not centred on its steering axis "

@@ -174,3 +174,34 @@ def resolve_joints(robot: Robot, names, source: str, exclude: set[str] = frozens
 def joint_label(info: JointInfo, rate: bool = False) -> str:
     unit = "m" if info.kind == "prismatic" else "rad"
     return f"{info.name}' [{unit}/s]" if rate else f"{info.name} [{unit}]"
+
+
+def arm_joints(
+    robot: Robot,
+    frame_id: int,
+    joints,
+    fixed,
+    source: str,
+    exclude: set[str] = frozenset(),
+    start: str = "root",
+) -> tuple[list[JointInfo], np.ndarray]:
+    """The moving joints of an arm whose output is frame ``frame_id`` and the Pinocchio
+    template holding the others: ``(joints, q_template)``.
+
+    ``joints`` None takes the 1-DoF joints on the chain from the ``start`` (words for the
+    message: the root, the base) to the frame, ``exclude`` (e.g. the wheels) left out; the
+    ``fixed`` values are written into the template and may not name a moving joint.
+
+    Raises:
+        ConfigError, FrameNotFound: as :func:`resolve_joints` and :func:`fixed_configuration`.
+    """
+    if joints is None:
+        joints = [j for j in chain_joints(robot, frame_id) if j not in exclude]
+        if not joints:
+            frame = robot.model.frames[frame_id].name
+            raise ConfigError(
+                "robot.joints", f"moving joints between the {start} and {frame!r}", [], source
+            )
+    infos = resolve_joints(robot, joints, source, exclude=exclude)
+    moving = set(exclude) | {j.name for j in infos}
+    return infos, fixed_configuration(robot, fixed, source, moving)

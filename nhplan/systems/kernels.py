@@ -54,26 +54,35 @@ def _jit(fn):
     return numba.njit(cache=True, nogil=True)(fn)
 
 
-def _unicycle_chain(q, u, prm, f, A, G):
-    # q = (x, y, theta, z...), u = (v, omega, w...): differential-drive base with a tail of
-    # holonomic joints (mobile manipulator); G = blockdiag(G_unicycle, I).
-    n = q.shape[0]
-    m = u.shape[0]
+def _base_rows(q, u, f, A, G):
+    # zero A and G, then the rows (x, y) of a planar base driven forward by v = u[0] at the
+    # heading theta = q[2] (the unicycle's, and the car's rear axle)
     c = math.cos(q[2])
     s = math.sin(q[2])
     G[:, :] = 0.0
     A[:, :] = 0.0
     G[0, 0] = c
     G[1, 0] = s
-    G[2, 1] = 1.0
     f[0] = c * u[0]
     f[1] = s * u[0]
+    A[0, 2] = -s * u[0]
+    A[1, 2] = c * u[0]
+
+
+base_rows = _jit(_base_rows)
+
+
+def _unicycle_chain(q, u, prm, f, A, G):
+    # q = (x, y, theta, z...), u = (v, omega, w...): differential-drive base with a tail of
+    # holonomic joints (mobile manipulator); G = blockdiag(G_unicycle, I).
+    n = q.shape[0]
+    m = u.shape[0]
+    base_rows(q, u, f, A, G)
+    G[2, 1] = 1.0
     f[2] = u[1]
     for i in range(3, n):
         G[i, i - 1] = 1.0
         f[i] = u[i - 1] if i - 1 < m else 0.0
-    A[0, 2] = -s * u[0]
-    A[1, 2] = c * u[0]
 
 
 def _car(q, u, prm, f, A, G):
@@ -85,22 +94,13 @@ def _car(q, u, prm, f, A, G):
         A[:, :] = math.nan
         f[:] = math.nan
         return
-    c = math.cos(q[2])
-    s = math.sin(q[2])
+    base_rows(q, u, f, A, G)
     cd = math.cos(q[3])
     td = math.tan(q[3])
-    G[:, :] = 0.0
-    A[:, :] = 0.0
-    G[0, 0] = c
-    G[1, 0] = s
     G[2, 0] = td / L
     G[3, 1] = 1.0
-    f[0] = c * u[0]
-    f[1] = s * u[0]
     f[2] = td / L * u[0]
     f[3] = u[1]
-    A[0, 2] = -s * u[0]
-    A[1, 2] = c * u[0]
     A[2, 3] = u[0] / (L * cd * cd)
 
 

@@ -21,14 +21,12 @@ from ..robot import Robot
 from . import kernels
 from .base import System
 from .joints import (
-    chain_joints,
-    fixed_configuration,
+    arm_joints,
     frame_position,
     frame_position_jacobian,
     joint_label,
     joint_limits,
     joint_selection,
-    resolve_joints,
     set_joint,
 )
 
@@ -47,15 +45,7 @@ class Manipulator(System):
             raise ConfigError("robot.frame", "the name of the output frame", None, source)
         self.frame = str(frame)
         self.frame_index = robot.frame_id(self.frame)
-        if joints is None:
-            joints = chain_joints(robot, self.frame_index)
-            if not joints:
-                raise ConfigError(
-                    "robot.joints", f"moving joints between the root and {frame!r}", [], source
-                )
-        self.joints = resolve_joints(robot, joints, source)
-        names = {j.name for j in self.joints}
-        self._q_template = fixed_configuration(robot, fixed, source, names)
+        self.joints, self._q_template = arm_joints(robot, self.frame_index, joints, fixed, source)
         self.set_constant_velocity_map(joint_selection(robot, self.joints))
         self.state_names = tuple(joint_label(j) for j in self.joints)
         self.control_names = tuple(joint_label(j, rate=True) for j in self.joints)

@@ -24,13 +24,11 @@ from ..robot import Robot
 from . import kernels
 from .base import System, matrix_list
 from .joints import (
-    chain_joints,
-    fixed_configuration,
+    arm_joints,
     frame_position,
     frame_position_jacobian,
     joint_label,
     joint_limits,
-    resolve_joints,
     set_joint,
 )
 from .wheels import driven_axle, unicycle_dGu_dq
@@ -63,15 +61,9 @@ class MobileManipulator(System):
         self.base, self.wheels = self.axle.base, self.axle.wheels
         self.radius, self.track = self.axle.radius, self.axle.track
         wheel_names = {w.joint for w in self.wheels}
-        if joints is None:
-            joints = [j for j in chain_joints(robot, self.frame_index) if j not in wheel_names]
-            if not joints:
-                raise ConfigError(
-                    "robot.joints", f"moving joints between the base and {frame!r}", [], source
-                )
-        self.joints = resolve_joints(robot, joints, source, exclude=wheel_names)
-        moving = wheel_names | {j.name for j in self.joints}
-        self._q_template = fixed_configuration(robot, fixed, source, moving)
+        self.joints, self._q_template = arm_joints(
+            robot, self.frame_index, joints, fixed, source, exclude=wheel_names, start="base"
+        )
         self.heading = heading
         na = len(self.joints)
         self.state_names = ("x [m]", "y [m]", "theta [rad]") + tuple(

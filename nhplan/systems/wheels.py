@@ -30,7 +30,7 @@ from ..exceptions import ConfigError, ConstraintError
 from ..robot import Robot
 from .joints import JointInfo, joint_infos
 
-_TOL = 1e-6  # geometric tolerance [m] / [rad] for reading a URDF's layout
+GEOMETRY_TOL = 1e-6  # geometric tolerance [m] / [rad] for reading a URDF's layout
 
 
 def _urdf_joint(robot: Robot, name: str):
@@ -66,15 +66,15 @@ def wheel_radius(robot: Robot, joint_name: str) -> tuple[float | None, str]:
             off_axis = centre - axis * (centre @ axis)
             if geom.cylinder is not None:
                 cyl_axis = T[:3, 2]
-                if np.linalg.norm(np.cross(cyl_axis, axis)) > _TOL:
+                if np.linalg.norm(np.cross(cyl_axis, axis)) > GEOMETRY_TOL:
                     reasons.append("its cylinder's axis is not the joint axis")
                     continue
-                if np.linalg.norm(off_axis) > _TOL:
+                if np.linalg.norm(off_axis) > GEOMETRY_TOL:
                     reasons.append("its cylinder is not centred on the joint axis")
                     continue
                 return float(geom.cylinder.radius), ""
             if geom.sphere is not None:
-                if np.linalg.norm(off_axis) > _TOL:
+                if np.linalg.norm(off_axis) > GEOMETRY_TOL:
                     reasons.append("its sphere is not centred on the joint axis")
                     continue
                 return float(geom.sphere.radius), ""
@@ -105,7 +105,7 @@ def base_wheel_candidates(robot: Robot) -> tuple[list[Wheel], list[str]]:
     for info in infos.values():
         if info.parent != 1 or info.kind != "revolute":
             continue
-        if abs(info.axis[2]) > _TOL:
+        if abs(info.axis[2]) > GEOMETRY_TOL:
             continue  # vertical or tilted axis: a steering or pan joint, not a driven wheel
         radius, why = wheel_radius(robot, info.name)
         if radius is None:
@@ -124,10 +124,13 @@ def collinear_pairs(wheels: list[Wheel]) -> list[tuple[Wheel, Wheel]]:
     pairs = []
     for i, a in enumerate(wheels):
         for b in wheels[i + 1 :]:
-            if np.linalg.norm(np.cross(a.axis, b.axis)) > _TOL:
+            if np.linalg.norm(np.cross(a.axis, b.axis)) > GEOMETRY_TOL:
                 continue
             sep = b.centre - a.centre
-            if np.linalg.norm(sep) < _TOL or np.linalg.norm(np.cross(sep, a.axis)) > _TOL:
+            if (
+                np.linalg.norm(sep) < GEOMETRY_TOL
+                or np.linalg.norm(np.cross(sep, a.axis)) > GEOMETRY_TOL
+            ):
                 continue
             pairs.append((a, b))
     return pairs
@@ -211,7 +214,7 @@ class PlanarBase:
         forward = np.cross(a.axis, [0.0, 0.0, 1.0])
         forward[2] = 0.0
         forward /= np.linalg.norm(forward)
-        if forward[0] < -_TOL or (abs(forward[0]) <= _TOL and forward[1] < 0):
+        if forward[0] < -GEOMETRY_TOL or (abs(forward[0]) <= GEOMETRY_TOL and forward[1] < 0):
             forward = -forward
         left = np.cross([0.0, 0.0, 1.0], forward)
         alpha = math.atan2(forward[1], forward[0])  # heading of A in B
