@@ -148,8 +148,9 @@ identity = _jit(_identity)
 
 
 # -- the inertia matrix F(q) = V(q)^T M V(q) of eq. (10), with Pinocchio's constant M ---------
-# Used only when Pinocchio's mass matrix was found constant at load time (BatchF), so M is
-# Pinocchio's own; the kernels only evaluate the velocity map V(q) and the product.
+# Used only when Pinocchio's mass matrix was found constant at load time
+# (System.detect_constant_M), so M is Pinocchio's own; the kernels only evaluate the velocity
+# map V(q) and the product.
 
 
 def _const_F(q, prm, F, work):
