@@ -4,11 +4,11 @@ r"""The constraint layer's contract: a driftless control system with output,
 
 whose kinetic energy comes from a Pinocchio model of the whole multibody.
 
-:class:`ControlSystem` is what the solver (:mod:`nhplan.endogenous`) needs of any system --
-``n, m, r, G, dGu_dq, k, C, F`` -- so that a plain object (the closed-form references of the
-tests) can be planned on. :class:`System` is the base of the URDF kinds (one kind per file in
-this package); it adds default hooks that the solver and the faces ask instead of testing the
-kind's name:
+:class:`ControlSystem` is what the solver (:mod:`nhplan.endogenous`) needs of any system
+(``n, m, r, holonomic, G, dGu_dq, k, C, F``), so that a plain object (the closed-form
+references of the tests) can be planned on. :class:`System` is the base of the URDF kinds
+(one kind per file in this package); it adds default hooks that the solver and the faces ask
+instead of testing the kind's name:
 
 * the compiled forms, :meth:`System.numba_kernel` / :meth:`System.numba_metric_kernel`
   (from :meth:`System.kinematics_kernel` / :meth:`System.metric_kernel`; None: NumPy path),
@@ -52,6 +52,7 @@ class ControlSystem(Protocol):
     n: int
     m: int
     r: int
+    holonomic: bool  # G = I; then also M, M_dot, J, Jdot_qdot (eq. (41))
 
     def G(self, q: np.ndarray) -> np.ndarray: ...
 
