@@ -29,6 +29,7 @@ import yaml
 from .atomic import write_json, write_npz, write_text
 from .config.schema import RunConfig
 from .config.yaml_io import Checker
+from .endogenous.results import PlanResult
 from .exceptions import ConfigError, InputError, RolloutError
 
 log = logging.getLogger(__name__)
@@ -108,7 +109,7 @@ def check_dimensions(config: RunConfig, system) -> None:
         )
     if config.task.kind == "plan":
         if len(config.task.goal or ()) != r:
-            names = ", ".join(getattr(system, "output_names", ()) or ())
+            names = ", ".join(system.output_names)
             extra = f": {names}" if names else ""
             raise c.fail("task.goal", f"{r} numbers (r{extra})", len(config.task.goal))
     else:
@@ -177,7 +178,7 @@ def immobilization_record(config: RunConfig, result, wall_time_s: float) -> dict
 
 def main_trajectory(result):
     """The motion a result is drawn and saved with: a plan's, or the last kept motion."""
-    if hasattr(result, "trajectory"):
+    if isinstance(result, PlanResult):
         return result.trajectory
     return result.trajectories[-1]
 
@@ -292,7 +293,7 @@ def execute_run(
             record = immobilization_record(config, result, wall)
             reason = str(getattr(result, "reason", "completed"))
         q = np.asarray(main_trajectory(result).q, dtype=float)
-        warnings = tuple(system.limit_violations(q)) if hasattr(system, "limit_violations") else ()
+        warnings = tuple(system.limit_violations(q))
         outcomes.append(Outcome(inverse, result, record, reason, warnings))
         write_outcome(out / inverse, config, system, outcomes[-1])
     write_run_files(out, config, system, outcomes)
@@ -351,9 +352,8 @@ def write_animation(path: Path, config: RunConfig, system, outcomes: list[Outcom
 
 
 def _floor_path(system, q) -> np.ndarray:
-    """An (N, 3) path for the page: the base on the floor, or a manipulator's output."""
-    from .viz.plots import xy_path
-
-    p = xy_path(system, q)
+    """An (N, 3) path for the page: the system's :meth:`~nhplan.systems.System.planar_path`
+    (the base on the floor, or a manipulator's output) just above the floor."""
+    p = system.planar_path(q)
     z = np.full((len(p), 1), 0.002)
     return np.hstack([p, z])

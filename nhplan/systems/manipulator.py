@@ -18,24 +18,20 @@ import pinocchio as pin
 
 from ..exceptions import ConfigError
 from ..robot import Robot
-from ._common import (
-    BatchF,
-    ConstantVelocityMap,
-    chain_joints,
-    fixed_configuration,
+from . import kernels
+from .base import System
+from .joints import (
+    arm_joints,
     frame_position,
     frame_position_jacobian,
     joint_label,
     joint_limits,
     joint_selection,
-    matrix_list,
-    resolve_joints,
     set_joint,
 )
-from .base import System
 
 
-class Manipulator(ConstantVelocityMap, BatchF, System):
+class Manipulator(System):
     """A fixed-base arm (e.g. the planar 3R arm of paper sec. 5.1)."""
 
     kind = "manipulator"
@@ -49,23 +45,14 @@ class Manipulator(ConstantVelocityMap, BatchF, System):
             raise ConfigError("robot.frame", "the name of the output frame", None, source)
         self.frame = str(frame)
         self.frame_index = robot.frame_id(self.frame)
-        if joints is None:
-            joints = chain_joints(robot, self.frame_index)
-            if not joints:
-                raise ConfigError(
-                    "robot.joints", f"moving joints between the root and {frame!r}", [], source
-                )
-        self.joints = resolve_joints(robot, joints, source)
-        names = {j.name for j in self.joints}
-        self._q_template = fixed_configuration(robot, fixed, source, names)
-        self._V = joint_selection(robot, self.joints)
-        self._V.setflags(write=False)
+        self.joints, self._q_template = arm_joints(robot, self.frame_index, joints, fixed, source)
+        self.set_constant_velocity_map(joint_selection(robot, self.joints))
         self.state_names = tuple(joint_label(j) for j in self.joints)
         self.control_names = tuple(joint_label(j, rate=True) for j in self.joints)
         self.planar = self._is_planar()
         self._dims = 2 if self.planar else 3
         self.output_names = ("x [m]", "y [m]", "z [m]")[: self._dims]
-        self._detect_constant_M()
+        self.detect_constant_M()
 
     def _is_planar(self) -> bool:
         rng = np.random.default_rng(7)
@@ -91,10 +78,6 @@ class Manipulator(ConstantVelocityMap, BatchF, System):
 
     def dGu_dq(self, q, u):
         return np.zeros((self.n, self.n))
-
-    def dGu_dq_batch(self, Q, U):
-        """Zeros ``(N, n, n)``: ``G = I``."""
-        return np.zeros((np.shape(Q)[0], self.n, self.n))
 
     def k(self, q):
         return frame_position(self.robot, self.pin_configuration(q), self.frame_index)[: self._dims]
@@ -147,25 +130,26 @@ class Manipulator(ConstantVelocityMap, BatchF, System):
         )
         return np.array(acc.linear[: self._dims])
 
-    # -- report ---------------------------------------------------------------------------
-    def numba_kernel(self):
-        """The compiled kinematics of this kind (see :mod:`nhplan.systems.kernels`)."""
-        from . import kernels
+    # -- drawing, compiled form and report ----------------------------------------------
+    def planar_path(self, Q):
+        """The output frame's ``(x, y)`` along ``Q`` (the arm's base does not move)."""
+        return self.output_xy(Q)
 
-        return None if not kernels.AVAILABLE else (kernels.IDENTITY, np.array([], dtype=float))
+    def display_frame(self):
+        """The animation follows the output frame."""
+        return "frame", self.frame_index
+
+    def kinematics_kernel(self):
+        return kernels.IDENTITY, np.array([], dtype=float)
 
     def describe(self, q0=None) -> dict:
-        q0 = np.zeros(self.n) if q0 is None else np.asarray(q0, dtype=float)
+        q0 = self._q0(q0)
         out = super().describe()
         out.update(
             frame=self.frame,
             joints=[j.name for j in self.joints],
             planar=self.planar,
             mass=self.robot.total_mass,
-            mass_matrix_constant=self.mass_matrix_is_constant,
-            q0=matrix_list(q0),
-            y0=matrix_list(self.k(q0)),
-            G=matrix_list(self.G(q0)),
-            F=matrix_list(self.F(q0)),
+            **self.describe_at(q0, output=True),
         )
         return out
