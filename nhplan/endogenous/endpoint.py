@@ -302,6 +302,10 @@ class EndogenousSpace:
             self._rollout, self._rollout_arg = _rollout, system
         self.compiled = self._rollout is fast_rollout
         self._metric_spec = system.numba_metric_kernel() if urdf_kind else None
+        # M changing with q (car, mobile manipulator): F compiled over the body tree
+        self._tree_metric = (
+            system.numba_tree_metric() if urdf_kind and self._metric_spec is None else None
+        )
 
     # -- inputs -----------------------------------------------------------------------------
     def check_lam(self, lam, name: str = "lam") -> np.ndarray:
@@ -357,6 +361,8 @@ class EndogenousSpace:
         system = self.system
         if self._metric_spec is not None:
             return fast_metric(self._metric_spec, Q, self.weights, self._p_nodes, self.m)
+        if self._tree_metric is not None:
+            return self._tree_metric.metric(Q, self.weights, self._p_nodes, self.m)
         if isinstance(system, System):
             Fs = np.asarray(system.F_batch(Q), dtype=float)
         else:

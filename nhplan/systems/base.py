@@ -232,6 +232,22 @@ class System(ABC):
             return None
         return self.metric_kernel()
 
+    def tree_metric_kernel(self):
+        """A :class:`~nhplan.systems.inertia_tree.TreeMetric` computing ``F`` when ``M``
+        changes with ``q`` (car, mobile manipulator), or None; see :meth:`numba_tree_metric`."""
+        return None
+
+    def numba_tree_metric(self):
+        """:meth:`tree_metric_kernel` when numba is importable and the compiled ``F`` agrees
+        with :meth:`F` at seeded states (checked once); else None (the solver then uses
+        :meth:`numba_metric_kernel` or :meth:`F_batch`)."""
+        if not kernels.AVAILABLE:
+            return None
+        if not hasattr(self, "_tree_metric"):
+            tm = self.tree_metric_kernel()
+            self._tree_metric = tm if tm is not None and tm.agrees_with(self) else None
+        return self._tree_metric
+
     # -- limits -----------------------------------------------------------------------------
     def state_limits(self) -> tuple[np.ndarray, np.ndarray]:
         """``(lower, upper)`` position limits of the states from the URDF; ``+-inf`` where the

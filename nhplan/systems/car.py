@@ -40,6 +40,7 @@ from ..exceptions import ConstraintError
 from ..robot import Robot
 from . import kernels
 from .base import System
+from .inertia_tree import TreeMetric, build_tree
 from .joints import JointInfo, joint_infos, set_joint
 from .wheels import GEOMETRY_TOL, driven_axle, unicycle_dGu_dq, wheel_radius, yaw_matrix
 
@@ -212,6 +213,27 @@ class Car(System):
     # -- compiled form and report ---------------------------------------------------------
     def kinematics_kernel(self):
         return kernels.CAR, np.array([self.wheelbase], dtype=float)
+
+    def tree_metric_kernel(self):
+        """``F`` compiled over the reduced body tree, the Ackermann angles and ``V(delta)``
+        from :data:`~nhplan.systems.kernels.MAP_CAR` (the same formulas as
+        :meth:`steering_angles`, :meth:`steering_rates` and :meth:`pin_velocity_map`)."""
+        nv = self.robot.model.nv
+        moving = {sw.steer.index: i for i, sw in enumerate(self.steered)}
+        rows = set(np.flatnonzero(np.any(self._V_rear != 0.0, axis=1)).tolist())
+        prm = [self.wheelbase, *self.base.forward, *self.base.left, nv, *self._V_rear.ravel()]
+        for sw in self.steered:
+            rows |= {sw.steer.idx_v, sw.wheel.idx_v}
+            prm += [sw.y, sw.sign, sw.radius, sw.steer.idx_v, sw.wheel.idx_v, *sw.axis0]
+        prm, V0 = np.array(prm, dtype=float), np.zeros((nv, 2))
+        if self._M_const is not None:  # axisymmetric wheels: F changes through V only
+            return TreeMetric(kernels.MAP_CAR, prm, V0, M_const=self._M_const, n_moving=len(moving))
+        columns = np.zeros((nv, 2), dtype=bool)
+        columns[:, 0] = np.any(self._V_rear != 0.0, axis=1)
+        for sw in self.steered:
+            columns[sw.steer.idx_v, 1] = columns[sw.wheel.idx_v, 0] = True
+        tree = build_tree(self.robot, self.robot.neutral(), moving, sorted(rows), columns)
+        return None if tree is None else TreeMetric(kernels.MAP_CAR, prm, V0, tree)
 
     def describe(self, q0=None) -> dict:
         q0 = self._q0(q0)

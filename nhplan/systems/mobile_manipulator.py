@@ -23,6 +23,7 @@ from ..exceptions import ConfigError
 from ..robot import Robot
 from . import kernels
 from .base import System, matrix_list
+from .inertia_tree import TreeMetric, build_tree
 from .joints import (
     arm_joints,
     frame_position,
@@ -134,6 +135,19 @@ class MobileManipulator(System):
 
     def kinematics_kernel(self):
         return kernels.UNICYCLE_CHAIN, np.array([], dtype=float)
+
+    def tree_metric_kernel(self):
+        """``F`` compiled over the reduced body tree: joint ``i`` is ``q[3 + i]``, ``V``
+        constant."""
+        moving = {info.index: i for i, info in enumerate(self.joints)}
+        if self._M_const is not None:
+            return TreeMetric(kernels.MAP_CHAIN, np.zeros(1), self._V, M_const=self._M_const,
+                              n_moving=len(moving))  # fmt: skip
+        nonzero = self._V != 0.0
+        tree = build_tree(
+            self.robot, self._q_template, moving, np.flatnonzero(nonzero.any(axis=1)), nonzero
+        )
+        return None if tree is None else TreeMetric(kernels.MAP_CHAIN, np.zeros(1), self._V, tree)
 
     def describe(self, q0=None) -> dict:
         q0 = self._q0(q0)
