@@ -47,6 +47,7 @@ import numpy as np
 
 from ..exceptions import InputError, RolloutError
 from .endpoint import EndogenousSpace
+from .fixed_compiled import plan_fixed_compiled
 from .inverses import right_inverse
 from .options import MODES, PlanOptions, with_overrides
 from .results import PlanResult
@@ -62,6 +63,7 @@ def plan_motion(
     options: PlanOptions | None = None,
     callback=None,
     record_lam: bool = False,
+    fixed_compiled: bool = True,
     **kwargs,
 ) -> PlanResult:
     r"""Steer ``K(lam)`` to ``goal`` by the continuation method (eq. (23)).
@@ -93,6 +95,9 @@ def plan_motion(
               the Newton step.
         callback: ``callback(iteration, error)`` after each step.
         record_lam: keep ``lam`` of every iterate in ``lam_history``.
+        fixed_compiled: ``mode="fixed"`` runs as one compiled loop
+            (:mod:`~nhplan.endogenous.fixed_compiled`) when the space has the compiled forms
+            and there is no damping; False: always the Python loop (the reference).
 
     Returns:
         A :class:`~nhplan.endogenous.results.PlanResult`.
@@ -117,6 +122,11 @@ def plan_motion(
             f"plan_motion: goal: expected {space.r} finite numbers, found {goal.tolist()}"
         )
     opts = with_overrides(PlanOptions, "plan_motion", options, kwargs)
+    if opts.mode == "fixed" and fixed_compiled:
+        # the whole iteration compiled when the space has the forms (else None: the loop below)
+        fast = plan_fixed_compiled(space, lam, goal, opts, callback, record_lam)
+        if fast is not None:
+            return fast
 
     start = time.perf_counter()
     n_eval = 0

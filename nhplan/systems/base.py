@@ -232,6 +232,11 @@ class System(ABC):
             return None
         return self.metric_kernel()
 
+    def output_selection(self) -> np.ndarray | None:
+        """State indices ``i`` with ``k(q) = q[i]`` when the output is a selection of the state
+        (then ``C`` selects the same rows; the compiled fixed loop needs it), else None."""
+        return None
+
     def tree_metric_kernel(self):
         """A :class:`~nhplan.systems.inertia_tree.TreeMetric` computing ``F`` when ``M``
         changes with ``q`` (car, mobile manipulator), or None; see :meth:`numba_tree_metric`."""

@@ -211,6 +211,9 @@ class Car(System):
         return V
 
     # -- compiled form and report ---------------------------------------------------------
+    def output_selection(self):
+        return np.array([0, 1, 2])
+
     def kinematics_kernel(self):
         return kernels.CAR, np.array([self.wheelbase], dtype=float)
 

@@ -72,6 +72,9 @@ class DifferentialDrive(System):
         return q_pin
 
     # -- compiled forms and report --------------------------------------------------------
+    def output_selection(self):
+        return np.array([0, 1, 2])
+
     def kinematics_kernel(self):
         return kernels.UNICYCLE_CHAIN, np.array([], dtype=float)
 

@@ -630,3 +630,209 @@ def _map_metric(map_kind, prm, V_const, nmov, M, Q, w, p_nodes, m):
 
 map_metric = _jit(_map_metric)
 map_F_at = _jit(_map_F_at)
+
+
+# -- the paper's fixed iteration, whole (nhplan.endogenous.fixed_compiled) ---------------------
+# lam <- lam - gamma J# (K(lam) - y_d) with the rollout, the metric (constant-M inertia kernel)
+# and the right inverse (Cholesky of R and of D) in one compiled loop: the same steps, tests and
+# stops as nhplan.endogenous.planner with mode="fixed", no damping.
+FIXED_CONVERGED, FIXED_MAX_ITER, FIXED_SINGULAR_METRIC, FIXED_SINGULAR_COND = 0, 1, 2, 3
+FIXED_SINGULAR_CHOL, FIXED_NONFINITE, FIXED_DIVERGED, FIXED_NONFINITE_START = 4, 5, 6, 7
+FIXED_CHUNK = 8
+
+
+def _cholesky(A, L):
+    # lower Cholesky factor of A into L; False when A is not positive definite (LAPACK dpotrf's
+    # test: a pivot <= 0 or NaN)
+    n = A.shape[0]
+    for j in range(n):
+        d = A[j, j]
+        for k in range(j):
+            d -= L[j, k] * L[j, k]
+        if not d > 0.0:
+            return False
+        ljj = math.sqrt(d)
+        L[j, j] = ljj
+        for i in range(j + 1, n):
+            acc = A[i, j]
+            for k in range(j):
+                acc -= L[i, k] * L[j, k]
+            L[i, j] = acc / ljj
+        for i in range(j):
+            L[i, j] = 0.0
+    return True
+
+
+def _cho_solve(L, B):
+    # solve (L L^T) X = B in place, B (n, k)
+    n = L.shape[0]
+    for c in range(B.shape[1]):
+        for i in range(n):
+            acc = B[i, c]
+            for k in range(i):
+                acc -= L[i, k] * B[k, c]
+            B[i, c] = acc / L[i, i]
+        for i in range(n - 1, -1, -1):
+            acc = B[i, c]
+            for k in range(i + 1, n):
+                acc -= L[k, i] * B[k, c]
+            B[i, c] = acc / L[i, i]
+
+
+cholesky = _jit(_cholesky)
+cho_solve = _jit(_cho_solve)
+
+
+def _fixed_evaluate(kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w, lam, m, Q, S1, y, J):
+    # one evaluation: fills Q, S1 (1, n, s), y, J; returns (R or an empty array, finite)
+    sp = p_nodes.shape[1]
+    K = p_nodes.shape[0]
+    u_nodes = np.empty((K, m))
+    u_mid = np.empty((K - 1, m))
+    for k in range(K):
+        for j in range(m):
+            acc = 0.0
+            for i in range(sp):
+                acc += p_nodes[k, i] * lam[j * sp + i]
+            u_nodes[k, j] = acc
+    for k in range(K - 1):
+        for j in range(m):
+            acc = 0.0
+            for i in range(sp):
+                acc += p_mid[k, i] * lam[j * sp + i]
+            u_mid[k, j] = acc
+    rollout(kind, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, True, Q, S1)
+    r = sel.shape[0]
+    for a in range(r):
+        y[a] = Q[K - 1, sel[a]]
+        for b in range(J.shape[1]):
+            J[a, b] = S1[0, sel[a], b]
+    finite = np.isfinite(Q.sum()) and np.isfinite(J.sum())
+    if dc:
+        R = metric(mkind, mprm, Q, w, p_nodes, m)
+        finite = finite and np.isfinite(R.sum())
+    else:
+        R = np.empty((0, 0))
+    return R, finite
+
+
+fixed_evaluate = _jit(_fixed_evaluate)
+
+
+def _fixed_plan(
+    kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w, m, lam, goal, gamma, tol,
+    it_start, it_stop, max_iterations, err0, divergence_factor, cond_limit, errs, conds,
+    lam_hist, info,
+):  # fmt: skip
+    """Iterate from ``lam`` (updated in place) at iteration ``it_start`` until a stop or
+    ``it_stop``; ``errs[i]``/``conds[i]``/``lam_hist[i]`` of each iteration (``lam_hist`` with
+    one row: not kept). Returns ``(status, iterations, evaluations)``; ``info`` gets the
+    numbers of the stop's words (sigma_min, cond(D)) and ``info[2]`` the last error."""
+    K = p_nodes.shape[0]
+    n = q0.shape[0]
+    s = lam.shape[0]
+    r = sel.shape[0]
+    keep = lam_hist.shape[0] > 1
+    Q = np.empty((K, n))
+    S1 = np.empty((1, n, s))
+    y = np.empty(r)
+    J = np.empty((r, s))
+    LW = np.zeros((s, s))
+    LD = np.zeros((r, r))
+    X = np.empty((s, r))
+    D = np.empty((r, r))
+    e = np.empty((r, 1))
+    trial = np.empty(s)
+    n_eval = 1 if it_start == 0 else 0
+    R, finite = fixed_evaluate(kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w, lam,
+                               m, Q, S1, y, J)  # fmt: skip
+    if not finite:
+        return FIXED_NONFINITE_START, it_start, n_eval
+    err = 0.0
+    for a in range(r):
+        err += (y[a] - goal[a]) ** 2
+    err = math.sqrt(err)
+    if it_start == 0:
+        errs[0] = err
+        err0 = err
+        if keep:
+            lam_hist[0] = lam
+    info[2] = err
+    it = it_start
+    if err < tol:
+        return FIXED_CONVERGED, it, n_eval
+    while True:
+        if it >= max_iterations:
+            return FIXED_MAX_ITER, it, n_eval
+        if it >= it_stop:
+            return FIXED_CHUNK, it, n_eval
+        # the right inverse: X = W^-1 J^T, D = J X
+        for a in range(r):
+            for b in range(s):
+                X[b, a] = J[a, b]
+        if dc:
+            if not cholesky(R, LW):
+                return FIXED_SINGULAR_METRIC, it, n_eval
+            cho_solve(LW, X)
+        for a in range(r):
+            for b in range(r):
+                acc = 0.0
+                for c in range(s):
+                    acc += J[a, c] * X[c, b]
+                D[a, b] = acc
+        for a in range(r):
+            for b in range(a + 1, r):
+                d = 0.5 * (D[a, b] + D[b, a])
+                D[a, b] = d
+                D[b, a] = d
+        if np.isfinite(D.sum()):
+            ev = np.linalg.eigvalsh(D)
+            lmin = ev.min()
+            lmax = ev.max()
+        else:
+            lmin = math.nan
+            lmax = math.nan
+        if not np.isfinite(lmin) or lmax <= 0.0:
+            cond = math.inf
+            smin = 0.0
+        else:
+            smin = math.sqrt(max(lmin, 0.0))
+            cond = lmax / lmin if lmin > 0.0 else math.inf
+        info[0] = smin
+        info[1] = cond
+        if not cond <= cond_limit:
+            return FIXED_SINGULAR_COND, it, n_eval
+        if not np.isfinite(D.sum()) or not cholesky(D, LD):
+            return FIXED_SINGULAR_CHOL, it, n_eval
+        conds[it] = cond
+        # direction X D^-1 e; the step lam - gamma direction
+        for a in range(r):
+            e[a, 0] = y[a] - goal[a]
+        cho_solve(LD, e)
+        for b in range(s):
+            acc = 0.0
+            for a in range(r):
+                acc += X[b, a] * e[a, 0]
+            trial[b] = lam[b] - gamma * acc
+        n_eval += 1
+        R, finite = fixed_evaluate(kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w,
+                                   trial, m, Q, S1, y, J)  # fmt: skip
+        if not finite:  # lam stays the last finite iterate
+            return FIXED_NONFINITE, it, n_eval
+        lam[:] = trial
+        err = 0.0
+        for a in range(r):
+            err += (y[a] - goal[a]) ** 2
+        err = math.sqrt(err)
+        it += 1
+        errs[it] = err
+        info[2] = err
+        if keep:
+            lam_hist[it] = lam
+        if err < tol:
+            return FIXED_CONVERGED, it, n_eval
+        if err > divergence_factor * max(err0, tol):
+            return FIXED_DIVERGED, it, n_eval
+
+
+fixed_plan = _jit(_fixed_plan)

@@ -182,6 +182,9 @@ class RollingBall(System):
         return self.pin_velocity_map_batch(np.asarray(q, float)[None, :])[0]
 
     # -- compiled forms and report --------------------------------------------------------
+    def output_selection(self):
+        return np.array([0, 1, 4])
+
     def kinematics_kernel(self):
         return kernels.BALL, np.array([self.radius], dtype=float)
 
