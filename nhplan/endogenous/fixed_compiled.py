@@ -3,7 +3,9 @@ r"""The paper's fixed iteration (``mode="fixed"``) as one compiled loop.
 :func:`nhplan.systems.kernels.fixed_plan` runs
 :math:`\lambda \leftarrow \lambda - \gamma J^\#(\lambda)(K(\lambda) - y_d)` with the rollout, the
 metric, the right inverse (Cholesky of ``R`` and of ``D = J R^{-1} J^T``, ``cond(D)`` from its
-eigenvalues) and the update in numba, so that an iteration costs one compiled evaluation. It
+eigenvalues) and the update in numba, so that an iteration costs one compiled evaluation.
+At a singular stop the words of the reason (``sigma_min``, ``cond(D)``) come from the
+reference :func:`~nhplan.endogenous.inverses.right_inverse` at the stopping point. It
 takes the same steps and stops as the Python loop of :func:`nhplan.endogenous.plan_motion`,
 which stays the reference (``tests/test_fixed_compiled.py`` checks the iterates, the stop
 reasons and the histories against it) and the path of everything this one does not cover.
@@ -27,11 +29,13 @@ from ..exceptions import RolloutError
 from ..systems import kernels
 from ..systems.base import System
 from .endpoint import EndogenousSpace
+from .inverses import right_inverse
 from .options import PlanOptions
 from .results import PlanResult
 
 #: iterations per compiled call when a callback or a time limit needs the loop back
 CHUNK = 50
+SINGULAR = (kernels.FIXED_SINGULAR_METRIC, kernels.FIXED_SINGULAR_COND, kernels.FIXED_SINGULAR_CHOL)
 
 
 def compiled_spec(space: EndogenousSpace, inverse: str) -> tuple | None:
@@ -103,10 +107,15 @@ def plan_fixed_compiled(
             reason = f"time limit ({opts.time_limit_s:g} s)"
             break
     smin, cond, err = (float(x) for x in info)
-    reason = reason or _reason(status, opts, smin, cond, err, float(errs[0]))
+    singular = status in SINGULAR
+    ev = space.evaluate(lam, jacobian=singular, metric=singular and opts.inverse == "dc")
+    if singular and not reason:
+        # the words (sigma_min, cond(D) of a singular D are rounding noise) from the reference
+        inv = right_inverse(ev.J, opts.inverse, ev.R, cond_limit=opts.cond_limit)
+        reason = inv.diagnostics.reason or "singular Jacobian"
+    reason = reason or _reason(status, opts, err, float(errs[0]))
     n_conds = it + 1 if status == kernels.FIXED_NONFINITE else it
-    ev = space.evaluate(lam, jacobian=False)
-    converged = status == kernels.FIXED_CONVERGED and not reason.startswith("time")
+    converged = status == kernels.FIXED_CONVERGED
     return PlanResult(
         converged=bool(converged),
         iterations=it,
@@ -126,18 +135,12 @@ def plan_fixed_compiled(
     )
 
 
-def _reason(status, opts: PlanOptions, smin, cond, err, err0) -> str:
-    """The Python loop's words for a stop (planner.plan_motion, inverses.RightInverse)."""
+def _reason(status, opts: PlanOptions, err, err0) -> str:
+    """The Python loop's words for a stop that is not singular (planner.plan_motion)."""
     if status == kernels.FIXED_CONVERGED:
         return "converged"
     if status == kernels.FIXED_MAX_ITER:
         return f"max_iterations ({opts.max_iterations})"
-    if status == kernels.FIXED_SINGULAR_METRIC:
-        return "singular metric (Cholesky of the weight failed)"
-    if status == kernels.FIXED_SINGULAR_COND:
-        return f"singular Jacobian (sigma_min = {smin:.3g}, cond(D) = {cond:.3g})"
-    if status == kernels.FIXED_SINGULAR_CHOL:
-        return f"singular Jacobian (sigma_min = {smin:.3g}, Cholesky of D failed)"
     if status == kernels.FIXED_NONFINITE:
         return "diverged (non-finite rollout)"
     return f"diverged (||e|| = {err:.3g} > {opts.divergence_factor:g} x initial {err0:.3g})"

@@ -634,8 +634,8 @@ map_F_at = _jit(_map_F_at)
 
 # -- the paper's fixed iteration, whole (nhplan.endogenous.fixed_compiled) ---------------------
 # lam <- lam - gamma J# (K(lam) - y_d) with the rollout, the metric (constant-M inertia kernel)
-# and the right inverse (Cholesky of R and of D) in one compiled loop: the same steps, tests and
-# stops as nhplan.endogenous.planner with mode="fixed", no damping.
+# and the right inverse (Cholesky of R and of D, cond(D) from Jacobi eigenvalues) in one compiled
+# loop: the same steps, tests and stops as nhplan.endogenous.planner with mode="fixed", no damping.
 FIXED_CONVERGED, FIXED_MAX_ITER, FIXED_SINGULAR_METRIC, FIXED_SINGULAR_COND = 0, 1, 2, 3
 FIXED_SINGULAR_CHOL, FIXED_NONFINITE, FIXED_DIVERGED, FIXED_NONFINITE_START = 4, 5, 6, 7
 FIXED_CHUNK = 8
@@ -679,8 +679,52 @@ def _cho_solve(L, B):
             B[i, c] = acc / L[i, i]
 
 
+def _sym_eig_range(D):
+    # (smallest, largest) eigenvalue of a small symmetric D by cyclic Jacobi rotations (to
+    # rounding; numba's eigvalsh would pull LAPACK's bindings into the compile)
+    n = D.shape[0]
+    A = D.copy()
+    for _sweep in range(100):
+        off = 0.0
+        scale = 0.0
+        for i in range(n):
+            scale += A[i, i] * A[i, i]
+            for j in range(i + 1, n):
+                off += A[i, j] * A[i, j]
+        if off <= 1e-36 * scale or off == 0.0:
+            break
+        for p in range(n - 1):
+            for q in range(p + 1, n):
+                apq = A[p, q]
+                if apq == 0.0:
+                    continue
+                theta = (A[q, q] - A[p, p]) / (2.0 * apq)
+                t = 1.0 / (abs(theta) + math.sqrt(theta * theta + 1.0))
+                if theta < 0.0:
+                    t = -t
+                c = 1.0 / math.sqrt(t * t + 1.0)
+                sn = t * c
+                for k in range(n):
+                    akp = A[k, p]
+                    akq = A[k, q]
+                    A[k, p] = c * akp - sn * akq
+                    A[k, q] = sn * akp + c * akq
+                for k in range(n):
+                    apk = A[p, k]
+                    aqk = A[q, k]
+                    A[p, k] = c * apk - sn * aqk
+                    A[q, k] = sn * apk + c * aqk
+    lmin = A[0, 0]
+    lmax = A[0, 0]
+    for i in range(1, n):
+        lmin = min(lmin, A[i, i])
+        lmax = max(lmax, A[i, i])
+    return lmin, lmax
+
+
 cholesky = _jit(_cholesky)
 cho_solve = _jit(_cho_solve)
+sym_eig_range = _jit(_sym_eig_range)
 
 
 def _fixed_evaluate(kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w, lam, m, Q, S1, y, J):
@@ -727,7 +771,10 @@ def _fixed_plan(
     """Iterate from ``lam`` (updated in place) at iteration ``it_start`` until a stop or
     ``it_stop``; ``errs[i]``/``conds[i]``/``lam_hist[i]`` of each iteration (``lam_hist`` with
     one row: not kept). Returns ``(status, iterations, evaluations)``; ``info`` gets the
-    numbers of the stop's words (sigma_min, cond(D)) and ``info[2]`` the last error."""
+    numbers of the stop's words (sigma_min, cond(D)) and ``info[2]`` the last error.
+
+    One call site of :func:`fixed_evaluate` (the start point, then each trial point): the
+    compile is then about that of one evaluation."""
     K = p_nodes.shape[0]
     n = q0.shape[0]
     s = lam.shape[0]
@@ -742,26 +789,41 @@ def _fixed_plan(
     X = np.empty((s, r))
     D = np.empty((r, r))
     e = np.empty((r, 1))
-    trial = np.empty(s)
-    n_eval = 1 if it_start == 0 else 0
-    R, finite = fixed_evaluate(kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w, lam,
-                               m, Q, S1, y, J)  # fmt: skip
-    if not finite:
-        return FIXED_NONFINITE_START, it_start, n_eval
-    err = 0.0
-    for a in range(r):
-        err += (y[a] - goal[a]) ** 2
-    err = math.sqrt(err)
-    if it_start == 0:
-        errs[0] = err
-        err0 = err
-        if keep:
-            lam_hist[0] = lam
-    info[2] = err
+    trial = lam.copy()
+    n_eval = 0
     it = it_start
-    if err < tol:
-        return FIXED_CONVERGED, it, n_eval
+    first = True
     while True:
+        if not (first and it_start > 0):
+            n_eval += 1  # a restarted chunk re-evaluates its start point: not counted
+        R, finite = fixed_evaluate(kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w,
+                                   trial, m, Q, S1, y, J)  # fmt: skip
+        if not finite:  # lam stays the last finite iterate
+            return (FIXED_NONFINITE_START if first else FIXED_NONFINITE), it, n_eval
+        err = 0.0
+        for a in range(r):
+            err += (y[a] - goal[a]) ** 2
+        err = math.sqrt(err)
+        info[2] = err
+        if first:
+            if it == 0:
+                errs[0] = err
+                err0 = err
+                if keep:
+                    lam_hist[0] = lam
+            if err < tol:
+                return FIXED_CONVERGED, it, n_eval
+        else:
+            lam[:] = trial
+            it += 1
+            errs[it] = err
+            if keep:
+                lam_hist[it] = lam
+            if err < tol:
+                return FIXED_CONVERGED, it, n_eval
+            if err > divergence_factor * max(err0, tol):
+                return FIXED_DIVERGED, it, n_eval
+        first = False
         if it >= max_iterations:
             return FIXED_MAX_ITER, it, n_eval
         if it >= it_stop:
@@ -786,9 +848,7 @@ def _fixed_plan(
                 D[a, b] = d
                 D[b, a] = d
         if np.isfinite(D.sum()):
-            ev = np.linalg.eigvalsh(D)
-            lmin = ev.min()
-            lmax = ev.max()
+            lmin, lmax = sym_eig_range(D)
         else:
             lmin = math.nan
             lmax = math.nan
@@ -805,7 +865,7 @@ def _fixed_plan(
         if not np.isfinite(D.sum()) or not cholesky(D, LD):
             return FIXED_SINGULAR_CHOL, it, n_eval
         conds[it] = cond
-        # direction X D^-1 e; the step lam - gamma direction
+        # direction X D^-1 e; the trial point lam - gamma direction
         for a in range(r):
             e[a, 0] = y[a] - goal[a]
         cho_solve(LD, e)
@@ -814,25 +874,6 @@ def _fixed_plan(
             for a in range(r):
                 acc += X[b, a] * e[a, 0]
             trial[b] = lam[b] - gamma * acc
-        n_eval += 1
-        R, finite = fixed_evaluate(kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w,
-                                   trial, m, Q, S1, y, J)  # fmt: skip
-        if not finite:  # lam stays the last finite iterate
-            return FIXED_NONFINITE, it, n_eval
-        lam[:] = trial
-        err = 0.0
-        for a in range(r):
-            err += (y[a] - goal[a]) ** 2
-        err = math.sqrt(err)
-        it += 1
-        errs[it] = err
-        info[2] = err
-        if keep:
-            lam_hist[it] = lam
-        if err < tol:
-            return FIXED_CONVERGED, it, n_eval
-        if err > divergence_factor * max(err0, tol):
-            return FIXED_DIVERGED, it, n_eval
 
 
 fixed_plan = _jit(_fixed_plan)
