@@ -23,7 +23,11 @@ What it measures:
   ``k(q(T)) = y_d``, from the same ``lambda0``; setup (graph + NLP construction) and solve apart;
 * scaling of one endpoint + Jacobian + metric evaluation in ``steps`` and in ``s``, with fitted
   exponents;
-* batch throughput of ``nhplan batch configs/batch_ball_goals.yaml`` with 1 and 2 workers.
+* batch throughput of ``nhplan batch configs/batch_ball_goals.yaml`` with 1 and 2 workers;
+* the performance issue's table (issue 14), as CPU-time ratios of peers timed in this process:
+  the metric against the Jacobian (TIAGo, car), car parking against the ball per evaluation,
+  the fixed iteration (compiled and Python loop) against CasADi + IPOPT, and the first
+  ``nhplan run configs/ball_planning.yaml`` with an empty compile cache against a warm one.
 """
 
 from __future__ import annotations
@@ -379,6 +383,180 @@ def bench_batch(log):
     return out
 
 
+# -- the performance issue's table (issue 14): one run, the peers in the same process ----------
+def config_space(stem):
+    """System, space, lam0 and task options of a shipped config (as ``nhplan run`` builds them)."""
+    from nhplan.run import build_space, load_run, load_system_for
+
+    config = load_run(ROOT / "configs" / f"{stem}.yaml")
+    system = load_system_for(config)
+    space = build_space(config, system)
+    return config, system, space, np.asarray(config.lambda0, dtype=float)
+
+
+def cpu_time(fn, repeats, inner=1):
+    """Median CPU time [s] of ``fn`` (process time: on a shared machine, the ratios of two
+    single-threaded pieces of code are then not moved by the other processes)."""
+    fn()
+    times = []
+    for _ in range(repeats):
+        t0 = time.process_time()
+        for _ in range(inner):
+            fn()
+        times.append((time.process_time() - t0) / inner)
+    return float(np.median(times))
+
+
+def metric_vs_jacobian(stem, repeats, log):
+    """Row: ``R`` from the node states against one endpoint + Jacobian evaluation, with the
+    NumPy/Pinocchio path (``F_batch``, crba per node from Python) beside it."""
+    _, system, space, lam = config_space(stem)
+    ev = space.evaluate(lam, jacobian=True)
+    t_jac = cpu_time(lambda: space.evaluate(lam, jacobian=True), repeats, inner=20)
+    t_R = cpu_time(lambda: space.metric_from_states(ev.q), repeats, inner=20)
+    compiled, R = space._tree_metric, space.metric_from_states(ev.q)
+    space._tree_metric = None  # the reference path, for the "before" column and R agreement
+    try:
+        t_ref = cpu_time(lambda: space.metric_from_states(ev.q), max(1, repeats // 2), inner=5)
+        R_ref = space.metric_from_states(ev.q)
+    finally:
+        space._tree_metric = compiled
+    agree = float(np.abs(R - R_ref).max() / np.abs(R_ref).max())
+    log(
+        f"[{stem}] metric {t_R * 1e3:.3f} ms, Jacobian {t_jac * 1e3:.3f} ms "
+        f"({t_R / t_jac:.2f}x; NumPy/crba path {t_ref * 1e3:.2f} ms = {t_ref / t_jac:.1f}x), "
+        f"R agrees to {agree:.1e} relative"
+    )
+    return dict(
+        steps=space.steps, s=space.s, metric_s=t_R, jacobian_s=t_jac, ratio=t_R / t_jac,
+        numpy_metric_s=t_ref, numpy_ratio=t_ref / t_jac, R_relative_difference=agree,
+        compiled=compiled is not None,
+    )  # fmt: skip
+
+
+def per_evaluation(space, lam0, goal, repeats, **kw):
+    res = nhplan.plan_motion(space, lam0, goal, **kw)
+    t = cpu_time(lambda: nhplan.plan_motion(space, lam0, goal, **kw), repeats)
+    return t, res
+
+
+def parking_vs_ball(repeats, log):
+    """Row: car parallel parking, adaptive DC, time per evaluation against the ball's."""
+    config, _, space, lam = config_space("car_parallel_park")
+    t_car, r_car = per_evaluation(
+        space, lam, config.task.goal, repeats, inverse="dc", mode="adaptive",
+        tol=config.task.options.tol, max_iterations=config.task.options.max_iterations,
+    )  # fmt: skip
+    ball = ball_case()
+    t_ball, r_ball = per_evaluation(
+        ball["space"], ball["lam0"], ball["goal"], repeats, inverse="dc", mode="adaptive", tol=1e-4
+    )
+    car_e = t_car / r_car.jacobian_evaluations
+    ball_e = t_ball / r_ball.jacobian_evaluations
+    log(
+        f"[parking] car adaptive dc {car_e * 1e3:.3f} ms/evaluation ({r_car.jacobian_evaluations}"
+        f" evaluations), ball {ball_e * 1e3:.3f} ms/evaluation: {car_e / ball_e:.2f}x"
+    )
+    return dict(
+        car_per_evaluation_s=car_e, car_evaluations=r_car.jacobian_evaluations,
+        car_converged=r_car.converged, ball_per_evaluation_s=ball_e,
+        ball_evaluations=r_ball.jacobian_evaluations, ratio=car_e / ball_e,
+    )  # fmt: skip
+
+
+def fixed_vs_casadi(repeats, log, casadi):
+    """Row: the paper's fixed iteration (ball, gamma 0.02) against CasADi + IPOPT's solve,
+    compiled loop and the Python loop (the reference) side by side."""
+    case = ball_case()
+    space, lam0, goal = case["space"], case["lam0"], case["goal"]
+    out = {}
+    for inv in ("dc", "pinv"):
+        for compiled in (True, False):
+            kw = dict(inverse=inv, mode="fixed", gamma=0.02, tol=1e-4, fixed_compiled=compiled)
+            t, res = per_evaluation(space, lam0, goal, max(1, min(repeats, 3)), **kw)
+            key = f"fixed_{inv}_{'compiled' if compiled else 'python'}"
+            n_eval = res.jacobian_evaluations
+            out[key] = dict(time_s=t, iterations=res.iterations, evaluations=n_eval)
+    if casadi:
+        _, solve, solver, _, _ = casadi_solve(case)
+        t = cpu_time(solve, repeats)
+        out["casadi_solve_s"] = t
+        out["casadi_iterations"] = int(solver.stats()["iter_count"])
+        for key in [k for k in out if k.startswith("fixed_")]:
+            out[key]["ratio_to_casadi"] = out[key]["time_s"] / t
+    for key, row in ((k, v) for k, v in out.items() if k.startswith("fixed_")):
+        ratio = f", {row['ratio_to_casadi']:.2f}x CasADi" if "ratio_to_casadi" in row else ""
+        log(f"[fixed] {key}: {row['time_s'] * 1e3:.1f} ms, {row['iterations']} iterations{ratio}")
+    return out
+
+
+def cold_vs_warm(log):
+    """Row: ``nhplan run configs/ball_planning.yaml`` in a subprocess with an empty compile
+    cache (``NHPLAN_CACHE_DIR`` and ``NUMBA_CACHE_DIR`` set to a fresh folder) against the
+    same command again (warm), wall time."""
+    exe = shutil.which("nhplan")
+    cmd_base = [exe] if exe else [sys.executable, "-m", "nhplan.cli"]
+    with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as out:
+        env = dict(os.environ, NHPLAN_CACHE_DIR=cache, NUMBA_CACHE_DIR=cache)
+        env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")])
+        times = []
+        for _ in range(2):
+            t0 = time.perf_counter()
+            proc = subprocess.run(
+                [*cmd_base, "run", str(ROOT / "configs/ball_planning.yaml"), "--out", out, "-q"],
+                capture_output=True, text=True, env=env,
+            )  # fmt: skip
+            times.append(time.perf_counter() - t0)
+            if proc.returncode != 0:
+                log(f"[start-up] nhplan run failed ({proc.returncode}): {proc.stderr[-300:]}")
+    cold, warm = times
+    log(f"[start-up] cold {cold:.1f} s, warm {warm:.1f} s: {cold / warm:.2f}x")
+    return dict(cold_s=cold, warm_s=warm, ratio=cold / warm, exit_code=proc.returncode)
+
+
+def bench_issue14(repeats, log, casadi, startup):
+    out = {
+        "tiago_metric": metric_vs_jacobian("tiago_reach", repeats, log),
+        "car_metric": metric_vs_jacobian("car_parallel_park", repeats, log),
+        "parking": parking_vs_ball(repeats, log),
+        "fixed": fixed_vs_casadi(repeats, log, casadi),
+    }
+    if startup:
+        out["startup"] = cold_vs_warm(log)
+    return out
+
+
+def print_issue14(res):
+    """The performance issue's table: what, measured, target, met."""
+    rows = []
+    for key, what in (
+        ("tiago_metric", "TIAGo (100 steps, s = 21): metric R / Jacobian"),
+        ("car_metric", "car (200 steps, s = 14): metric R / Jacobian"),
+    ):
+        r = res[key]
+        rows.append((what, f"{r['ratio']:.2f}x (was {r['numpy_ratio']:.0f}x)", 2.0, r["ratio"]))
+    r = res["parking"]
+    rows.append(("car parking adaptive DC, per evaluation / ball's", f"{r['ratio']:.2f}x", 2.0,
+                 r["ratio"]))  # fmt: skip
+    f = res["fixed"]
+    if "casadi_solve_s" in f:
+        for inv in ("dc", "pinv"):
+            c, p = f[f"fixed_{inv}_compiled"], f[f"fixed_{inv}_python"]
+            rows.append((
+                f"ball fixed {inv} (gamma 0.02, {c['iterations']} steps) / CasADi+IPOPT",
+                f"{c['ratio_to_casadi']:.2f}x (Python loop {p['ratio_to_casadi']:.2f}x)", 1.0,
+                c["ratio_to_casadi"],
+            ))  # fmt: skip
+    if "startup" in res:
+        r = res["startup"]
+        rows.append(("nhplan run ball_planning: cold / warm",
+                     f"{r['ratio']:.2f}x ({r['cold_s']:.1f} s vs {r['warm_s']:.1f} s)", 1.5,
+                     r["ratio"]))  # fmt: skip
+    print("\n| what | measured | target | met |\n|---|---|---|---|")
+    for what, measured, target, value in rows:
+        print(f"| {what} | {measured} | <= {target:g}x | {'yes' if value <= target else 'no'} |")
+
+
 def print_table(name, res):
     print(
         f"\n{name}: one endpoint+Jacobian+metric evaluation {res['one_evaluation_s'] * 1e3:.3f} ms "
@@ -407,6 +585,7 @@ def main(argv=None):
     ap.add_argument("--no-casadi", action="store_true")
     ap.add_argument("--no-batch", action="store_true")
     ap.add_argument("--no-scaling", action="store_true")
+    ap.add_argument("--no-startup", action="store_true", help="skip the cold/warm start row")
     args = ap.parse_args(argv)
     repeats = 2 if args.quick else args.repeats
 
@@ -414,6 +593,7 @@ def main(argv=None):
         print(msg, file=sys.stderr, flush=True)
 
     result = {"machine": machine(), "date": time.strftime("%Y-%m-%d")}
+    result["issue14"] = bench_issue14(repeats, log, not args.no_casadi, not args.no_startup)
     for case in (ball_case(), pioneer_case()):
         result[case["name"]] = bench_case(case, repeats, not args.no_casadi, log)
     if not args.no_scaling:
@@ -423,6 +603,7 @@ def main(argv=None):
     print(f"machine: {result['machine']['cpu']}, {result['machine']['cores']} cores")
     for name in ("ball", "pioneer"):
         print_table(name, result[name])
+    print_issue14(result["issue14"])
     if "scaling" in result:
         sc = result["scaling"]
         print(f"\nscaling: time ~ steps^{sc['steps_exponent']:.2f}, ~ s^{sc['s_exponent']:.2f}")
