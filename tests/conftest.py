@@ -1,4 +1,5 @@
-"""Shared helpers of the faces tests: shortened copies of the shipped configs."""
+"""Shared fixtures: run files (shortened copies of the shipped configs) and the analytic
+endogenous spaces of the solver unit tests."""
 
 from __future__ import annotations
 
@@ -66,3 +67,25 @@ def short_run(write_run):
         return write_run(absolute_run(CONFIGS / f"{stem}.yaml", overrides), f"{stem}.yaml")
 
     return _short
+
+
+@pytest.fixture(scope="module")
+def ball_space():
+    """The analytic ball's endogenous space (3 harmonics, 200 steps) of the solver unit tests."""
+    from helpers import BALL_Q0
+    from reference import Ball
+
+    from nhplan.endogenous import EndogenousSpace, TrigonometricBasis
+
+    return EndogenousSpace(Ball(), BALL_Q0, 5.0, TrigonometricBasis(3), steps=200)
+
+
+@pytest.fixture(scope="module")
+def pioneer_space():
+    """The analytic unicycle's endogenous space (4 harmonics, 200 steps) of the unit tests."""
+    from helpers import PIONEER_Q0
+    from reference import Unicycle
+
+    from nhplan.endogenous import EndogenousSpace, TrigonometricBasis
+
+    return EndogenousSpace(Unicycle(), PIONEER_Q0, 5.0, TrigonometricBasis(4), steps=200)

@@ -1,51 +1,96 @@
-"""Beyond the paper (issue 7): a real mobile manipulator (TIAGo from example-robot-data) and a
-car-like robot.
-
-Already covered in ``test_systems.py`` and not repeated here: TIAGo's ``F`` differs between
-two arm postures, ``A(q) G(q) = 0`` for TIAGo and the car, ``dGu_dq``/``C`` against finite
-differences, the car's ``G`` equals the bicycle's closed form. Here: the endogenous Jacobian of
-TIAGo against finite differences, its metric against Pinocchio's kinetic energy, the paper's
-immobilization (DC stays put, pinv drifts) with a configuration-dependent metric, an
-end-effector goal 0.5 m beyond the arm's reach, the car's steering domain, and parallel parking
-by one car width (read from the URDF's collision geometry).
-"""
+"""The mobile manipulator (TIAGo from example-robot-data): its numbers follow the file, F
+depends on the arm, default joints and heading, the endogenous Jacobian against finite
+differences, the metric against Pinocchio's kinetic energy, the paper's immobilization (DC stays
+put, pinv drifts) with a configuration-dependent metric, and an end-effector goal 0.5 m beyond
+the arm's reach."""
 
 from __future__ import annotations
-
-import math
-from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 import pytest
+from helpers import (
+    TIAGO,
+    TIAGO_ARM,
+    system,
+)
 
 import nhplan
-from nhplan.systems import kernels
 
-ROOT = Path(__file__).resolve().parents[1]
-TIAGO = "erd:tiago_description/robots/tiago_no_hand.urdf"
+TIAGO_NO_HAND = "erd:tiago_description/robots/tiago_no_hand.urdf"
+
+
+def test_tiago_numbers_follow_the_file(tmp_path):
+    """Edit the file: radius and track change accordingly (they are read, not assumed)."""
+    src = nhplan.robot.resolve_urdf_path(TIAGO)
+    text = src.read_text()
+    assert text.count('radius="0.0985"') == 2
+    text = text.replace('radius="0.0985"', 'radius="0.11"')
+    text = text.replace('xyz="0 -0.2022 0"', 'xyz="0 -0.25 0"').replace(
+        'xyz="0 0.2022 0"', 'xyz="0 0.25 0"'
+    )
+    path = tmp_path / "tiago_edited.urdf"
+    path.write_text(text)
+    s = nhplan.load_system(path, "differential_drive")
+    assert (s.radius, s.track) == (pytest.approx(0.11), pytest.approx(0.5))
+
+
+def test_mobile_manipulator_F_depends_on_the_arm():
+    s = system("tiago_mm")
+    assert (s.n, s.m, s.r) == (3 + 8, 2 + 8, 3)
+    q1 = np.zeros(s.n)
+    q2 = q1.copy()
+    q2[3 + 1], q2[3 + 2] = 1.2, -0.8  # arm_1, arm_2
+    F1, F2 = s.F(q1), s.F(q2)
+    assert np.abs(F1 - F2).max() > 1e-2
+    assert not s.mass_matrix_is_constant
+    # the base block does not depend on where the base is, only on the arm
+    q3 = q1.copy()
+    q3[:3] = [2.0, -1.0, 0.7]
+    np.testing.assert_allclose(s.F(q3), F1, atol=1e-10)
+    # the output is the frame Pinocchio places
+    p = s.robot.frame_placement(s.pin_configuration(q2), "arm_tool_link").translation
+    np.testing.assert_allclose(s.k(q2), p, atol=1e-14)
+
+
+def test_mobile_manipulator_default_joints_and_heading():
+    s = nhplan.load_system(TIAGO, "mobile_manipulator", frame="arm_tool_link", heading=True)
+    assert [j.name for j in s.joints] == ["torso_lift_joint", *TIAGO_ARM]
+    q = np.linspace(-0.5, 0.5, s.n)
+    assert s.r == 4 and s.k(q)[3] == q[2]
+    h = 1e-6
+    dq = np.linspace(1, -1, s.n)
+    fd = (s.k(q + h * dq) - s.k(q - h * dq)) / (2 * h)
+    np.testing.assert_allclose(s.C(q) @ dq, fd, atol=1e-6)
+
+
 JOINTS = ["torso_lift_joint", "arm_1_joint", "arm_2_joint", "arm_3_joint", "arm_4_joint"]
+
+
 WRIST = {"arm_5_joint": -1.57, "arm_6_joint": 1.37, "arm_7_joint": 0.0}
+
+
 ARM = [f"arm_{i}_joint" for i in range(1, 8)]
+
+
 #: base at the origin, torso 0.15 m up, the arm in TIAGo's tucked home posture
 Q0 = np.array([0.0, 0.0, 0.0, 0.15, 0.2, -1.34, -0.2, 1.94])
+
+
 # one block (1/sqrt(T), sin, cos) per input: v, omega, torso, arm_1..arm_4 (as the config)
 LAM0 = np.array(
     [0.5, 0, 0.1, 0, 0.2, 0, 0, 0, 0, 0.3, 0, 0, 0, 0.2, 0, 0, 0, 0.2, 0, 0, 0], dtype=float
 )
+
+
 F0 = 0.1 * np.array([0, 1, 0, 0, 0, 1, 1, 0, 0, 0, 1, 0, 0, 0, -1, 1, 0, 0, 0, -1, 1], dtype=float)
 
 
 @pytest.fixture(scope="module")
 def tiago():
     return nhplan.load_system(
-        TIAGO, "mobile_manipulator", frame="arm_tool_link", joints=JOINTS, fixed=WRIST
+        TIAGO_NO_HAND, "mobile_manipulator", frame="arm_tool_link", joints=JOINTS, fixed=WRIST
     )
-
-
-@pytest.fixture(scope="module")
-def car():
-    return nhplan.load_system(ROOT / "urdf" / "car.urdf", "car")
 
 
 def tiago_space(system, steps=60, harmonics=1, q0=Q0, horizon=5.0):
@@ -101,7 +146,7 @@ def test_tiago_metric_depends_on_the_arm_motion(tiago):
     rel = np.linalg.norm(R1 - R2) / np.linalg.norm(R1)
     assert rel > 5e-3
     # ...while on a constant-inertia base (arm held) the metric does not depend on lambda
-    base = nhplan.load_system(TIAGO, "differential_drive")
+    base = nhplan.load_system(TIAGO_NO_HAND, "differential_drive")
     bspace = nhplan.EndogenousSpace(base, [0, 0, 0], 5.0, nhplan.TrigonometricBasis(1), 40)
     lb = np.array([0.5, 0, 0.1, 0, 0.2, 0])
     np.testing.assert_allclose(bspace.metric(lb), bspace.metric(2 * lb), rtol=1e-12, atol=1e-12)
@@ -158,7 +203,7 @@ def test_reach_bound_is_an_upper_bound_of_the_arm(tiago):
     """The link-length sum does not depend on the posture and bounds |tool - shoulder|; the
     shoulder moves only vertically with the torso (so a horizontal distance beyond it is out
     of reach for every torso height and arm posture while the base stays put)."""
-    full = nhplan.load_system(TIAGO, "mobile_manipulator", frame="arm_tool_link")
+    full = nhplan.load_system(TIAGO_NO_HAND, "mobile_manipulator", frame="arm_tool_link")
     assert [j.name for j in full.joints] == ["torso_lift_joint", *ARM]
     rng = np.random.default_rng(3)
     q = np.zeros(full.n)
@@ -193,70 +238,3 @@ def test_tiago_reaches_a_goal_beyond_the_arm(tiago, inverse):
     assert np.linalg.norm(goal - shoulder_end) <= length_end
     assert np.linalg.norm(q_end[:2] - Q0[:2]) > beyond
     assert np.all(np.isfinite(res.trajectory.q))
-
-
-# -- the car: steering domain and parallel parking ------------------------------------------
-def test_car_outside_the_bicycle_domain_is_nan(car):
-    inside, outside = np.array([0, 0, 0.3, 1.5]), np.array([0, 0, 0.3, -1.6])
-    assert np.all(np.isfinite(car.G(inside))) and np.all(np.isnan(car.G(outside)))
-    assert np.all(np.isnan(car.dGu_dq(outside, np.ones(2))))
-    if kernels.AVAILABLE:  # the compiled kinematics agree
-        kind, prm = car.numba_kernel()
-        for q, finite in ((inside, True), (outside, False)):
-            f, A, G = np.zeros(4), np.zeros((4, 4)), np.zeros((4, 2))
-            kernels.kinematics(kind, q, np.ones(2), prm, f, A, G)
-            assert np.all(np.isfinite(G)) == finite and np.all(np.isfinite(A)) == finite
-            if finite:
-                np.testing.assert_allclose(G, car.G(q), atol=1e-14)
-    # a rollout that steers across pi/2 is non-finite (so the planner backtracks or stops)
-    space = nhplan.EndogenousSpace(car, np.zeros(4), 5.0, nhplan.TrigonometricBasis(1), 50)
-    lam = np.zeros(space.s)
-    lam[0], lam[3] = 0.3, 1.0 * math.sqrt(5.0)  # delta' = 1 rad/s: delta(5 s) = 5 rad
-    assert not space.evaluate(lam).finite
-    lam[3] = 0.2 * math.sqrt(5.0)  # delta(5 s) = 1 rad: inside
-    assert space.evaluate(lam).finite
-
-
-def car_width(car) -> float:
-    """Overall width [m] of the car's collision geometry (lateral extent at q = 0)."""
-    robot = car.robot
-    gm = robot.collision_model
-    gd = pin.GeometryData(gm)
-    data = robot.model.createData()
-    pin.updateGeometryPlacements(robot.model, data, gm, gd, car.pin_configuration(np.zeros(4)))
-    ys = []
-    for i, go in enumerate(gm.geometryObjects):
-        go.geometry.computeLocalAABB()
-        lo, hi = go.geometry.aabb_local.min_, go.geometry.aabb_local.max_
-        corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
-                            for z in (lo[2], hi[2])])  # fmt: skip
-        M = gd.oMg[i]
-        ys.extend((M.rotation @ corners.T).T[:, 1] + M.translation[1])
-    return float(max(ys) - min(ys))
-
-
-def test_car_width_read_from_the_file(car):
-    # wheels centred at +/-0.2 m (the track the constraint layer reads), 0.05 m wide
-    assert car.describe()["track"] == pytest.approx(0.4, abs=1e-12)
-    assert car_width(car) == pytest.approx(0.45, abs=1e-9)
-
-
-@pytest.mark.parametrize("inverse", ["dc", "pinv"])
-def test_car_parallel_parking(car, inverse):
-    """Sideways by one car width, same heading, in T = 10 s (H = 2, 100 RK4 steps)."""
-    width = car_width(car)
-    goal = np.array([0.0, width, 0.0])
-    space = nhplan.EndogenousSpace(car, np.zeros(4), 10.0, nhplan.TrigonometricBasis(2), 100)
-    lam0 = np.zeros(space.s)
-    lam0[1], lam0[5] = 0.3, 0.3  # v ~ sin(w t), steering rate ~ 1/sqrt(T)
-    res = nhplan.plan_motion(
-        space, lam0, goal, inverse=inverse, mode="adaptive", tol=1e-4, max_iterations=100
-    )
-    assert res.converged, res.reason
-    assert res.error < 1e-4
-    q = res.trajectory.q
-    np.testing.assert_allclose(q[-1, :3], goal, atol=1e-4)
-    assert np.abs(q[:, 3]).max() < math.pi / 2  # stayed inside the bicycle's domain
-    # a parallel park needs both gears: v changes sign along the motion
-    v = res.trajectory.u[:, 0]
-    assert v.max() > 1e-2 and v.min() < -1e-2

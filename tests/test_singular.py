@@ -1,36 +1,24 @@
-"""Issue 6, items 2, 3 and 5: singular configurations, non-convergence and determinism.
-
-The planner and the immobilization end with a reason and everything computed so far, never
-NaN; the adaptive line search rejects non-finite, singular or worse trial points inside a
-trust region (the car parks with DC); the same run gives bit-identical numbers twice.
-"""
+"""Singular configurations and non-convergence: the planner and the immobilization end with a
+reason and everything computed so far, never NaN, through the API and the CLI."""
 
 from __future__ import annotations
 
-import dataclasses
 import json
-import math
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
-from conftest import CONFIGS, ROOT, absolute_run
+from conftest import ROOT
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from reference import Unicycle  # noqa: E402
+from helpers import BALL_GOAL, BALL_Q0, PIONEER_Q0, all_finite, space_of  # noqa: E402
 
 import nhplan  # noqa: E402
-from nhplan.batch import run_batch  # noqa: E402
 from nhplan.cli import main  # noqa: E402
-from nhplan.config import load_batch, load_run  # noqa: E402
-from nhplan.run import build_space, load_system_for  # noqa: E402
+from nhplan.config import load_run  # noqa: E402
 
 URDF = ROOT / "urdf"
-BALL_Q0 = [0.0, 0.0, 0.0, math.pi / 4, math.pi / 2]
-BALL_GOAL = [1.0, 0.0, -math.pi / 2]
-PIONEER_Q0 = [1.0, 0.0, math.pi / 4]
 
 
 @pytest.fixture(scope="module")
@@ -41,91 +29,6 @@ def ball():
 @pytest.fixture(scope="module")
 def pioneer():
     return nhplan.load_system(URDF / "pioneer2dx.urdf", kind="differential_drive")
-
-
-def space_of(system, q0, harmonics=2, steps=60, horizon=5.0):
-    return nhplan.EndogenousSpace(
-        system, q0, horizon=horizon, basis=nhplan.TrigonometricBasis(harmonics), steps=steps
-    )
-
-
-def all_finite(result) -> bool:
-    arrays = [result.lam, result.y, result.error_history, result.condition_history]
-    arrays += [result.trajectory.q, result.trajectory.u, [result.error]]
-    return all(np.all(np.isfinite(np.asarray(a, dtype=float))) for a in arrays)
-
-
-def config_space(stem: str, **changes):
-    cfg = load_run(CONFIGS / f"{stem}.yaml")
-    cfg = dataclasses.replace(cfg, **changes)
-    return cfg, build_space(cfg, load_system_for(cfg))
-
-
-# -- item 2: the adaptive line search ----------------------------------------------------------
-def test_car_parks_with_dc_in_adaptive_mode():
-    """The first DC Newton step is ~146 ||lam0|| and drives the steering through pi/2; the trust
-    region and the rejection of non-finite / singular / worse trial points keep the walk in
-    |delta| < pi/2 (it used to stop with cond(D) = 1.9e12)."""
-    cfg, space = config_space("car_parallel_park", steps=60)
-    lam0, goal = np.array(cfg.lambda0), np.array(cfg.task.goal)
-    for inverse in ("dc", "pinv"):
-        res = nhplan.plan_motion(space, lam0, goal, inverse=inverse, mode="adaptive", tol=1e-4,
-                                 max_iterations=300, record_lam=True)  # fmt: skip
-        assert res.converged and res.error < 1e-4, res.reason
-        assert all_finite(res)
-        assert np.abs(res.trajectory.q[:, 3]).max() < math.pi / 2
-        assert res.condition_history.max() < 1e12  # no accepted iterate was singular
-        # every accepted step lowered the error (Armijo)
-        assert np.all(np.diff(res.error_history) < 0)
-        # and stayed inside the trust region, which starts at max(1, ||lam0||) = 1
-        steps = np.linalg.norm(np.diff(res.lam_history, axis=0), axis=1)
-        assert steps[0] <= 1.0 + 1e-12
-    # without the trust region (radius 1e9: plain Newton + backtracking) the trial points
-    # outside the steering's domain are rejected as non-finite: it converges too, in more trials
-    plain = nhplan.plan_motion(space, lam0, goal, inverse="dc", mode="adaptive",
-                               max_iterations=300, trust_radius=1e9)  # fmt: skip
-    assert plain.converged and all_finite(plain)
-    assert np.abs(plain.trajectory.q[:, 3]).max() < math.pi / 2
-
-
-def test_ball_adaptive_still_takes_at_most_15_jacobians():
-    cfg, space = config_space("ball_planning")
-    for inverse, most in (("dc", 15), ("pinv", 15)):
-        res = nhplan.plan_motion(space, cfg.lambda0, cfg.task.goal, inverse=inverse,
-                                 mode="adaptive", tol=1e-4)  # fmt: skip
-        assert res.converged and res.error < 1e-4
-        assert res.jacobian_evaluations <= most, (inverse, res.jacobian_evaluations)
-
-
-class _Exploding(Unicycle):
-    """A unicycle whose vector fields are NaN beyond x = 1.3: trial points there are rejected."""
-
-    def G(self, q):
-        G = super().G(q)
-        return G * np.nan if abs(q[0]) > 1.3 else G
-
-
-def test_adaptive_rejects_non_finite_trial_points():
-    space = nhplan.EndogenousSpace(_Exploding(), PIONEER_Q0, 5.0, nhplan.TrigonometricBasis(1), 50)
-    lam = np.zeros(6)
-    lam[0], lam[3] = 0.1, 0.01
-    # a goal inside the finite region, far enough that the first Newton step overshoots
-    res = nhplan.plan_motion(space, lam, [1.25, 0.6, 1.2], mode="adaptive", trust_radius=100.0,
-                             max_iterations=100, record_lam=True)  # fmt: skip
-    assert all_finite(res)
-    assert res.converged and res.error < 1e-4
-    assert np.abs(res.trajectory.q[:, 0]).max() <= 1.3
-    # a goal beyond it cannot be reached: the run stops with the reason, finite
-    res = nhplan.plan_motion(space, lam, [3.0, 1.0, 0.5], mode="adaptive", max_iterations=100)
-    assert not res.converged and all_finite(res)
-    assert "line search failed" in res.reason and "non-finite rollout" in res.reason
-
-
-def test_adaptive_bad_trust_arguments():
-    space = space_of(Unicycle(), PIONEER_Q0, harmonics=1, steps=20)
-    for kw in ({"trust_radius": 0.0}, {"trust_radius": math.nan}, {"min_alpha": -1.0}):
-        with pytest.raises(nhplan.InputError, match=next(iter(kw))):
-            nhplan.plan_motion(space, np.ones(6), [1, 0, 0], mode="adaptive", **kw)
 
 
 # -- item 2: singular configurations -----------------------------------------------------------
@@ -277,34 +180,3 @@ def test_non_convergence_exits_1_with_everything_so_far(
         assert len(rec["lambda"]) == len(cfg.lambda0) and len(rec["y_final"]) == 3
         assert (out / inv / "error.png").is_file()
     assert (out / "config.yaml").is_file()
-
-
-# -- item 5: determinism ---------------------------------------------------------------------
-def _numbers(folder: Path) -> dict:
-    rec = json.loads((folder / "result.json").read_text())
-    rec.pop("wall_time_s")
-    rec.pop("name")
-    with np.load(folder / "trajectory.npz") as z:
-        rec["npz"] = {k: z[k].tobytes() for k in z.files}
-    return rec
-
-
-def test_same_run_gives_bit_identical_numbers_twice_and_in_a_batch(tmp_path):
-    data = absolute_run(
-        CONFIGS / "ball_planning.yaml",
-        {"steps": 60, "task.mode": "adaptive", "output.animation": False, "output.plots": False},
-    )
-    run = tmp_path / "run.yaml"
-    run.write_text(yaml.safe_dump(data))
-    assert main(["run", str(run), "--out", str(tmp_path / "a"), "-q"]) == 0
-    assert main(["run", str(run), "--out", str(tmp_path / "b"), "-q"]) == 0
-    (tmp_path / "batch.yaml").write_text(
-        yaml.safe_dump({"base": "run.yaml", "cases": [{"steps": 60}, {"steps": 60}]})
-    )
-    summary = run_batch(load_batch(tmp_path / "batch.yaml"), tmp_path / "batch", workers=2)
-    assert [r["status"] for r in summary.rows] == ["converged"] * 4
-    for inv in ("dc", "pinv"):
-        first = _numbers(tmp_path / "a" / inv)
-        assert _numbers(tmp_path / "b" / inv) == first
-        for row in summary.rows[:2]:  # two worker processes, same numbers
-            assert _numbers(tmp_path / "batch" / row["case"] / inv) == first
