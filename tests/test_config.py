@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import yaml
 from conftest import CONFIGS, ROOT, absolute_run
+from helpers import DELETE, pioneer_run, set_key
 
 from nhplan import ConfigError, NhplanError
 from nhplan.cli import main
@@ -18,34 +19,8 @@ BALL = str(ROOT / "urdf" / "rolling_ball.urdf")
 
 
 def pioneer_plan(**task) -> dict:
-    data = {
-        "name": "p",
-        "robot": {"urdf": PIONEER, "system": "differential_drive"},
-        "q0": [0, 0, 0],
-        "horizon": 5.0,
-        "basis": {"kind": "trigonometric", "harmonics": 1},
-        "lambda0": [0.2, 0, 0, 0, 0.1, 0],
-        "steps": 20,
-        "task": {"kind": "plan", "goal": [0.5, 0.2, 0.3], "inverse": "dc", "max_iterations": 3},
-        "output": {"animation": False, "plots": False},
-    }
-    data["task"].update(task)
-    return data
+    return pioneer_run(PIONEER, **task)
 
-
-def _mutate(data: dict, path: str, value) -> dict:
-    node = data
-    parts = path.split(".")
-    for p in parts[:-1]:
-        node = node[p]
-    if value is _DELETE:
-        del node[parts[-1]]
-    else:
-        node[parts[-1]] = value
-    return data
-
-
-_DELETE = object()
 
 # (id, key path to change, new value, text the message must contain)
 BAD = [
@@ -76,9 +51,9 @@ BAD = [
     ("max_iterations 0", "task.max_iterations", 0, "task.max_iterations"),
     ("boolean as number", "horizon", True, "horizon"),
     ("missing urdf file", "robot.urdf", "/nonexistent/robot.urdf", "robot.urdf"),
-    ("missing goal", "task.goal", _DELETE, "task.goal"),
-    ("missing q0", "q0", _DELETE, "q0"),
-    ("missing horizon", "horizon", _DELETE, "horizon"),
+    ("missing goal", "task.goal", DELETE, "task.goal"),
+    ("missing q0", "q0", DELETE, "q0"),
+    ("missing horizon", "horizon", DELETE, "horizon"),
     ("robot not a mapping", "robot", "pioneer", "robot"),
     ("f0 in a plan", "task.f0", [0] * 6, "task.f0"),
     ("negative time limit", "task.time_limit_s", -2, "task.time_limit_s"),
@@ -89,7 +64,7 @@ BAD = [
 
 @pytest.mark.parametrize(("what", "path", "value", "named"), BAD, ids=[b[0] for b in BAD])
 def test_bad_run_exits_2_naming_the_key(what, path, value, named, write_run, tmp_path, capsys):
-    data = _mutate(pioneer_plan(), path, value)
+    data = set_key(pioneer_plan(), path, value)
     run = tmp_path / "bad.yaml"
     # yaml.safe_dump writes NaN/inf as .nan/.inf, which YAML reads back as floats
     run.write_text(yaml.safe_dump(data))
@@ -134,7 +109,7 @@ def test_python_objects_are_not_constructed():
 
 
 def test_numbers_written_as_text():
-    cfg = parse_run(_mutate(pioneer_plan(), "q0", ["pi/2", "-2*pi/3", "1e-4"]), base_dir=ROOT)
+    cfg = parse_run(set_key(pioneer_plan(), "q0", ["pi/2", "-2*pi/3", "1e-4"]), base_dir=ROOT)
     assert cfg.q0 == (math.pi / 2, -2 * math.pi / 3, 1e-4)
 
 

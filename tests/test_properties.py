@@ -1,10 +1,10 @@
-"""Issue 6, properties (hypothesis, derandomized): random coefficients give a Jacobian equal to
-central differences and right inverses (DC and pinv) with ``J J# = I``, the DC inverse
-annihilating internal forces; random mutations of a valid run file never raise anything but
-an NhplanError, and the command line never exits 3 for them.
+"""Properties (hypothesis, derandomized) of the solver and of run files: random coefficients give
+a Jacobian equal to central differences and right inverses (DC and pinv) with ``J J# = I``, the
+DC inverse annihilating internal forces; random mutations of a valid run file never raise
+anything but an NhplanError, and the command line never exits 3 for them.
 
 (``A(q) G(q) = 0`` and ``F`` symmetric positive semi-definite at random ``q`` are in
-tests/test_systems.py.)
+test_system_contract.py.)
 """
 
 from __future__ import annotations

@@ -1,9 +1,9 @@
-"""Issue 6, item 1: every bad input -- URDF, YAML, arguments -- is refused where it enters with
+"""Every bad input -- URDF, YAML, arguments -- is refused where it enters with
 an NhplanError subclass naming the source, through the Python API, ``nhplan run``,
 ``nhplan inspect`` and ``nhplan batch``: exit code 2 (a batch records the case as
 ``invalid``/``error`` and goes on), one line on stderr, no traceback.
 
-tests/test_config.py already covers 35 schema mutations of one run through ``nhplan run``;
+test_config.py covers 35 schema mutations of one run through ``nhplan run``;
 this table adds the URDF faults, unreadable files, YAML that is not a run, and checks the
 same faults through the API, ``inspect`` and a batch.
 """
@@ -18,6 +18,7 @@ from pathlib import Path
 import pytest
 import yaml
 from conftest import ROOT
+from helpers import pioneer_run, set_key
 
 import nhplan
 from nhplan import ConfigError, ConstraintError, ModelError, NhplanError
@@ -32,21 +33,6 @@ NO_TRACE = "Traceback"
 
 
 # -- runs ---------------------------------------------------------------------------------------
-def pioneer_run(urdf: str) -> dict:
-    """A short differential-drive plan (SPEC sec. 3) on ``urdf``."""
-    return {
-        "name": "p",
-        "robot": {"urdf": urdf, "system": "differential_drive"},
-        "q0": [0, 0, 0],
-        "horizon": 5.0,
-        "basis": {"kind": "trigonometric", "harmonics": 1},
-        "lambda0": [0.2, 0, 0, 0, 0.1, 0],
-        "steps": 20,
-        "task": {"kind": "plan", "goal": [0.5, 0.2, 0.3], "inverse": "dc", "max_iterations": 3},
-        "output": {"animation": False, "plots": False},
-    }
-
-
 def ball_run(urdf: str) -> dict:
     """A short rolling-ball plan on ``urdf``."""
     return {
@@ -217,62 +203,53 @@ PIONEER = str(URDF / "pioneer2dx.urdf")
 BALL = str(URDF / "rolling_ball.urdf")
 
 
-def _set(data: dict, path: str, value) -> dict:
-    node = data
-    parts = path.split(".")
-    for p in parts[:-1]:
-        node = node[p]
-    node[parts[-1]] = value
-    return data
-
-
 #: (id, run mapping, key path the ConfigError names, text the message must contain)
-#: (the shapes tests/test_config.py already covers are not repeated)
+#: (the shapes test_config.py covers are not repeated)
 VALUE_CASES = [
-    ("q0 wrong length for the ball", _set(ball_run(BALL), "q0", [0, 0, 0]), "q0", "5 numbers"),
-    ("lambda0 wrong length vs s", _set(pioneer_run(PIONEER), "basis.harmonics", 2), "lambda0",
+    ("q0 wrong length for the ball", set_key(ball_run(BALL), "q0", [0, 0, 0]), "q0", "5 numbers"),
+    ("lambda0 wrong length vs s", set_key(pioneer_run(PIONEER), "basis.harmonics", 2), "lambda0",
      "10 numbers"),
-    ("goal a string", _set(pioneer_run(PIONEER), "task.goal", "0.5, 0.2, 0.3"), "task.goal",
+    ("goal a string", set_key(pioneer_run(PIONEER), "task.goal", "0.5, 0.2, 0.3"), "task.goal",
      "a list of numbers"),
-    ("goal nested garbage", _set(pioneer_run(PIONEER), "task.goal", [[1], {"a": 2}, None]),
+    ("goal nested garbage", set_key(pioneer_run(PIONEER), "task.goal", [[1], {"a": 2}, None]),
      "task.goal[0]", "a number"),
-    ("task a list", _set(pioneer_run(PIONEER), "task", [1, 2]), "task", "a mapping"),
-    ("horizon inf", _set(pioneer_run(PIONEER), "horizon", math.inf), "horizon", "finite"),
-    ("lambda0 NaN", _set(pioneer_run(PIONEER), "lambda0", [0.2, 0, math.nan, 0, 0.1, 0]),
+    ("task a list", set_key(pioneer_run(PIONEER), "task", [1, 2]), "task", "a mapping"),
+    ("horizon inf", set_key(pioneer_run(PIONEER), "horizon", math.inf), "horizon", "finite"),
+    ("lambda0 NaN", set_key(pioneer_run(PIONEER), "lambda0", [0.2, 0, math.nan, 0, 0.1, 0]),
      "lambda0[2]", "finite"),
-    ("horizon negative", _set(pioneer_run(PIONEER), "horizon", -5.0), "horizon", "> 0"),
-    ("steps zero", _set(pioneer_run(PIONEER), "steps", 0), "steps", ">= 1"),
-    ("harmonics negative", _set(pioneer_run(PIONEER), "basis.harmonics", -2), "basis.harmonics",
+    ("horizon negative", set_key(pioneer_run(PIONEER), "horizon", -5.0), "horizon", "> 0"),
+    ("steps zero", set_key(pioneer_run(PIONEER), "steps", 0), "steps", ">= 1"),
+    ("harmonics negative", set_key(pioneer_run(PIONEER), "basis.harmonics", -2), "basis.harmonics",
      ">= 0"),
-    ("harmonics a word", _set(pioneer_run(PIONEER), "basis.harmonics", "three"),
+    ("harmonics a word", set_key(pioneer_run(PIONEER), "basis.harmonics", "three"),
      "basis.harmonics", "an integer"),
-    ("gamma above 1 in fixed mode", _set(pioneer_run(PIONEER), "task.gamma", 1.01), "task.gamma",
+    ("gamma above 1 in fixed mode", set_key(pioneer_run(PIONEER), "task.gamma", 1.01), "task.gamma",
      "(0, 1]"),
-    ("gamma negative in fixed mode", _set(pioneer_run(PIONEER), "task.gamma", -0.02),
+    ("gamma negative in fixed mode", set_key(pioneer_run(PIONEER), "task.gamma", -0.02),
      "task.gamma", "(0, 1]"),
     ("gamma negative in adaptive mode",
-     _set(_set(pioneer_run(PIONEER), "task.mode", "adaptive"), "task.gamma", -1.0), "task.gamma",
+     set_key(set_key(pioneer_run(PIONEER), "task.mode", "adaptive"), "task.gamma", -1.0),
+     "task.gamma", "> 0"),
+    ("tolerance negative", set_key(pioneer_run(PIONEER), "task.tolerance", -1e-4), "task.tolerance",
      "> 0"),
-    ("tolerance negative", _set(pioneer_run(PIONEER), "task.tolerance", -1e-4), "task.tolerance",
-     "> 0"),
-    ("max_iterations fractional", _set(pioneer_run(PIONEER), "task.max_iterations", 2.5),
+    ("max_iterations fractional", set_key(pioneer_run(PIONEER), "task.max_iterations", 2.5),
      "task.max_iterations", "an integer"),
-    ("unknown system", _set(pioneer_run(PIONEER), "robot.system", "unicycle"), "robot.system",
+    ("unknown system", set_key(pioneer_run(PIONEER), "robot.system", "unicycle"), "robot.system",
      "differential_drive"),
-    ("unknown basis", _set(pioneer_run(PIONEER), "basis.kind", "chebyshev"), "basis.kind",
+    ("unknown basis", set_key(pioneer_run(PIONEER), "basis.kind", "chebyshev"), "basis.kind",
      "trigonometric"),
-    ("unknown inverse", _set(pioneer_run(PIONEER), "task.inverse", "transpose"), "task.inverse",
+    ("unknown inverse", set_key(pioneer_run(PIONEER), "task.inverse", "transpose"), "task.inverse",
      "'dc', 'pinv'"),
-    ("unknown mode", _set(pioneer_run(PIONEER), "task.mode", "bisection"), "task.mode",
+    ("unknown mode", set_key(pioneer_run(PIONEER), "task.mode", "bisection"), "task.mode",
      "'fixed', 'adaptive'"),
-    ("unknown task", _set(pioneer_run(PIONEER), "task.kind", "track"), "task.kind",
+    ("unknown task", set_key(pioneer_run(PIONEER), "task.kind", "track"), "task.kind",
      "'plan', 'immobilize'"),
-    ("option of another system", _set(pioneer_run(PIONEER), "robot.frame", "ee"), "robot.frame",
+    ("option of another system", set_key(pioneer_run(PIONEER), "robot.frame", "ee"), "robot.frame",
      "an option of system 'differential_drive'"),
     ("f0 wrong length",
-     _set(_set(pioneer_run(PIONEER), "task", {"kind": "immobilize", "f0": [0, 0, 1]}), "steps",
-          20), "task.f0", "6 numbers"),
-    ("wheels not a pair", _set(pioneer_run(PIONEER), "robot.wheels", ["left_wheel_joint"]),
+     set_key(set_key(pioneer_run(PIONEER), "task", {"kind": "immobilize", "f0": [0, 0, 1]}),
+             "steps", 20), "task.f0", "6 numbers"),
+    ("wheels not a pair", set_key(pioneer_run(PIONEER), "robot.wheels", ["left_wheel_joint"]),
      "robot.wheels", "two joint names"),
 ]  # fmt: skip
 

@@ -1,5 +1,8 @@
 """The animation page in a real browser: headless Debian Chromium driven by Playwright (no browser
-download), the page opened from disk with every non-file request aborted and recorded."""
+download), the page opened from disk with every non-file request aborted and recorded; WebGL
+renders, every visual geometry is in the scene for each motion, the duration and the base
+position at seek times match ``trajectory.npz``, for the paper's configs and the TIAGo and car
+configs (shortened)."""
 
 from __future__ import annotations
 
@@ -137,3 +140,24 @@ def test_animation_in_chromium(stem, browser, short_run, tmp_path):
         assert left == [], f"requests left the page: {left[:5]}"
     finally:
         page.close()
+
+
+#: the TIAGo and car configs: overrides that keep the run short (same schema)
+TIAGO_CAR_CASES = {
+    "tiago_reach": {"steps": 40, "task.max_iterations": 30},
+    "tiago_immobilization": {"steps": 40, "task.theta_end": 0.2},
+    "car_parallel_park": {"steps": 60, "task.max_iterations": 20},
+}
+
+
+# TIAGo's page embeds ~16 MB of meshes: its immobilization case takes ~22 s (slow)
+PARAMS = [
+    pytest.param(stem, marks=pytest.mark.slow) if stem == "tiago_immobilization" else stem
+    for stem in sorted(TIAGO_CAR_CASES)
+]
+
+
+@pytest.mark.parametrize("stem", PARAMS)
+def test_tiago_and_car_animation_in_chromium(stem, browser, short_run, tmp_path, monkeypatch):
+    monkeypatch.setitem(CASES, stem, TIAGO_CAR_CASES[stem])
+    test_animation_in_chromium(stem, browser, short_run, tmp_path)
