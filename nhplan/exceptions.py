@@ -48,3 +48,19 @@ class ConfigError(NhplanError):
 
 class InputError(NhplanError):
     """An argument to the Python API is invalid (shape, range, non-finite values)."""
+
+
+class GeometryError(InputError):
+    """An obstacle, robot footprint or clearance is invalid.
+
+    ``what`` is the offending argument relative to the object (``radius``, ``size[1]``,
+    ``footprint[2][2]``), so that the configuration layer can prefix its key path
+    (``world.obstacles[0].``); ``expected`` and ``found`` say what was wrong.
+    """
+
+    def __init__(self, what: str, expected: str, found: object = None):
+        self.what = what
+        self.expected = expected
+        self.found = found
+        found_txt = "" if found is None else f", found {found!r}"
+        super().__init__(f"{what}: expected {expected}{found_txt}")

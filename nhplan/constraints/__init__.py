@@ -1,0 +1,46 @@
+r"""Constraints of a plan: joint, steering and velocity limits and planar obstacles, as
+inequalities :math:`g(q, u) \le 0` with exact derivatives, and the integrand
+:math:`c = \sum_i \varphi(g_i)` of the augmented state :math:`\dot z = c(q, u)`
+(Janiak & Tchoń 2011; see :mod:`.base` and docs/constraints.md). One kind per module.
+"""
+
+from __future__ import annotations
+
+from .base import (
+    CheckResult,
+    Constraint,
+    ConstraintWarning,
+    Penalty,
+    check,
+    integrand,
+    penalty,
+    stack,
+)
+from .limits import JointLimits, VelocityLimits
+from .obstacles import (
+    Box,
+    Disc,
+    Obstacles,
+    cover_rectangle,
+    footprint_from_robot,
+    footprint_from_system,
+)
+
+__all__ = [
+    "Box",
+    "CheckResult",
+    "Constraint",
+    "ConstraintWarning",
+    "Disc",
+    "JointLimits",
+    "Obstacles",
+    "Penalty",
+    "VelocityLimits",
+    "check",
+    "cover_rectangle",
+    "footprint_from_robot",
+    "footprint_from_system",
+    "integrand",
+    "penalty",
+    "stack",
+]
