@@ -150,7 +150,7 @@ def stack(constraints, Q, U, derivatives: bool = True):
     return g, np.concatenate(dqs, axis=1), np.concatenate(dus, axis=1)
 
 
-def integrand(constraints, Q, U, pen: Penalty = Penalty()):
+def integrand(constraints, Q, U, pen: Penalty | None = None):
     r"""The augmented state's right-hand side and its exact gradients, over ``N`` points:
 
     .. math::  c = \sum_i \varphi(g_i), \qquad
@@ -159,9 +159,13 @@ def integrand(constraints, Q, U, pen: Penalty = Penalty()):
                \frac{\partial c}{\partial u} = \sum_i \varphi'(g_i)\,
                \frac{\partial g_i}{\partial u}.
 
+    Args:
+        pen: the :class:`Penalty` (default ``p = 2``).
+
     Returns:
         ``(c, dc_dq, dc_du)``: ``(N,)``, ``(N, n)``, ``(N, m)``.
     """
+    pen = Penalty() if pen is None else pen
     g, dq, du = stack(constraints, Q, U)
     w = pen.derivative(g)
     return (
