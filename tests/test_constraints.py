@@ -22,6 +22,7 @@ from nhplan.constraints import (
     JointLimits,
     Obstacles,
     VelocityLimits,
+    augmented_state,
     check,
     cover_rectangle,
     footprint_from_robot,
@@ -29,6 +30,7 @@ from nhplan.constraints import (
     integrand,
     penalty,
     stack,
+    violation_norm,
 )
 from nhplan.exceptions import GeometryError, InputError, NhplanError
 
@@ -109,9 +111,7 @@ def test_every_jacobian_matches_central_differences(which, request):
     system = request.getfixturevalue(which)
     Q, U = _states(system, 25, seed=11)
     footprint = _quiet(lambda: footprint_from_system(system))
-    cons = _quiet(
-        lambda: [JointLimits(system), VelocityLimits(system), _scene(footprint)]
-    )
+    cons = _quiet(lambda: [JointLimits(system), VelocityLimits(system), _scene(footprint)])
     for con in cons:
         _assert_jacobians(con, Q, U)
     # the penalty integrand: states spread so that some constraints are violated
@@ -120,8 +120,8 @@ def test_every_jacobian_matches_central_differences(which, request):
         c, cq, cu = integrand(cons, Q, U, pen)
         g = stack(cons, Q, U, derivatives=False)[0]
         assert (g > 0).any() and (c > 0).any()
-        fq = _fd(lambda X: integrand(cons, X, U, pen)[0][:, None], Q)[:, 0]
-        fu = _fd(lambda X: integrand(cons, Q, X, pen)[0][:, None], U)[:, 0]
+        fq = _fd(lambda X, pen=pen: integrand(cons, X, U, pen)[0][:, None], Q)[:, 0]
+        fu = _fd(lambda X, pen=pen: integrand(cons, Q, X, pen)[0][:, None], U)[:, 0]
         scale = max(1.0, float(np.abs(fq).max()))
         np.testing.assert_allclose(cq, fq, rtol=0, atol=1e-6 * scale)
         np.testing.assert_allclose(cu, fu, rtol=0, atol=1e-6 * scale)
@@ -184,7 +184,11 @@ def test_car_velocity_rows_equal_the_system_velocity_map(car):
     g = vl.values(Q, U)
     for k, q in enumerate(Q):
         rates = car.steering_rates(q[3]) * U[k, 1]
-        np.testing.assert_allclose(g[k, 0::2], [s.sign * r - 2 for s, r in zip(car.steered, rates, strict=True)], atol=1e-12)  # noqa: E501
+        np.testing.assert_allclose(
+            g[k, 0::2],
+            [s.sign * r - 2 for s, r in zip(car.steered, rates, strict=True)],
+            atol=1e-12,
+        )  # noqa: E501
 
 
 def test_car_wheel_rows_have_exact_derivatives(car):
@@ -290,8 +294,9 @@ def test_box_sdf_gradient_is_continuous_outside_and_at_corners():
     # outside: a unit gradient, and d is the distance to the nearest of dense boundary points
     np.testing.assert_allclose(np.linalg.norm(grad[out], axis=1), 1.0, atol=1e-12)
     s = np.linspace(-1, 1, 2001)
-    edge = np.concatenate([np.stack([s, np.full_like(s, 0.5 * sgn)], 1) * [1, 1] for sgn in (-1, 1)]
-                          + [np.stack([np.full_like(s, sgn), 0.5 * s], 1) for sgn in (-1, 1)])  # fmt: skip
+    long_sides = [np.stack([s, np.full_like(s, 0.5 * sgn)], 1) for sgn in (-1, 1)]
+    short_sides = [np.stack([np.full_like(s, sgn), 0.5 * s], 1) for sgn in (-1, 1)]
+    edge = np.concatenate(long_sides + short_sides)
     c, si = math.cos(0.4), math.sin(0.4)
     edge = edge @ np.array([[c, si], [-si, c]])
     brute = np.min(np.linalg.norm(P[out][:, None] - edge[None], axis=2), axis=1)
@@ -406,10 +411,8 @@ def test_batches_of_different_lengths_are_refused(car):
 
 # -- the augmented state through RK4 (the integration design of docs/constraints.md) -------
 def _augmented_rollout(system, q0, T, steps, basis, lam, cons):
-    """Reference RK4 of the planner (u at t_k, t_k + h/2, t_k + h) with z' = c(q, u), and the
-    exact discrete dz/dlam from the stage states and stage sensitivities."""
-    from nhplan.endogenous.basis import Basis  # noqa: F401 -- documents the type
-
+    """Reference RK4 of the planner (u at t_k, t_k + h/2, t_k + h) with z' = c(q, u): a plain
+    loop for z and dz/dlam, and the stage arrays that the integration is to expose."""
     h = T / steps
     t = np.linspace(0.0, T, steps + 1)
     pn, pm = basis.evaluate(t, T), basis.evaluate(t[:-1] + h / 2, T)
@@ -421,6 +424,8 @@ def _augmented_rollout(system, q0, T, steps, basis, lam, cons):
 
     q, S = np.array(q0, float), np.zeros((system.n, m * sp))
     z, dz = 0.0, np.zeros(m * sp)
+    stages = {"Q": [], "U": [], "P": [], "S": []}
+    w = np.array([1.0, 2.0, 2.0, 1.0]) * h / 6
     for k in range(steps):
         us = (un[k], um[k], um[k], un[k + 1])
         ps = (pn[k], pm[k], pm[k], pn[k + 1])
@@ -432,14 +437,15 @@ def _augmented_rollout(system, q0, T, steps, basis, lam, cons):
             dk.append(system.dGu_dq(qs, us[i]) @ Ss + system.G(qs) @ Pblock(ps[i]))
             qs_all.append(qs)
             Ss_all.append(Ss)
-        c, cq, cu = integrand(cons, np.array(qs_all), np.array(us))
-        w = np.array([1.0, 2.0, 2.0, 1.0]) * h / 6
-        z += float(w @ c)
         for i in range(4):
-            dz += w[i] * (cq[i] @ Ss_all[i] + cu[i] @ Pblock(ps[i]))
+            c, cq, cu = integrand(cons, qs_all[i][None], us[i][None])
+            z += w[i] * c[0]
+            dz += w[i] * (cq[0] @ Ss_all[i] + cu[0] @ Pblock(ps[i]))
+        for key, val in zip("QUPS", (qs_all, us, ps, Ss_all), strict=True):
+            stages[key].append(np.array(val))
         q = q + h / 6 * (kq[0] + 2 * kq[1] + 2 * kq[2] + kq[3])
         S = S + h / 6 * (dk[0] + 2 * dk[1] + 2 * dk[2] + dk[3])
-    return q, z, dz
+    return q, z, dz, {key: np.array(v) for key, v in stages.items()}
 
 
 def test_augmented_state_derivative_through_rk4_stages(car):
@@ -447,19 +453,22 @@ def test_augmented_state_derivative_through_rk4_stages(car):
 
     basis = TrigonometricBasis(1)
     rng = np.random.default_rng(21)
-    lam = np.array([0.4, 0.1, -0.2, 0.5, 0.3, -0.1]) + 0.05 * rng.normal(size=6)
+    lam = np.array([0.6, 0.1, -0.2, 0.2, 2.0, -0.6]) + 0.05 * rng.normal(size=6)
     cons = [
         JointLimits(car),
         _quiet(lambda: VelocityLimits(car)),
         Obstacles([Disc([0.8, 0.3], 0.2), Box([0.3, -0.5], [0.4, 0.3], 0.2)],
                   footprint_from_system(car), 0.05),
     ]  # fmt: skip
-    q0, T, steps = np.zeros(4), 3.0, 30
-    qT, z, dz = _augmented_rollout(car, q0, T, steps, basis, lam, cons)
+    q0, T, steps = np.zeros(4), 1.5, 30
+    qT, z, dz, st = _augmented_rollout(car, q0, T, steps, basis, lam, cons)
     # the reference is the planner's discrete map (same endpoint), and z is active
     space = EndogenousSpace(car, q0, T, basis, steps=steps)
     np.testing.assert_allclose(qT[:3], space.endpoint(lam), atol=1e-12)
-    assert z > 1e-4
+    # every kind is violated somewhere (steering angle, steering rate, clearance), so each
+    # contributes to z through q, through u, or both
+    flat_q, flat_u = st["Q"].reshape(-1, car.n), st["U"].reshape(-1, car.m)
+    assert all(con.values(flat_q, flat_u).max() > 1e-3 for con in cons)
     eps = 1e-6
     fd = np.array([
         (_augmented_rollout(car, q0, T, steps, basis, lam + eps * e, cons)[1]
@@ -467,3 +476,16 @@ def test_augmented_state_derivative_through_rk4_stages(car):
         for e in np.eye(6)
     ])  # fmt: skip
     np.testing.assert_allclose(dz, fd, rtol=0, atol=1e-6 * max(1.0, np.abs(fd).max()))
+    # the batched form the integration calls gives the same z and dz from the stage arrays
+    h = T / steps
+    z2, dz2 = augmented_state(cons, st["Q"], st["U"], h, st["P"], st["S"])
+    assert z2 == pytest.approx(z, rel=1e-12)
+    np.testing.assert_allclose(dz2, dz, rtol=1e-10, atol=1e-14)
+    assert augmented_state(cons, st["Q"], st["U"], h)[1] is None
+    # sigma = sqrt(2 z): its derivative by the chain rule, and zero when feasible
+    sigma, dsigma = violation_norm(z2, dz2)
+    assert sigma == pytest.approx(math.sqrt(2 * z)) and np.allclose(dsigma * sigma, dz2)
+    assert violation_norm(0.0, dz2)[0] == 0.0 and not violation_norm(0.0, dz2)[1].any()
+    # every constraint holds at every stage point exactly when z(T) = 0
+    g = stack(cons, st["Q"].reshape(-1, car.n), st["U"].reshape(-1, car.m), derivatives=False)[0]
+    assert (g.max() > 0) == (z > 0)

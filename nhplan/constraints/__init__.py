@@ -6,6 +6,7 @@ inequalities :math:`g(q, u) \le 0` with exact derivatives, and the integrand
 
 from __future__ import annotations
 
+from .augment import RK4_WEIGHTS, augmented_state, violation_norm
 from .base import (
     CheckResult,
     Constraint,
@@ -27,6 +28,7 @@ from .obstacles import (
 )
 
 __all__ = [
+    "RK4_WEIGHTS",
     "Box",
     "CheckResult",
     "Constraint",
@@ -36,6 +38,7 @@ __all__ = [
     "Obstacles",
     "Penalty",
     "VelocityLimits",
+    "augmented_state",
     "check",
     "cover_rectangle",
     "footprint_from_robot",
@@ -43,4 +46,5 @@ __all__ = [
     "integrand",
     "penalty",
     "stack",
+    "violation_norm",
 ]
