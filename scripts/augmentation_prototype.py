@@ -30,7 +30,7 @@ def stage_rollout(system, q0, h, un, um, pn, pm):
     sp = pn.shape[1]
     n, s = system.n, m * sp
     q, S = np.array(q0, float), np.zeros((n, s))
-    Qs, Us, Ps, Ss = (np.empty((N, 4, d)) for d in (n, m, sp, 0))
+    Qs, Us, Ps = (np.empty((N, 4, d)) for d in (n, m, sp))
     Ss = np.empty((N, 4, n, s))
     eye = np.eye(m)
     for k in range(N):
@@ -106,9 +106,10 @@ def plan(system, space, lam, goal, cons, inverse, row, tol=1e-4, max_iter=300, m
         first = alpha
         while alpha > 1e-6:
             trial = evaluate(lam - alpha * d)
-            if np.all(np.isfinite(trial[0])) and np.hypot(np.linalg.norm(trial[0]), trial[2]) < (
-                1 - 1e-4 * alpha
-            ) * merit:
+            if (
+                np.all(np.isfinite(trial[0]))
+                and np.hypot(np.linalg.norm(trial[0]), trial[2]) < (1 - 1e-4 * alpha) * merit
+            ):
                 break
             alpha *= 0.5
         else:
