@@ -65,7 +65,25 @@ class Tightened(Constraint):
         return self.con.jacobians(Q, U)
 
 
-def plan(system, space, lam, goal, cons, inverse, row, tol=1e-4, max_iter=300, margin=0.0):
+def prioritarian_step(J, e, js, o, R):
+    """``J^#R e`` plus the R-least-norm null-space motion that corrects ``sigma`` (second)."""
+    Rinv_JT = J.T if R is None else np.linalg.solve(R, J.T)
+    D = J @ Rinv_JT
+    d1 = Rinv_JT @ np.linalg.solve(D, e)
+    if js is None:
+        return d1
+    N = np.eye(J.shape[1]) - Rinv_JT @ np.linalg.solve(D, J)  # R-orthogonal projector on ker J
+    jn = js @ N
+    Rinv_jn = jn if R is None else np.linalg.solve(R, jn)
+    den = float(jn @ Rinv_jn)
+    if not den > 1e-14 * max(1.0, float(js @ js)):
+        return d1
+    return d1 + N @ Rinv_jn * ((o - js @ d1) / den)
+
+
+def plan(
+    system, space, lam, goal, cons, inverse, row, tol=1e-4, max_iter=300, margin=0.0, form="egal"
+):
     true_cons = cons
     cons = [Tightened(c, margin) for c in cons] if margin else cons
     basis, T, h = space.basis, space.horizon, space.h
@@ -97,10 +115,13 @@ def plan(system, space, lam, goal, cons, inverse, row, tol=1e-4, max_iter=300, m
         Jb = np.vstack([J, do]) if active else J
         eb = np.append(e, o) if active else e
         R = space.metric(lam) if inverse == "dc" else None
-        inv = right_inverse(Jb, inverse, R)
-        if inv.diagnostics.singular:
-            inv = right_inverse(Jb, inverse, R, damping=1e-6)
-        d = inv.apply(eb)
+        if form == "prio":
+            d = prioritarian_step(J, e, do if active else None, o, R)
+        else:
+            inv = right_inverse(Jb, inverse, R)
+            if inv.diagnostics.singular:
+                inv = right_inverse(Jb, inverse, R, damping=1e-6)
+            d = inv.apply(eb)
         nd = float(np.linalg.norm(d))
         alpha = 1.0 if nd <= radius else radius / nd
         first = alpha
@@ -138,18 +159,19 @@ def main():
     margin = float(sys.argv[2]) if len(sys.argv) > 2 else 0.0
     inverses = sys.argv[3].split(",") if len(sys.argv) > 3 else ["dc", "pinv"]
     max_iter = int(sys.argv[4]) if len(sys.argv) > 4 else 300
+    form = sys.argv[5] if len(sys.argv) > 5 else "egal"
     for inverse in inverses:
         for row in rows:
             t0 = time.perf_counter()
             lam, it, ok, why, (Qs, Us, qT, uT) = plan(
                 car, space, lam0.copy(), goal, cons if row != "none" else [], inverse,
-                "sigma" if row == "none" else row, margin=margin, max_iter=max_iter,
+                "sigma" if row == "none" else row, margin=margin, max_iter=max_iter, form=form,
             )  # fmt: skip
             Qd = np.vstack([Qs.reshape(-1, 4), qT])
             Ud = np.vstack([Us.reshape(-1, 2), uT])
             res = check(cons, Qd, Ud)
             print(
-                f"{inverse:4s} row={row:5s} margin={margin:g} {why:32s} iterations={it:3d} "
+                f"{inverse:4s} {form} row={row:5s} margin={margin:g} {why:32s} iterations={it:3d} "
                 f"max|delta|={np.abs(Qd[:, 3]).max():.4f} rad "
                 f"max steering-joint violation={res.max_violation:.2e} rad "
                 f"({time.perf_counter() - t0:.1f} s)"
