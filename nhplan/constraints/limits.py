@@ -240,7 +240,7 @@ class VelocityLimits(Constraint):
         for i in self._idx:
             rear = [w for w in sysm.rear if w.info.idx_v == i]
             if rear:
-                a, b = sysm._V_rear[i, 0], sysm._V_rear[i, 1]
+                a, b = sysm.base.spin_row(rear[0])  # spin = a v + b omega, omega = v tan(delta)/L
                 spec.append(("rear", a, b))
                 continue
             for j, sw in enumerate(sysm.steered):
