@@ -25,7 +25,11 @@ the path of any :class:`~nhplan.systems.base.ControlSystem` without a compiled f
 every URDF kind when numba is importable), fused in one loop over preallocated arrays, with
 the kind's kinematics dispatched by its kernel id (:meth:`~nhplan.systems.System.numba_kernel`).
 The basis on all stage times is computed once per space, and controls, metric and quadrature
-are vectorised.
+are vectorised. The metric is compiled too: for a constant Pinocchio ``M`` by the kind's
+``F`` kernel (:meth:`~nhplan.systems.System.numba_metric_kernel`), for a posture-dependent
+one (car, mobile manipulator) over the reduced body tree of
+:mod:`nhplan.systems.inertia_tree` (:meth:`~nhplan.systems.System.numba_tree_metric`), else
+through :meth:`~nhplan.systems.System.F_batch` (``crba`` per node).
 """
 
 from __future__ import annotations
