@@ -552,6 +552,14 @@ def _accumulate_metric(R, wk, F, p, m):
 
 
 def _mirror_metric(R, m, sp):
+    # the diagonal blocks symmetrised ((c p_i) p_j and (c p_j) p_i differ by rounding), then
+    # the upper blocks copied below
+    for a in range(m):
+        for i in range(sp):
+            for j in range(i + 1, sp):
+                x = 0.5 * (R[a * sp + i, a * sp + j] + R[a * sp + j, a * sp + i])
+                R[a * sp + i, a * sp + j] = x
+                R[a * sp + j, a * sp + i] = x
     for a in range(m):
         for b in range(a + 1, m):
             for i in range(sp):
