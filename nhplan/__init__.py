@@ -13,10 +13,13 @@ from .exceptions import (
     ConstraintError,
     FrameNotFound,
     InputError,
+    MeshWarning,
     ModelError,
     NhplanError,
+    NhplanWarning,
     OptionError,
     RolloutError,
+    UnexpandedXacro,
 )
 
 __version__ = "0.1.0"
@@ -47,6 +50,9 @@ __all__ = [
     "NhplanError",
     "OptionError",
     "RolloutError",
+    "UnexpandedXacro",
+    "MeshWarning",
+    "NhplanWarning",
     "__version__",
     *_LAZY,
 ]

@@ -23,6 +23,20 @@ class ConstraintError(ModelError):
     """The constraint layer could not derive a system from a model (e.g. no wheel pair)."""
 
 
+class UnexpandedXacro(ModelError):
+    """The URDF still carries xacro (``xacro:`` elements, ``${...}`` or ``$(...)``): it must be
+    expanded with ``xacro`` first. ``elements`` names what was found."""
+
+    def __init__(self, source: str, elements: list[str]):
+        self.elements = list(elements)
+        shown = ", ".join(self.elements[:6]) + (" ..." if len(self.elements) > 6 else "")
+        super().__init__(
+            source,
+            f"the file is xacro, not a plain URDF, and must be expanded first "
+            f"(xacro FILE > FILE.urdf); found {shown}",
+        )
+
+
 class FrameNotFound(ModelError):
     """A named frame or joint does not exist; lists the valid names."""
 
@@ -73,3 +87,11 @@ class RolloutError(InputError):
         self.owner = owner
         self.argument = argument
         super().__init__(f"{owner}: {argument}: the rollout from {argument} is not finite")
+
+
+class NhplanWarning(UserWarning):
+    """Something nhplan tolerated in the input and the user should know (one line)."""
+
+
+class MeshWarning(NhplanWarning):
+    """Meshes of the URDF do not resolve to files: planning goes on without them."""

@@ -16,13 +16,16 @@ Root joints:
 
 A URDF path may name a file of example-robot-data as ``erd:SUBPATH`` (or
 ``example-robot-data:SUBPATH``), e.g. ``erd:tiago_description/robots/tiago_no_hand.urdf``.
-``package://`` mesh paths are resolved against the URDF's ancestor directories and
-example-robot-data's ``share`` directory.
+``package://`` mesh paths are resolved against the user's ``package_dirs``, then
+``ROS_PACKAGE_PATH``, then the URDF's ancestor directories and example-robot-data's ``share``
+directory. Meshes that do not resolve are not fatal (one :class:`~nhplan.exceptions.MeshWarning`
+line); published files' other quirks are handled in :mod:`nhplan.urdf_source`.
 """
 
 from __future__ import annotations
 
 import functools
+import io
 import os
 import pathlib
 import re
@@ -75,10 +78,13 @@ def resolve_urdf_path(path: str | os.PathLike) -> pathlib.Path:
     return candidate.resolve()
 
 
-def _package_dirs(path: pathlib.Path, text: str) -> list[str]:
-    """Directories in which ``package://NAME/...`` resolves to ``DIR/NAME/...``."""
-    dirs: list[str] = []
+def _package_dirs(path: pathlib.Path, text: str, user_dirs=()) -> list[str]:
+    """Directories in which ``package://NAME/...`` resolves to ``DIR/NAME/...``: the user's
+    (and ``ROS_PACKAGE_PATH``'s, :func:`nhplan.urdf_source.search_dirs`) first."""
+    from .urdf_source import search_dirs
+
     names = set(re.findall(r"package://([^/\"'\s]+)/", text))
+    dirs: list[str] = search_dirs(user_dirs, names)
     ancestors = [path.parent, *path.parent.parents]
     for name in sorted(names):
         for anc in ancestors:
@@ -125,8 +131,15 @@ class Robot:
         root: str,
         package_dirs: list[str],
         source: str | None = None,
+        xml: str | None = None,
+        user_package_dirs=(),
+        missing_meshes=(),
     ):
         self.path = path
+        self.xml = xml  # the text Pinocchio reads when it differs from the file (urdf_source)
+        self.user_package_dirs = tuple(user_package_dirs)
+        #: ``(link, kind, filename, where searched)`` of each mesh that does not resolve
+        self.missing_meshes = list(missing_meshes)
         self.model = model
         self.urdf = urdf
         self.root = root
@@ -139,7 +152,7 @@ class Robot:
 
     def __reduce__(self):
         # Rebuild from the file (Pinocchio data and URDF objects need not pickle): batch workers.
-        return (load_robot, (self.source, self.root))
+        return (load_robot, (self.source, self.root, self.user_package_dirs or None))
 
     def __repr__(self) -> str:
         return (
@@ -159,6 +172,10 @@ class Robot:
 
     def _geometry(self, kind) -> pin.GeometryModel:
         try:
+            if self.xml is not None:
+                return pin.buildGeomFromUrdfString(
+                    self.model, self.xml, kind, package_dirs=self.package_dirs
+                )
             return pin.buildGeomFromUrdf(
                 self.model, str(self.path), kind, package_dirs=self.package_dirs
             )
@@ -254,16 +271,21 @@ class Robot:
         return float(sum(inertia.mass for inertia in self.model.inertias))
 
 
-def load_robot(path: str | os.PathLike, root: str = "fixed") -> Robot:
+def load_robot(path: str | os.PathLike, root: str = "fixed", package_dirs=None) -> Robot:
     """Load a URDF as a :class:`Robot` with the given root joint.
 
     Args:
         path: URDF file, or ``erd:SUBPATH`` for a file of example-robot-data.
         root: ``"fixed"``, ``"planar"`` or ``"free_flyer"``.
+        package_dirs: directories where ``package://NAME/...`` is looked up first (each
+            holds ``NAME/`` or is it; ``ROS_PACKAGE_PATH`` is searched next).
+
+    Warns:
+        MeshWarning: meshes that do not resolve (one line naming each link and file).
 
     Raises:
         ModelError: missing file, malformed XML, invalid URDF, or a model Pinocchio rejects;
-            the message names the file.
+            the message names the file. ``UnexpandedXacro`` (a subclass) for xacro.
         InputError: unknown ``root``.
     """
     if root not in ROOTS:
@@ -275,21 +297,26 @@ def load_robot(path: str | os.PathLike, root: str = "fixed") -> Robot:
     except (OSError, UnicodeDecodeError) as exc:
         raise ModelError(source, f"cannot read the file: {exc}") from exc
 
-    import xml.etree.ElementTree as ET
-
     import yourdfpy
 
-    try:
-        root_element = ET.fromstring(text)
-    except ET.ParseError as exc:
-        raise ModelError(source, f"malformed XML: {exc}") from exc
+    from .urdf_source import (
+        check_not_xacro,
+        check_package_dirs,
+        deduplicate_materials,
+        missing_meshes,
+        warn_missing_meshes,
+    )
+
+    user_dirs = check_package_dirs(package_dirs, source)
+    root_element = check_not_xacro(text, source)
     if root_element.tag != "robot":
         raise ModelError(
             source, f"not a URDF: expected a <robot> root element, found <{root_element.tag}>"
         )
+    xml = deduplicate_materials(root_element, source)
     try:
         urdf = yourdfpy.URDF.load(
-            str(file),
+            str(file) if xml is None else io.BytesIO(xml.encode()),
             build_scene_graph=False,
             build_collision_scene_graph=False,
             load_meshes=False,
@@ -304,12 +331,17 @@ def load_robot(path: str | os.PathLike, root: str = "fixed") -> Robot:
         raise ModelError(source, f"invalid URDF: {problems}")
 
     check_inertials(urdf, source)
-    package_dirs = _package_dirs(file, text)
-    check_meshes(urdf, file, package_dirs, source)
+    package_dirs = _package_dirs(file, text, user_dirs)
+    missing = missing_meshes(urdf, file, package_dirs)
+    warn_missing_meshes(missing, source, package_dirs)
 
     joint = _root_joint(root)
     try:
-        if joint is None:
+        if xml is not None:
+            model = (
+                pin.buildModelFromXML(xml) if joint is None else pin.buildModelFromXML(xml, joint)
+            )
+        elif joint is None:
             model = pin.buildModelFromUrdf(str(file))
         else:
             model = pin.buildModelFromUrdf(str(file), joint)
@@ -318,7 +350,10 @@ def load_robot(path: str | os.PathLike, root: str = "fixed") -> Robot:
     if not sum(inertia.mass for inertia in model.inertias) > 0.0:
         raise ModelError(source, "the model has no mass (no <inertial> elements)")
     check_bodies(model, urdf, source)
-    return Robot(file, model, urdf, root, package_dirs, source=source)
+    return Robot(
+        file, model, urdf, root, package_dirs, source=source, xml=xml,
+        user_package_dirs=user_dirs, missing_meshes=missing,
+    )  # fmt: skip
 
 
 # -- physical validity of the inertias ---------------------------------------------------------
@@ -422,40 +457,17 @@ def _merged_tensors(urdf, link: str):
 
 
 # -- meshes ------------------------------------------------------------------------------------
-def _mesh_file(filename: str, urdf_file: pathlib.Path, package_dirs: list[str]):
-    """The file a URDF mesh name points to, or ``(None, where searched)``."""
-    if filename.startswith("package://"):
-        rest = filename[len("package://") :]
-        package, _, sub = rest.partition("/")
-        candidates = [pathlib.Path(d) / package / sub for d in package_dirs]
-        where = f"package {package!r} searched in {package_dirs}"
-    else:
-        text = filename[len("file://") :] if filename.startswith("file://") else filename
-        path = pathlib.Path(text)
-        candidates = [path if path.is_absolute() else urdf_file.parent / path]
-        where = f"looked for {candidates[0]}"
-    for c in candidates:
-        if c.is_file():
-            return c, ""
-    return None, where
-
-
 def check_meshes(urdf, urdf_file: pathlib.Path, package_dirs: list[str], source: str) -> None:
     """Every ``<mesh filename=...>`` (visual and collision) resolves to an existing file.
+
+    (Strict form, for callers who want it; :func:`load_robot` only warns.)
 
     Raises:
         ModelError: naming the file, the link and the mesh path that does not resolve.
     """
-    for link in urdf.robot.links:
-        for kind, group in (("visual", link.visuals), ("collision", link.collisions)):
-            for element in group:
-                mesh = getattr(element.geometry, "mesh", None)
-                if mesh is None or mesh.filename is None:
-                    continue
-                found, where = _mesh_file(str(mesh.filename), urdf_file, package_dirs)
-                if found is None:
-                    raise ModelError(
-                        source,
-                        f"link {link.name!r}: {kind} mesh {mesh.filename!r} does not resolve "
-                        f"to a file ({where})",
-                    )
+    from .urdf_source import missing_meshes
+
+    for link, kind, filename, where in missing_meshes(urdf, urdf_file, package_dirs):
+        raise ModelError(
+            source, f"link {link!r}: {kind} mesh {filename!r} does not resolve to a file ({where})"
+        )

@@ -131,14 +131,8 @@ URDF_CASES = [
      edited(BALL_TEXT, ('<geometry><sphere radius="0.1"/></geometry>',
                         '<geometry><box size="0.2 0.2 0.2"/></geometry>')),
      ConstraintError, "expected a <sphere>"),
-    ("package path does not resolve", "rolling_ball",
-     edited(BALL_TEXT, (_BALL_VISUAL, '<geometry><mesh filename="package://nosuchpkg/ball.stl"/>'
-                        '</geometry>\n      <material name="blue"/>')),
-     ModelError, "package://nosuchpkg/ball.stl"),
-    ("relative mesh missing", "differential_drive",
-     edited(PIONEER_TEXT, ('<geometry><box size="0.40 0.26 0.01"/></geometry>',
-                           '<geometry><mesh filename="meshes/top.stl"/></geometry>')),
-     ModelError, "meshes/top.stl"),
+    # (a mesh that does not resolve is a warning, not a refusal: SPEC sec. 6,
+    # tests/test_published_urdfs.py)
 ]  # fmt: skip
 
 

@@ -17,6 +17,9 @@ from ..exceptions import ConfigError
 from ..robot import load_robot
 from .base import ControlSystem, System, check_options
 
+#: options of every kind, for the URDF itself (SPEC sec. 6)
+ROBOT_OPTIONS = ("package_dirs",)
+
 #: kind -> (module, class, Pinocchio root joint)
 KINDS = {
     "differential_drive": ("differential_drive", "DifferentialDrive", "planar"),
@@ -50,7 +53,9 @@ def load_system(path: str | os.PathLike, kind: str, **options) -> System:
         kind: ``"differential_drive"``, ``"rolling_ball"``, ``"manipulator"``,
             ``"mobile_manipulator"`` or ``"car"``.
         **options: the kind's options (YAML ``robot:`` keys): ``frame``, ``joints``, ``fixed``,
-            ``wheels`` (a ``[left, right]`` pair when the URDF has several), ``heading``.
+            ``wheels`` (a ``[left, right]`` pair when the URDF has several), ``heading``,
+            ``wheel_radius`` (kinds with wheels: the radius [m] of mesh-only wheels), and for
+            every kind ``package_dirs`` (where ``package://`` is looked up first).
 
     Raises:
         ConfigError: unknown kind or option, or a bad option value.
@@ -58,6 +63,7 @@ def load_system(path: str | os.PathLike, kind: str, **options) -> System:
             constraint layer cannot derive the system (e.g. no wheel pair).
     """
     cls = system_class(kind)
-    check_options(kind, options, cls.options, str(path))
-    robot = load_robot(path, root=KINDS[kind][2])
+    check_options(kind, options, cls.options + ROBOT_OPTIONS, str(path))
+    package_dirs = options.pop("package_dirs", None)
+    robot = load_robot(path, root=KINDS[kind][2], package_dirs=package_dirs)
     return cls(robot, **options)

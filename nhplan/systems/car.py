@@ -3,7 +3,11 @@ r"""A car-like robot (kinematic bicycle with Ackermann steering) from a URDF.
 The URDF has a rear axle of two driving wheels (revolute/continuous joints on the base with
 collinear horizontal axes) and one or two steered front wheels: a revolute joint on the base
 with a vertical axis (the steering pivot), carrying a wheel joint whose wheel is centred on
-the steering axis. The wheelbase ``L`` (rear axle to the steering axes) and the radii are read
+the steering axis -- or, as some files chain them, a spin joint on the base carrying the
+vertical steering joint whose link is the wheel. (In that order the spin axis does not turn
+with the steering in Pinocchio; the wheels' spin enters ``F`` about that axis, exact at
+``delta = 0`` and for wheels whose inertia is the same about every diameter.) Angles within
+``AXIS_TOL`` count as vertical/horizontal. The wheelbase ``L`` (rear axle to the steering axes) and the radii are read
 from the file.
 
 State ``q = (x, y, theta, delta)``: pose of the rear-axle frame and the bicycle's steering
@@ -35,13 +39,22 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from ..exceptions import ConstraintError
 from ..robot import Robot
 from . import kernels
 from .base import System
 from .joints import JointInfo, joint_infos, set_joint
-from .wheels import GEOMETRY_TOL, driven_axle, unicycle_dGu_dq, wheel_radius, yaw_matrix
+from .wheels import (
+    AXIS_TOL,
+    GEOMETRY_TOL,
+    check_wheel_radius,
+    driven_axle,
+    unicycle_dGu_dq,
+    wheel_radius,
+    yaw_matrix,
+)
 
 #: the bicycle model's domain is |delta| < pi/2 (see the module docstring)
 _HALF_PI = 0.5 * math.pi
@@ -61,15 +74,16 @@ class Car(System):
     """Kinematic bicycle / Ackermann car."""
 
     kind = "car"
-    options = ("wheels",)
+    options = ("wheels", "wheel_radius")
     state_names = ("x [m]", "y [m]", "theta [rad]", "delta [rad]")
     control_names = ("v [m/s]", "delta' [rad/s]")
     output_names = ("x [m]", "y [m]", "theta [rad]")
 
-    def __init__(self, robot: Robot, wheels=None):
+    def __init__(self, robot: Robot, wheels=None, wheel_radius=None):
         super().__init__(robot)
         source = robot.source
-        self.axle = driven_axle(robot, source, self.kind, wheels)
+        self._given_radius = check_wheel_radius(wheel_radius, source)
+        self.axle = driven_axle(robot, source, self.kind, wheels, self._given_radius)
         self.base, self.rear = self.axle.base, self.axle.wheels
         self.steered = self._find_steering(source)
         Ls = [self.base.in_axle(sw.steer.origin)[0] for sw in self.steered]
@@ -88,47 +102,89 @@ class Car(System):
         self.detect_constant_M()
 
     def _find_steering(self, source: str) -> tuple[SteeredWheel, ...]:
+        """The steered wheels: ``(steer, spin)`` chains on the base, either order.
+
+        Every other joint looked at is named in the refusal with why it is not one.
+        """
         infos = joint_infos(self.robot)
         by_index = {i.index: i for i in infos.values()}
-        out = []
+        rear = {w.joint for w in self.rear}
+        given = self._given_radius
+
+        def vertical(i: JointInfo) -> bool:
+            return i.kind == "revolute" and math.acos(min(1.0, abs(i.axis[2]))) <= AXIS_TOL
+
+        def horizontal(i: JointInfo) -> bool:
+            return i.kind == "revolute" and abs(i.axis[2]) <= AXIS_TOL
+
+        out, looked = [], []
         for info in infos.values():
-            if (
-                info.parent != 1
-                or info.kind != "revolute"
-                or abs(abs(info.axis[2]) - 1) > GEOMETRY_TOL
-            ):
+            if info.parent != 1 or info.name in rear or info.kind != "revolute":
                 continue
-            children = [
-                c for c in by_index.values()
-                if c.parent == info.index and c.kind == "revolute" and abs(c.axis[2]) < GEOMETRY_TOL
-            ]  # fmt: skip
-            for child in children:
-                radius, why = wheel_radius(self.robot, child.name)
-                if radius is None:
-                    continue
-                offset = child.origin - info.origin
-                if np.linalg.norm(offset[:2]) > GEOMETRY_TOL:
-                    raise ConstraintError(
-                        source,
-                        f"car: wheel {child.name!r} is not centred on its steering axis "
-                        f"{info.name!r} (horizontal offset {np.linalg.norm(offset[:2]):.3g} m)",
+            children = [c for c in by_index.values() if c.parent == info.index]
+            if vertical(info):  # steer, then spin
+                spins = [c for c in children if horizontal(c)]
+                if not spins:
+                    looked.append(f"{info.name} (vertical, but carries no horizontal wheel joint)")
+                for child in spins:
+                    radius, why = wheel_radius(self.robot, child.name, given)
+                    if radius is None:
+                        looked.append(f"{info.name} -> {child.name} ({why})")
+                        continue
+                    out.append(self._steered(source, info, child, radius, child.axis))
+                    break
+            elif horizontal(info):  # spin, then steer
+                steers = [c for c in children if vertical(c)]
+                if not steers:
+                    looked.append(f"{info.name} (horizontal, not on the rear axle, carries no "
+                                  "vertical steering joint)")  # fmt: skip
+                for child in steers:
+                    # the wheel is the steering joint's link; it spins about the parent's axis
+                    radius, why = wheel_radius(
+                        self.robot, child.name, given, axis=self._in_joint_frame(child, info.axis)
                     )
-                axis0 = child.axis.copy()
-                axis0[2] = 0.0
-                out.append(
-                    SteeredWheel(
-                        info, child, float(np.sign(info.axis[2])), radius,
-                        float(self.base.in_axle(info.origin)[1]), axis0 / np.linalg.norm(axis0),
-                    )
-                )  # fmt: skip
-                break
+                    if radius is None:
+                        looked.append(f"{info.name} -> {child.name} ({why})")
+                        continue
+                    out.append(self._steered(source, child, info, radius, info.axis))
+                    break
+            else:
+                tilt = math.asin(min(1.0, abs(float(info.axis[2]))))
+                looked.append(
+                    f"{info.name} (axis {tilt:.4g} rad from horizontal: neither horizontal nor "
+                    f"vertical within {AXIS_TOL:g} rad)"
+                )
         if not out:
+            listed = f"; looked at: {', '.join(looked)}" if looked else "; no other joint on the base"
             raise ConstraintError(
                 source,
                 "car: expected a steered front wheel (a revolute joint on the base with a "
-                "vertical axis carrying a wheel joint with a cylinder or sphere); found none",
+                "vertical axis carrying a wheel joint with a cylinder or sphere, or a wheel "
+                f"joint on the base carrying a vertical steering joint); found none{listed}",
             )
         return tuple(out)
+
+    def _in_joint_frame(self, joint: JointInfo, axis: np.ndarray) -> np.ndarray:
+        """A root-frame direction (at neutral) in the frame of ``joint`` (= its child link)."""
+        model = self.robot.model
+        data = model.createData()
+        pin.forwardKinematics(model, data, pin.neutral(model))
+        return np.asarray(data.oMi[joint.index].rotation, dtype=float).T @ axis
+
+    def _steered(self, source, steer: JointInfo, wheel: JointInfo, radius, axis) -> SteeredWheel:
+        offset = wheel.origin - steer.origin
+        if np.linalg.norm(offset[:2]) > GEOMETRY_TOL:
+            raise ConstraintError(
+                source,
+                f"car: wheel {wheel.name!r} is not centred on its steering axis "
+                f"{steer.name!r} (horizontal offset {np.linalg.norm(offset[:2]):.3g} m)",
+            )
+        axis0 = np.array(axis, dtype=float)
+        axis0[2] = 0.0
+        return SteeredWheel(
+            steer, wheel, float(np.sign(steer.axis[2])), radius,
+            float(self.base.in_axle(steer.origin)[1]), axis0 / np.linalg.norm(axis0),
+        )  # fmt: skip
 
     # -- Ackermann -----------------------------------------------------------------------
     def steering_angles(self, delta: float) -> np.ndarray:
@@ -148,6 +204,8 @@ class Car(System):
         angles = np.array([self.steering_angles(d) for d in deltas])  # (N, wheels)
         model = self.robot.model
         for i, sw in enumerate(self.steered):
+            if sw.steer.nq != 1:
+                continue  # a continuous hinge: no limits
             lo = model.lowerPositionLimit[sw.steer.idx_q]
             hi = model.upperPositionLimit[sw.steer.idx_q]
             amin, amax = float(angles[:, i].min()), float(angles[:, i].max())

@@ -26,25 +26,33 @@ from ..robot import Robot
 from . import kernels
 from .base import System, matrix_list
 from .joints import fixed_configuration
-from .wheels import driven_axle, unicycle_dGu_dq
+from .wheels import check_wheel_radius, driven_axle, unicycle_dGu_dq
 
 
 class DifferentialDrive(System):
-    """A two-wheeled differential-drive base (e.g. Pioneer 2DX, TIAGo's PMB-2)."""
+    """A two-wheeled differential-drive base (e.g. Pioneer 2DX, TIAGo's PMB-2), or a skid-steer
+    base with two coaxial pairs (Husky, Jackal) whose wheels on each side turn together."""
 
     kind = "differential_drive"
-    options = ("wheels", "fixed")
+    options = ("wheels", "fixed", "wheel_radius")
     state_names = ("x [m]", "y [m]", "theta [rad]")
     control_names = ("v [m/s]", "omega [rad/s]")
     output_names = ("x [m]", "y [m]", "theta [rad]")
 
-    def __init__(self, robot: Robot, wheels: list[str] | None = None, fixed: dict | None = None):
+    def __init__(
+        self,
+        robot: Robot,
+        wheels: list[str] | None = None,
+        fixed: dict | None = None,
+        wheel_radius: float | None = None,
+    ):
         super().__init__(robot)
         source = robot.source
-        self.axle = driven_axle(robot, source, self.kind, wheels)
+        radius = check_wheel_radius(wheel_radius, source)
+        self.axle = driven_axle(robot, source, self.kind, wheels, radius, skid=True)
         self.base, self.wheels = self.axle.base, self.axle.wheels
         self.radius, self.track = self.axle.radius, self.axle.track
-        names = {w.joint for w in self.wheels}
+        names = {w.joint for w in self.axle.rolling}
         self._q_template = fixed_configuration(robot, fixed, source, names)
         self.set_constant_velocity_map(self.axle.velocity_map(robot.model.nv))
         self.detect_constant_M()
@@ -90,9 +98,10 @@ class DifferentialDrive(System):
                 "centre_in_base": matrix_list(self.base.in_axle(w.centre)),
                 "axis_in_root": matrix_list(w.axis),
             }
-            for side, w in zip(("left", "right"), self.wheels, strict=True)
+            for side, w in self.axle.sides
         ]
         out.update(
+            skid_steer=self.axle.skid_steer,
             radius=self.radius,
             track=self.track,
             mass=self.robot.total_mass,

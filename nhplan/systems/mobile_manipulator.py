@@ -31,14 +31,14 @@ from .joints import (
     joint_limits,
     set_joint,
 )
-from .wheels import driven_axle, unicycle_dGu_dq
+from .wheels import check_wheel_radius, driven_axle, unicycle_dGu_dq
 
 
 class MobileManipulator(System):
     """Differential-drive base + arm joints from one URDF."""
 
     kind = "mobile_manipulator"
-    options = ("frame", "joints", "fixed", "wheels", "heading")
+    options = ("frame", "joints", "fixed", "wheels", "heading", "wheel_radius")
 
     def __init__(
         self,
@@ -48,6 +48,7 @@ class MobileManipulator(System):
         fixed=None,
         wheels=None,
         heading: bool = False,
+        wheel_radius: float | None = None,
     ):
         super().__init__(robot)
         source = robot.source
@@ -57,10 +58,11 @@ class MobileManipulator(System):
             raise ConfigError("robot.heading", "true or false", heading, source)
         self.frame = str(frame)
         self.frame_index = robot.frame_id(self.frame)
-        self.axle = driven_axle(robot, source, self.kind, wheels)
+        radius = check_wheel_radius(wheel_radius, source)
+        self.axle = driven_axle(robot, source, self.kind, wheels, radius, skid=True)
         self.base, self.wheels = self.axle.base, self.axle.wheels
         self.radius, self.track = self.axle.radius, self.axle.track
-        wheel_names = {w.joint for w in self.wheels}
+        wheel_names = {w.joint for w in self.axle.rolling}
         self.joints, self._q_template = arm_joints(
             robot, self.frame_index, joints, fixed, source, exclude=wheel_names, start="base"
         )
@@ -141,7 +143,7 @@ class MobileManipulator(System):
         out["wheels"] = [
             {"side": side, "joint": w.joint, "radius": w.radius,
              "centre_in_base": matrix_list(self.base.in_axle(w.centre))}
-            for side, w in zip(("left", "right"), self.wheels, strict=True)
+            for side, w in self.axle.sides
         ]  # fmt: skip
         out.update(
             frame=self.frame,

@@ -30,7 +30,31 @@ from ..exceptions import ConfigError, ConstraintError
 from ..robot import Robot
 from .joints import JointInfo, joint_infos
 
-GEOMETRY_TOL = 1e-6  # geometric tolerance [m] / [rad] for reading a URDF's layout
+GEOMETRY_TOL = 1e-6  # length tolerance [m] for reading a URDF's layout
+#: angle tolerance [rad]: published files round pi/2 (1.57, 1.5708, 1.570795), SPEC sec. 6
+AXIS_TOL = 1e-3
+
+
+def _line_tol(length: float) -> float:
+    """Off-line distance [m] allowed for points ``length`` apart on a rounded-angle line."""
+    return GEOMETRY_TOL + AXIS_TOL * float(length)
+
+
+def check_wheel_radius(value, source: str) -> float | None:
+    """The ``wheel_radius`` option: None, or a finite radius > 0 [m].
+
+    Raises:
+        ConfigError: naming ``robot.wheel_radius``.
+    """
+    if value is None:
+        return None
+    try:
+        r = float(value)
+    except (TypeError, ValueError):
+        raise ConfigError("robot.wheel_radius", "a radius > 0 [m]", value, source) from None
+    if isinstance(value, bool) or not (math.isfinite(r) and r > 0.0):
+        raise ConfigError("robot.wheel_radius", "a radius > 0 [m]", value, source)
+    return r
 
 
 def _urdf_joint(robot: Robot, name: str):
@@ -42,9 +66,15 @@ def _origin(element) -> np.ndarray:
     return np.eye(4) if T is None else np.asarray(T, dtype=float)
 
 
-def wheel_radius(robot: Robot, joint_name: str) -> tuple[float | None, str]:
-    r"""Radius [m] of the wheel turned by ``joint_name``, from a cylinder (axis along the joint
-    axis) or sphere centred on the joint axis, collision geometry first, then visual.
+def wheel_radius(
+    robot: Robot, joint_name: str, given: float | None = None, axis: np.ndarray | None = None
+) -> tuple[float | None, str]:
+    r"""Radius [m] of the wheel turned by ``joint_name``.
+
+    ``given`` (the ``wheel_radius`` option) wins when the link has any geometry; else a cylinder
+    (axis along the joint axis within ``AXIS_TOL``) or a sphere centred on the joint axis,
+    collision geometry first, then visual; else the bounding box of a mesh that resolves
+    (:func:`nhplan.urdf_source.mesh_radius`).
 
     Returns:
         ``(radius, "")`` or ``(None, reason)``.
@@ -55,21 +85,33 @@ def wheel_radius(robot: Robot, joint_name: str) -> tuple[float | None, str]:
     link = robot.urdf.link_map.get(joint.child)
     if link is None:
         return None, f"joint {joint_name!r} has no child link"
-    axis = np.asarray(joint.axis if joint.axis is not None else (1.0, 0.0, 0.0), dtype=float)
+    if not (link.collisions or link.visuals):
+        return None, f"link {link.name!r} has no geometry"
+    if given is not None:
+        return float(given), ""
+    if axis is None:  # the spin axis in the link's frame (default: the joint's own axis)
+        axis = joint.axis if joint.axis is not None else (1.0, 0.0, 0.0)
+    axis = np.asarray(axis, dtype=float)
     axis = axis / np.linalg.norm(axis)
     reasons = []
+    meshes = []
     for group in (link.collisions, link.visuals):
         for element in group:
             geom = element.geometry
             T = _origin(element)
             centre = T[:3, 3]
-            off_axis = centre - axis * (centre @ axis)
+            along = centre @ axis
+            off_axis = centre - axis * along
             if geom.cylinder is not None:
                 cyl_axis = T[:3, 2]
-                if np.linalg.norm(np.cross(cyl_axis, axis)) > GEOMETRY_TOL:
-                    reasons.append("its cylinder's axis is not the joint axis")
+                tilt = float(np.linalg.norm(np.cross(cyl_axis, axis)))
+                if tilt > AXIS_TOL:
+                    reasons.append(
+                        f"its cylinder's axis is {math.asin(min(tilt, 1.0)):.3g} rad off the "
+                        f"joint axis (tolerance {AXIS_TOL:g} rad)"
+                    )
                     continue
-                if np.linalg.norm(off_axis) > GEOMETRY_TOL:
+                if np.linalg.norm(off_axis) > _line_tol(abs(along)):
                     reasons.append("its cylinder is not centred on the joint axis")
                     continue
                 return float(geom.cylinder.radius), ""
@@ -78,6 +120,28 @@ def wheel_radius(robot: Robot, joint_name: str) -> tuple[float | None, str]:
                     reasons.append("its sphere is not centred on the joint axis")
                     continue
                 return float(geom.sphere.radius), ""
+            if geom.mesh is not None and geom.mesh.filename:
+                meshes.append((element, T))
+    from ..urdf_source import mesh_file, mesh_radius
+
+    missing = []
+    for element, T in meshes:
+        mesh = element.geometry.mesh
+        found, _where = mesh_file(str(mesh.filename), robot.path, robot.package_dirs)
+        if found is None:
+            missing.append(str(mesh.filename))
+            continue
+        try:
+            return mesh_radius(found, T, mesh.scale, axis), ""
+        except Exception as exc:  # noqa: BLE001 -- trimesh raises many kinds on odd files
+            reasons.append(f"its mesh {str(mesh.filename)!r} cannot be read ({exc})")
+    if missing:
+        reasons.append(
+            f"link {link.name!r} has no cylinder or sphere and its mesh "
+            f"{', '.join(map(repr, dict.fromkeys(missing)))} does not resolve: give the radius "
+            "with robot.wheel_radius (--wheel-radius for inspect) or the mesh's package with "
+            "robot.package_dirs (--package-dir)"
+        )
     if not reasons:
         reasons.append(f"link {link.name!r} has no cylinder or sphere geometry")
     return None, "; ".join(dict.fromkeys(reasons))
@@ -94,20 +158,38 @@ class Wheel:
     axis: np.ndarray
 
 
-def base_wheel_candidates(robot: Robot) -> tuple[list[Wheel], list[str]]:
-    """Revolute/continuous joints on the root body with a horizontal axis and a round wheel.
+def base_wheel_candidates(
+    robot: Robot, given_radius: float | None = None
+) -> tuple[list[Wheel], list[str]]:
+    """Revolute/continuous joints on the root body with a horizontal axis (within
+    ``AXIS_TOL``) and a round wheel (or a radius from ``given_radius`` or the mesh).
 
     Returns:
-        the candidates and, for joints on the body that were rejected, why.
+        the candidates and, for every other 1-DoF joint of the robot, why it was rejected
+        (not on the base, prismatic, tilted axis with the tilt in rad, no wheel geometry).
     """
     infos = joint_infos(robot)
+    names = robot.model.names
     wheels, rejected = [], []
     for info in infos.values():
-        if info.parent != 1 or info.kind != "revolute":
+        if info.nv != 1:
             continue
-        if abs(info.axis[2]) > GEOMETRY_TOL:
-            continue  # vertical or tilted axis: a steering or pan joint, not a driven wheel
-        radius, why = wheel_radius(robot, info.name)
+        if info.kind != "revolute":
+            rejected.append(f"{info.name} ({info.kind}, not a wheel)")
+            continue
+        if info.parent != 1:
+            rejected.append(
+                f"{info.name} (not on the base body: it moves with joint {names[info.parent]!r})"
+            )
+            continue
+        tilt = math.asin(min(1.0, abs(float(info.axis[2]))))
+        if tilt > AXIS_TOL:
+            rejected.append(
+                f"{info.name} (axis tilted {tilt:.4g} rad from horizontal, more than "
+                f"{AXIS_TOL:g} rad)"
+            )
+            continue
+        radius, why = wheel_radius(robot, info.name, given_radius)
         if radius is None:
             rejected.append(f"{info.name} ({why})")
             continue
@@ -120,33 +202,54 @@ def base_wheel_candidates(robot: Robot) -> tuple[list[Wheel], list[str]]:
 
 
 def collinear_pairs(wheels: list[Wheel]) -> list[tuple[Wheel, Wheel]]:
-    """Pairs of wheels whose axes lie on one line (same axis direction, centres on it)."""
+    """Pairs of wheels whose axes lie on one line (parallel axes, centres on the line; angles
+    within ``AXIS_TOL``)."""
     pairs = []
     for i, a in enumerate(wheels):
         for b in wheels[i + 1 :]:
-            if np.linalg.norm(np.cross(a.axis, b.axis)) > GEOMETRY_TOL:
+            if np.linalg.norm(np.cross(a.axis, b.axis)) > AXIS_TOL:
                 continue
             sep = b.centre - a.centre
-            if (
-                np.linalg.norm(sep) < GEOMETRY_TOL
-                or np.linalg.norm(np.cross(sep, a.axis)) > GEOMETRY_TOL
-            ):
+            dist = float(np.linalg.norm(sep))
+            if dist < GEOMETRY_TOL or np.linalg.norm(np.cross(sep, a.axis)) > _line_tol(dist):
                 continue
             pairs.append((a, b))
     return pairs
 
 
-def find_axle(robot: Robot, source: str, kind: str, names: list[str] | None = None):
-    """The driven (or rear) wheel pair of a wheeled base, as ``(left, right)``.
+def _skid_pairs(pairs):
+    """Two disjoint parallel pairs (a skid-steer base), or None."""
+    if len(pairs) != 2:
+        return None
+    (a, b), (c, d) = pairs
+    if len({a.joint, b.joint, c.joint, d.joint}) != 4:
+        return None
+    if np.linalg.norm(np.cross(a.axis, c.axis)) > AXIS_TOL:
+        return None
+    return pairs
+
+
+def find_axle(
+    robot: Robot,
+    source: str,
+    kind: str,
+    names: list[str] | None = None,
+    given_radius: float | None = None,
+    skid: bool = False,
+):
+    """The driven (or rear) wheel pairs of a wheeled base: ``[(a, b)]``, or with ``skid`` two
+    coaxial pairs ``[(a, b), (c, d)]`` of a skid-steer base (four driven wheels).
 
     Raises:
-        ConstraintError: no pair, one wheel, or an ambiguous choice (message names the file).
+        ConstraintError: no pair, one wheel, or an ambiguous choice; the message names the
+            file and every joint looked at, with why each was rejected.
     """
-    wheels, rejected = base_wheel_candidates(robot)
+    wheels, rejected = base_wheel_candidates(robot, given_radius)
     rejected_txt = f"; rejected: {', '.join(rejected)}" if rejected else ""
     need = (
         "a pair of revolute or continuous joints on the base link with collinear horizontal "
-        "axes, each turning a link with a cylinder or sphere geometry"
+        f"axes (within {AXIS_TOL:g} rad), each turning a link with a cylinder or sphere "
+        "geometry, a mesh that resolves, or a given wheel_radius"
     )
     if names is not None:
         if len(names) != 2:
@@ -182,12 +285,18 @@ def find_axle(robot: Robot, source: str, kind: str, names: list[str] | None = No
             f"{[w.joint for w in wheels]} do not share an axle line{rejected_txt}",
         )
     if len(pairs) > 1:
-        raise ConstraintError(
-            source,
-            f"{kind}: several wheel pairs share an axle line: "
-            f"{[(a.joint, b.joint) for a, b in pairs]}; name one with robot.wheels: [left, right]",
+        if skid and _skid_pairs(pairs) is not None:
+            return pairs
+        pair_names = [(a.joint, b.joint) for a, b in pairs]
+        what = (
+            "two coaxial pairs, which a car cannot drive on (name its rear pair)"
+            if kind == "car" and _skid_pairs(pairs) is not None
+            else "several wheel pairs share an axle line"
         )
-    return pairs[0]
+        raise ConstraintError(
+            source, f"{kind}: {what}: {pair_names}; name one with robot.wheels: [left, right]"
+        )
+    return pairs
 
 
 @dataclass(frozen=True)
@@ -208,13 +317,14 @@ class PlanarBase:
     d: np.ndarray
 
     @classmethod
-    def from_axle(cls, a: Wheel, b: Wheel) -> PlanarBase:
-        mid = 0.5 * (a.centre + b.centre)
+    def from_axle(cls, a: Wheel, b: Wheel, centre: np.ndarray | None = None) -> PlanarBase:
+        """``A`` at the midpoint of ``a`` and ``b`` (or at ``centre``), ``x`` across their axle."""
+        mid = 0.5 * (a.centre + b.centre) if centre is None else np.array(centre, dtype=float)
         mid[2] = 0.0
         forward = np.cross(a.axis, [0.0, 0.0, 1.0])
         forward[2] = 0.0
         forward /= np.linalg.norm(forward)
-        if forward[0] < -GEOMETRY_TOL or (abs(forward[0]) <= GEOMETRY_TOL and forward[1] < 0):
+        if forward[0] < -AXIS_TOL or (abs(forward[0]) <= AXIS_TOL and forward[1] < 0):
             forward = -forward
         left = np.cross([0.0, 0.0, 1.0], forward)
         alpha = math.atan2(forward[1], forward[0])  # heading of A in B
@@ -277,15 +387,31 @@ def yaw_matrix(th: float) -> np.ndarray:
 @dataclass(frozen=True)
 class Axle:
     """The driven (rear) axle of a wheeled base: its :class:`PlanarBase` and the two wheels,
-    ``left`` on the base's +y side."""
+    ``left`` on the base's +y side; for a skid-steer base, ``extra`` is the other coaxial
+    pair ``(left, right)``, whose wheels turn with those of their side."""
 
     base: PlanarBase
     left: Wheel
     right: Wheel
+    extra: tuple[Wheel, Wheel] | None = None
 
     @property
     def wheels(self) -> tuple[Wheel, Wheel]:
         return (self.left, self.right)
+
+    @property
+    def rolling(self) -> tuple[Wheel, ...]:
+        """Every driven wheel (two, or four on a skid-steer base)."""
+        return self.wheels + (self.extra or ())
+
+    @property
+    def sides(self) -> list[tuple[str, Wheel]]:
+        """``(side, wheel)`` of every driven wheel."""
+        return list(zip(("left", "right") * 2, self.rolling, strict=False))
+
+    @property
+    def skid_steer(self) -> bool:
+        return self.extra is not None
 
     @property
     def radius(self) -> float:
@@ -303,18 +429,42 @@ class Axle:
         (every other joint at rest)."""
         V = np.zeros((nv, 2))
         V[0:3] = self.base.body_velocity_map()
-        for w in self.wheels:
+        for w in self.rolling:
             V[w.info.idx_v] = self.base.spin_row(w)
         return V
 
 
-def driven_axle(robot: Robot, source: str, kind: str, names: list[str] | None = None) -> Axle:
-    """The :class:`Axle` of :func:`find_axle`, wheels ordered so that ``left`` is on the +y side."""
-    left, right = find_axle(robot, source, kind, names)
-    base = PlanarBase.from_axle(left, right)
-    if base.in_axle(left.centre)[1] < base.in_axle(right.centre)[1]:
-        left, right = right, left
-    return Axle(base, left, right)
+def driven_axle(
+    robot: Robot,
+    source: str,
+    kind: str,
+    names: list[str] | None = None,
+    given_radius: float | None = None,
+    skid: bool = False,
+) -> Axle:
+    """The :class:`Axle` of :func:`find_axle`, wheels ordered so that ``left`` is on the +y side.
+
+    A skid-steer base (``skid`` and two coaxial pairs, no ``names``) puts the axle frame at
+    the centre of its four wheels, ``x`` across their axles; ``left``/``right`` are the rear
+    pair and ``extra`` the front pair.
+    """
+    pairs = find_axle(robot, source, kind, names, given_radius, skid)
+    left, right = pairs[0]
+    if len(pairs) == 1:
+        base = PlanarBase.from_axle(left, right)
+        if base.in_axle(left.centre)[1] < base.in_axle(right.centre)[1]:
+            left, right = right, left
+        return Axle(base, left, right)
+    centre = np.mean([w.centre for pair in pairs for w in pair], axis=0)
+    base = PlanarBase.from_axle(left, right, centre)
+    ordered = []
+    for a, b in pairs:
+        if base.in_axle(a.centre)[1] < base.in_axle(b.centre)[1]:
+            a, b = b, a
+        ordered.append((a, b))
+    ordered.sort(key=lambda p: base.in_axle(p[0].centre)[0])  # rear pair first
+    (left, right), extra = ordered
+    return Axle(base, left, right, extra)
 
 
 def unicycle_dGu_dq(q: np.ndarray, u: np.ndarray, n: int) -> np.ndarray:

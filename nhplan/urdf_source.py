@@ -1,0 +1,299 @@
+r"""URDFs as their makers publish them (SPEC sec. 6): what :mod:`nhplan.robot` tolerates and
+what it refuses before Pinocchio sees the file.
+
+* **xacro** left in a file (``xacro:`` elements, ``${...}``, ``$(...)`` in attributes) is
+  refused (:class:`~nhplan.exceptions.UnexpandedXacro`), naming the elements; comments and a
+  mere ``xmlns:xacro`` declaration are not xacro.
+* **duplicate top-level materials** with the same colour and texture (pybullet's racecar) are
+  harmless: the later copies are dropped (urdfdom would refuse the whole file); two different
+  definitions under one name are refused, naming the material.
+* **package dirs**: ``package://NAME/...`` is looked up in the user's ``package_dirs``, then in
+  ``ROS_PACKAGE_PATH``, then next to the URDF (its ancestors) and in example-robot-data.
+* **missing meshes** are not fatal: :func:`warn_missing_meshes` emits one
+  :class:`~nhplan.exceptions.MeshWarning` line naming each link and file; the animation draws
+  such a link from its collision geometry or a small marker (:func:`viewer_xml`).
+* **mesh-only wheels**: :func:`mesh_radius` reads a wheel's radius from its mesh's bounding box.
+"""
+
+from __future__ import annotations
+
+import os
+import pathlib
+import re
+import warnings
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+from .exceptions import ConfigError, MeshWarning, ModelError, UnexpandedXacro
+
+#: radius [m] of the marker drawn for a link whose mesh is missing and has no collision shape
+MARKER_RADIUS = 0.02
+
+_COMMENT = re.compile(r"<!--.*?-->", re.S)
+
+
+# -- xacro ------------------------------------------------------------------------------------
+def check_not_xacro(text: str, source: str) -> ET.Element:
+    """Parse ``text`` as XML and refuse unexpanded xacro; returns the root element.
+
+    Raises:
+        UnexpandedXacro: naming the xacro elements and the attributes with substitutions.
+        ModelError: malformed XML.
+    """
+    bare = _COMMENT.sub("", text)
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        found = re.findall(r"<xacro:[A-Za-z_]+[^>]*?(?:name=\"[^\"]*\")?", bare)
+        if found:
+            raise UnexpandedXacro(source, [f"{f.strip()}>" for f in found]) from None
+        raise ModelError(source, f"malformed XML: {exc}") from exc
+    found: list[str] = []
+    for element in root.iter():
+        tag = element.tag if isinstance(element.tag, str) else ""
+        if "xacro" in tag.split("}")[0] and tag.startswith("{"):
+            tag_name = tag.split("}")[-1]
+            name = element.get("name")
+            found.append(f"<xacro:{tag_name}" + (f" name={name!r}>" if name else ">"))
+            continue
+        for key, value in element.attrib.items():
+            if "${" in value or "$(" in value:
+                tag_name = tag.split("}")[-1]
+                found.append(f"<{tag_name} {key.split('}')[-1]}={value!r}>")
+    if found:
+        raise UnexpandedXacro(source, list(dict.fromkeys(found)))
+    return root
+
+
+# -- materials --------------------------------------------------------------------------------
+def _material_key(element: ET.Element) -> tuple:
+    color = element.find("color")
+    rgba = None
+    if color is not None and color.get("rgba") is not None:
+        try:
+            rgba = tuple(float(x) for x in color.get("rgba").split())
+        except ValueError:
+            rgba = color.get("rgba")
+    texture = element.find("texture")
+    return (rgba, None if texture is None else texture.get("filename"))
+
+
+def deduplicate_materials(root: ET.Element, source: str) -> str | None:
+    """The URDF text without repeated identical top-level ``<material>`` definitions, or None
+    when there is none to drop (the file is then used as it is).
+
+    Raises:
+        ModelError: one material name defined twice with different colours or textures.
+    """
+    seen: dict[str, tuple] = {}
+    drop = []
+    for element in root.findall("material"):
+        name = element.get("name")
+        key = _material_key(element)
+        if name in seen:
+            if seen[name] != key:
+                raise ModelError(
+                    source,
+                    f"material {name!r} is defined twice at the top level with different "
+                    f"colours or textures ({seen[name]} and {key}); expected one definition "
+                    "per name",
+                )
+            drop.append(element)
+        else:
+            seen[name] = key
+    if not drop:
+        return None
+    for element in drop:
+        root.remove(element)
+    return ET.tostring(root, encoding="unicode")
+
+
+# -- package:// lookup ------------------------------------------------------------------------
+def ros_package_path() -> list[str]:
+    """The directories of ``ROS_PACKAGE_PATH`` (``os.pathsep``-separated), as given."""
+    value = os.environ.get("ROS_PACKAGE_PATH", "")
+    return [d for d in value.split(os.pathsep) if d.strip()]
+
+
+def _find_package(root: pathlib.Path, name: str, depth: int = 3) -> pathlib.Path | None:
+    """The directory that holds package ``name`` below ``root`` (``root/.../name``), or None."""
+    if root.name == name:
+        return root.parent
+    if (root / name).is_dir():
+        return root
+    if depth == 0:
+        return None
+    try:
+        subdirs = sorted(p for p in root.iterdir() if p.is_dir() and not p.name.startswith("."))
+    except OSError:
+        return None
+    for sub in subdirs:
+        found = _find_package(sub, name, depth - 1)
+        if found is not None:
+            return found
+    return None
+
+
+def search_dirs(user_dirs, names: set[str]) -> list[str]:
+    """The directories, in order, in which ``package://NAME`` resolves to ``DIR/NAME``: for
+    each of ``user_dirs`` then ``ROS_PACKAGE_PATH``, the directory itself (when it holds the
+    package, or is it) or a folder a few levels below it that holds it."""
+    out: list[str] = []
+    for d in [*(user_dirs or ()), *ros_package_path()]:
+        base = pathlib.Path(d).expanduser()
+        if not base.is_dir():
+            continue
+        hits = [_find_package(base, name) for name in sorted(names)]
+        for hit in [base, *(h for h in hits if h is not None)]:
+            if str(hit) not in out:
+                out.append(str(hit))
+    return out
+
+
+def check_package_dirs(dirs, source: str) -> list[str]:
+    """The user's ``package_dirs`` as absolute paths; each must be an existing directory.
+
+    Raises:
+        ConfigError: naming ``robot.package_dirs`` (not a list, or a directory that does not
+            exist).
+    """
+    if dirs is None:
+        return []
+    if isinstance(dirs, (str, os.PathLike)) or not isinstance(dirs, (list, tuple)):
+        raise ConfigError("robot.package_dirs", "a list of directories", dirs, source)
+    out = []
+    for i, d in enumerate(dirs):
+        p = pathlib.Path(str(d)).expanduser()
+        if not p.is_dir():
+            raise ConfigError(f"robot.package_dirs[{i}]", "an existing directory", str(d), source)
+        out.append(str(p.resolve()))
+    return out
+
+
+# -- meshes -----------------------------------------------------------------------------------
+def mesh_file(filename: str, urdf_file: pathlib.Path, package_dirs: list[str]):
+    """``(path, "")`` of the file a URDF mesh name points to, or ``(None, where searched)``."""
+    if filename.startswith("package://"):
+        rest = filename[len("package://") :]
+        package, _, sub = rest.partition("/")
+        candidates = [pathlib.Path(d) / package / sub for d in package_dirs]
+        where = f"package {package!r} searched in {package_dirs}"
+    else:
+        text = filename[len("file://") :] if filename.startswith("file://") else filename
+        path = pathlib.Path(text)
+        candidates = [path if path.is_absolute() else urdf_file.parent / path]
+        where = f"looked for {candidates[0]}"
+    for c in candidates:
+        if c.is_file():
+            return c, ""
+    return None, where
+
+
+def missing_meshes(urdf, urdf_file: pathlib.Path, package_dirs: list[str]) -> list[tuple]:
+    """``(link, kind, filename, where searched)`` of every mesh that does not resolve."""
+    out = []
+    for link in urdf.robot.links:
+        for kind, group in (("visual", link.visuals), ("collision", link.collisions)):
+            for element in group:
+                mesh = getattr(element.geometry, "mesh", None)
+                if mesh is None or mesh.filename is None:
+                    continue
+                found, where = mesh_file(str(mesh.filename), urdf_file, package_dirs)
+                if found is None:
+                    out.append((link.name, kind, str(mesh.filename), where))
+    return out
+
+
+def warn_missing_meshes(missing: list[tuple], source: str, package_dirs: list[str]) -> None:
+    """One :class:`MeshWarning` line naming each link and mesh file that does not resolve."""
+    if not missing:
+        return
+    per_link: dict[str, list[str]] = {}
+    for link, _kind, filename, _where in missing:
+        files = per_link.setdefault(link, [])
+        if filename not in files:
+            files.append(filename)
+    listed = "; ".join(f"link {link!r}: {', '.join(files)}" for link, files in per_link.items())
+    packages = sorted({f.split("/")[2] for *_x, f, _w in missing if f.startswith("package://")})
+    hint = (
+        f" (package {', '.join(map(repr, packages))} not found in {package_dirs}; give "
+        "robot.package_dirs / --package-dir or set ROS_PACKAGE_PATH)"
+        if packages
+        else ""
+    )
+    warnings.warn(
+        f"{source}: {len(per_link)} link(s) have meshes that do not resolve{hint}; planning, "
+        f"inspect and plots go on without them, the animation draws them from their collision "
+        f"geometry or as markers -- {listed}",
+        MeshWarning,
+        stacklevel=3,
+    )
+
+
+def mesh_radius(path: pathlib.Path, origin: np.ndarray, scale, axis: np.ndarray) -> float:
+    """Radius [m] of a wheel mesh: half its largest bounding-box extent across ``axis``.
+
+    ``origin`` (4x4) places the mesh in the joint's frame, ``scale`` is the URDF's mesh scale.
+    """
+    import trimesh
+
+    mesh = trimesh.load(str(path), force="mesh")
+    v = np.asarray(mesh.vertices, dtype=float) * np.asarray(
+        scale if scale is not None else 1.0, dtype=float
+    )
+    v = v @ origin[:3, :3].T + origin[:3, 3]
+    a = axis / np.linalg.norm(axis)
+    helper = np.eye(3)[int(np.argmin(np.abs(a)))]
+    e1 = np.cross(a, helper)
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(a, e1)
+    extents = [float(np.ptp(v @ e)) for e in (e1, e2)]
+    return 0.5 * max(extents)
+
+
+# -- the viewer's substitutes ----------------------------------------------------------------
+def viewer_xml(text: str, missing: list[tuple]) -> tuple[str, dict[str, str]]:
+    """The URDF text with each unresolved visual mesh replaced by the link's first collision
+    shape that is not a missing mesh, or by a small sphere marker.
+
+    Returns:
+        ``(xml, substitutes)``, ``substitutes`` mapping link -> ``"collision geometry"`` or
+        ``"marker"``.
+    """
+    root = ET.fromstring(text)
+    lost = {(link, filename) for link, kind, filename, _ in missing}
+    subs: dict[str, str] = {}
+    for link in root.findall("link"):
+        name = link.get("name")
+        replacement = None
+        for col in link.findall("collision"):
+            geom = col.find("geometry")
+            if geom is None or len(geom) == 0:
+                continue
+            shape = geom[0]
+            if shape.tag == "mesh" and (name, shape.get("filename")) in lost:
+                continue
+            replacement = col
+            break
+        for vis in link.findall("visual"):
+            geom = vis.find("geometry")
+            mesh = geom.find("mesh") if geom is not None else None
+            if mesh is None or (name, mesh.get("filename")) not in lost:
+                continue
+            link.remove(vis)
+            new = ET.SubElement(link, "visual")
+            if replacement is not None:
+                if replacement.find("origin") is not None:
+                    new.append(replacement.find("origin"))
+                new.append(replacement.find("geometry"))
+                subs[name] = "collision geometry"
+            else:
+                if vis.find("origin") is not None:
+                    new.append(vis.find("origin"))
+                g = ET.SubElement(new, "geometry")
+                ET.SubElement(g, "sphere", radius=str(MARKER_RADIUS))
+                subs.setdefault(name, "marker")
+            if vis.find("material") is not None:
+                new.append(vis.find("material"))
+    return ET.tostring(root, encoding="unicode"), subs
