@@ -105,13 +105,107 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--port", type=int, default=7000, help="port (default 7000; 0: any free)")
 
     i = add("inspect", "show what the constraint layer derived from a URDF")
-    i.add_argument("urdf", help="the URDF file")
+    i.add_argument("urdf", help="the URDF file, or erd:SUBPATH in example-robot-data")
     i.add_argument("--system", required=True, help="system kind, e.g. differential_drive")
     i.add_argument("--q0", type=float, nargs="+", help="state at which G and F are shown")
-    i.add_argument("--frame", help="output frame (manipulator, mobile_manipulator)")
-    i.add_argument("--joints", nargs="+", help="arm joints (mobile_manipulator)")
     i.add_argument("--json", action="store_true", help="print JSON instead of text")
+    _add_robot_flags(i)
     return p
+
+
+# -- the robot: options of inspect (SPEC sec. 6), one flag per YAML robot: key -----------------
+#: YAML robot key -> inspect flag, for messages
+_ROBOT_FLAGS = {
+    "system": "--system",
+    "frame": "--frame",
+    "joints": "--joints",
+    "fixed": "--fixed",
+    "wheels": "--wheels",
+    "heading": "--heading",
+    "wheel_radius": "--wheel-radius",
+    "package_dirs": "--package-dir",
+}
+
+
+def _add_robot_flags(i: argparse.ArgumentParser) -> None:
+    g = i.add_argument_group("robot options (the YAML robot: keys)")
+    g.add_argument("--frame", help="output frame (manipulator, mobile_manipulator)")
+    g.add_argument("--joints", nargs="+", metavar="JOINT", help="arm joints that move")
+    g.add_argument(
+        "--fixed", nargs="+", metavar="JOINT=VALUE", help="values of joints held still [rad, m]"
+    )
+    g.add_argument(
+        "--wheels", nargs=2, metavar=("LEFT", "RIGHT"), help="the driven pair's joints"
+    )
+    g.add_argument("--heading", action="store_true", help="output also the base heading")
+    g.add_argument(
+        "--wheel-radius", type=float, metavar="R", help="radius [m] of mesh-only wheels"
+    )
+    g.add_argument(
+        "--package-dir",
+        action="append",
+        metavar="DIR",
+        help="where package://NAME/... is looked up (repeatable; also ROS_PACKAGE_PATH)",
+    )
+
+
+def _robot_options(args) -> dict:
+    """The load_system options given as inspect flags."""
+    from .config.yaml_io import Checker
+
+    opts: dict = {}
+    if args.frame:
+        opts["frame"] = args.frame
+    if args.joints:
+        opts["joints"] = args.joints
+    if args.fixed:
+        fixed = {}
+        for item in args.fixed:
+            name, sep, value = item.partition("=")
+            if not sep or not name:
+                raise NhplanError(f"--fixed: expected JOINT=VALUE, found {item!r}")
+            fixed[name] = Checker(None).number(value, f"--fixed {name}")
+        opts["fixed"] = fixed
+    if args.wheels:
+        opts["wheels"] = list(args.wheels)
+    if args.heading:
+        opts["heading"] = True
+    if args.wheel_radius is not None:
+        opts["wheel_radius"] = args.wheel_radius
+    if args.package_dir:
+        opts["package_dirs"] = list(args.package_dir)
+    return opts
+
+
+def _as_flag(exc):
+    """A ConfigError on a ``robot.KEY`` path, re-worded with the inspect flag."""
+    from .exceptions import ConfigError
+
+    if not isinstance(exc, ConfigError) or not exc.path.startswith("robot."):
+        return exc
+    key = exc.path[len("robot.") :]
+    head = key.split(".")[0].split("[")[0]
+    if head not in _ROBOT_FLAGS:
+        return exc
+    return ConfigError(_ROBOT_FLAGS[head] + key[len(head) :], exc.expected, exc.found, exc.source)
+
+
+def _warnings_as_lines(rep) -> None:
+    """nhplan's warnings (a mesh that does not resolve, ...) as one line each on stderr."""
+    import warnings
+
+    from .exceptions import NhplanWarning
+
+    previous = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, NhplanWarning):
+            text = " ".join(str(message).split())
+            print(f"nhplan: warning: {text}", file=sys.stderr, flush=True)
+        else:
+            previous(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = show
 
 
 # ---------------------------------------------------------------------------------------------
@@ -208,14 +302,13 @@ def _cmd_inspect(args, rep: _Reporter) -> int:
     from .systems import load_system
     from .systems.inspect import inspect_json, inspect_text
 
-    opts = {}
-    if args.frame:
-        opts["frame"] = args.frame
-    if args.joints:
-        opts["joints"] = args.joints
-    if not Path(args.urdf).is_file():
-        raise NhplanError(f"{args.urdf}: expected an existing URDF file, found none")
-    system = load_system(args.urdf, kind=args.system, **opts)
+    from .exceptions import ConfigError
+
+    opts = _robot_options(args)
+    try:
+        system = load_system(args.urdf, kind=args.system, **opts)
+    except ConfigError as exc:
+        raise _as_flag(exc) from None
     q0 = None
     if args.q0 is not None:
         q0 = np.asarray(args.q0, dtype=float)
@@ -244,6 +337,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     rep = _Reporter(getattr(args, "quiet", False))
     logging.basicConfig(level=logging.WARNING, format="nhplan: %(message)s")
+    _warnings_as_lines(rep)
     old = None
     try:
         old = signal.signal(signal.SIGTERM, _raise_interrupt)

@@ -21,6 +21,8 @@ SHORT = {
     "tiago_reach": {"steps": 40},
     "car_parallel_park": {"steps": 60, "task.max_iterations": 20},
     "tiago_immobilization": {"steps": 40, "task.theta_end": 0.2},
+    "turtlebot3_plan": {"steps": 50},
+    "mit_racecar_plan": {"steps": 50},
 }
 
 

@@ -29,6 +29,9 @@ Schema (keys marked * are nhplan extensions where SPEC is silent)::
       wheels: [left, right]        # differential_drive, mobile_manipulator: the driven pair
                                    # when the URDF has several
       heading: bool                # mobile_manipulator: output also the base heading
+      wheel_radius: number > 0     # kinds with wheels: radius [m] of mesh-only wheels
+      package_dirs: [PATH, ...]    # where package://NAME/... is looked up first (relative to
+                                   # the YAML file); then ROS_PACKAGE_PATH (SPEC sec. 6)
     q0: [number] * n               # numbers may also be written "pi/2", "-pi", "2*pi/3", "1e-4"
     horizon: number > 0            # T [s]; not for a holonomic immobilization
     basis: {kind: trigonometric, harmonics: int >= 0}     # default harmonics 3
@@ -76,6 +79,7 @@ TASK_KINDS = ("plan", "immobilize")
 BASIS_KINDS = ("trigonometric",)
 
 ROBOT_KEYS = {"urdf", "system", "frame", "joints", "fixed", "wheels", "heading"}
+ROBOT_KEYS |= {"wheel_radius", "package_dirs"}  # published URDFs (SPEC sec. 6)
 RUN_KEYS = {"name", "robot", "q0", "horizon", "basis", "lambda0", "steps", "task", "output"}
 BASIS_KEYS = {"kind", "harmonics"}
 OUTPUT_KEYS = {"animation", "plots"}
@@ -116,6 +120,8 @@ class RobotConfig:
     wheels: tuple[str, str] | None = None
     heading: bool | None = None
     urdf_spec: str = ""  # as written in the file (e.g. "erd:..."), for the resolved config
+    wheel_radius: float | None = None
+    package_dirs: tuple[str, ...] | None = None  # absolute
 
     def options(self) -> dict:
         """Keyword options for :func:`nhplan.load_system` (the YAML robot keys)."""
@@ -130,6 +136,10 @@ class RobotConfig:
             opts["wheels"] = list(self.wheels)
         if self.heading is not None:
             opts["heading"] = self.heading
+        if self.wheel_radius is not None:
+            opts["wheel_radius"] = self.wheel_radius
+        if self.package_dirs is not None:
+            opts["package_dirs"] = list(self.package_dirs)
         return opts
 
 
@@ -324,7 +334,27 @@ def parse_run(
             raise c.fail("robot.wheels", "a list of two joint names [left, right]", w)
         wheels = tuple(c.string(v, f"robot.wheels[{i}]") for i, v in enumerate(w))
     heading = c.boolean(robot_d["heading"], "robot.heading") if "heading" in robot_d else None
-    robot = RobotConfig(urdf, system, frame, joints, fixed, wheels, heading, urdf_spec=urdf_spec)
+    wheel_radius = package_dirs = None
+    if "wheel_radius" in robot_d:
+        wheel_radius = c.number(robot_d["wheel_radius"], "robot.wheel_radius")
+        if not wheel_radius > 0:
+            raise c.fail("robot.wheel_radius", "a radius > 0 [m]", robot_d["wheel_radius"])
+    if "package_dirs" in robot_d:
+        dirs = robot_d["package_dirs"]
+        if not isinstance(dirs, list):
+            raise c.fail("robot.package_dirs", "a list of directories", dirs)
+        resolved_dirs = []
+        for i, d in enumerate(dirs):
+            p = Path(c.string(d, f"robot.package_dirs[{i}]")).expanduser()
+            p = (p if p.is_absolute() else base_dir / p).resolve()
+            if not p.is_dir():
+                raise c.fail(f"robot.package_dirs[{i}]", "an existing directory", str(p))
+            resolved_dirs.append(str(p))
+        package_dirs = tuple(resolved_dirs)
+    robot = RobotConfig(
+        urdf, system, frame, joints, fixed, wheels, heading, urdf_spec=urdf_spec,
+        wheel_radius=wheel_radius, package_dirs=package_dirs,
+    )  # fmt: skip
 
     if "q0" not in data:
         raise c.fail("q0", "a list of numbers (the initial state)", "nothing")

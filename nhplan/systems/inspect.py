@@ -92,6 +92,8 @@ def inspect_text(system: System, q0=None) -> str:
     if "inertia_about_centre" in info:
         lines.append("  inertia about the centre [kg m^2]:")
         lines.append(_fmt_matrix(info["inertia_about_centre"]))
+    if info.get("skid_steer"):
+        lines.append("  skid steer: the wheels on each side turn together (all in F)")
     for key in ("frame", "joints", "planar", "root_link", "mass_matrix_constant"):
         if key in info:
             value = ", ".join(info[key]) if isinstance(info[key], list) else info[key]

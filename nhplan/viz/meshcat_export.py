@@ -98,6 +98,27 @@ def _ball_radius(visual_model) -> float | None:
     return None
 
 
+def _visual_model(robot):
+    """Pinocchio's visual model and ``{link: substitute}`` for links whose meshes do not
+    resolve (SPEC sec. 6): those are drawn from their collision geometry or as a small marker
+    (:func:`nhplan.urdf_source.viewer_xml`), and a log line says so."""
+    if not getattr(robot, "missing_meshes", None):
+        return robot.visual_model, {}
+    import pinocchio as pin
+
+    from ..urdf_source import viewer_xml
+
+    text = robot.xml if robot.xml is not None else Path(robot.path).read_text()
+    xml, substituted = viewer_xml(text, robot.missing_meshes)
+    vmodel = pin.buildGeomFromUrdfString(
+        robot.model, xml, pin.GeometryType.VISUAL, package_dirs=robot.package_dirs
+    )
+    if substituted:
+        listed = ", ".join(f"{link!r} ({how})" for link, how in substituted.items())
+        log.warning("animation: meshes not found, drawn instead: %s", listed)
+    return vmodel, substituted
+
+
 def build_commands(system, motions: list[Motion]) -> tuple[list[dict], dict]:
     """Build the meshcat commands (lowered dicts) and the page metadata for ``motions``.
 
@@ -117,7 +138,8 @@ def build_commands(system, motions: list[Motion]) -> tuple[list[dict], dict]:
     from pinocchio.visualize import MeshcatVisualizer
 
     robot = system.robot
-    model, vmodel = robot.model, robot.visual_model
+    model = robot.model
+    vmodel, substituted = _visual_model(robot)
     data = model.createData()
     gdata = pin.GeometryData(vmodel)
     vis, window = _viewer()
@@ -128,6 +150,8 @@ def build_commands(system, motions: list[Motion]) -> tuple[list[dict], dict]:
 
     anim = Animation(default_framerate=1)
     meta: dict = {"labels": [], "nodes": {}, "duration": 0.0, "kind": kind, "mobile": mobile}
+    if substituted:
+        meta["substituted"] = substituted
     all_points = []
     for k, motion in enumerate(motions):
         label = motion.label
