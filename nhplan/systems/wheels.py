@@ -136,9 +136,12 @@ def wheel_radius(
         except Exception as exc:  # noqa: BLE001 -- trimesh raises many kinds on odd files
             reasons.append(f"its mesh {str(mesh.filename)!r} cannot be read ({exc})")
     if missing:
+        files = list(dict.fromkeys(missing))
+        which = "mesh" if len(files) == 1 else "meshes"
+        verb = "does" if len(files) == 1 else "do"
         reasons.append(
-            f"link {link.name!r} has no cylinder or sphere and its mesh "
-            f"{', '.join(map(repr, dict.fromkeys(missing)))} does not resolve: give the radius "
+            f"link {link.name!r} has no cylinder or sphere and its {which} "
+            f"{', '.join(map(repr, files))} {verb} not resolve: give the radius "
             "with robot.wheel_radius (--wheel-radius for inspect) or the mesh's package with "
             "robot.package_dirs (--package-dir)"
         )
