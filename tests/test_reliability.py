@@ -329,7 +329,7 @@ def test_yaml_path_is_a_directory(tmp_path, capsys):
     [
         (["--system", "differential_drive", "--q0", "0", "0"], "--q0"),
         (["--system", "differential_drive", "--q0", "0", "nan", "0"], "--q0"),
-        (["--system", "rolling_ball", "--frame", "ee"], "robot.frame"),
+        (["--system", "rolling_ball", "--frame", "ee"], "--frame: expected an option"),
         (["--system", "manipulator"], "frame"),
         (["--system", "hovercraft"], "hovercraft"),
     ],
