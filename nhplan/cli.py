@@ -134,13 +134,9 @@ def _add_robot_flags(i: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--fixed", nargs="+", metavar="JOINT=VALUE", help="values of joints held still [rad, m]"
     )
-    g.add_argument(
-        "--wheels", nargs=2, metavar=("LEFT", "RIGHT"), help="the driven pair's joints"
-    )
+    g.add_argument("--wheels", nargs=2, metavar=("LEFT", "RIGHT"), help="the driven pair's joints")
     g.add_argument("--heading", action="store_true", help="output also the base heading")
-    g.add_argument(
-        "--wheel-radius", type=float, metavar="R", help="radius [m] of mesh-only wheels"
-    )
+    g.add_argument("--wheel-radius", type=float, metavar="R", help="radius [m] of mesh-only wheels")
     g.add_argument(
         "--package-dir",
         action="append",
@@ -299,10 +295,9 @@ def _cmd_view(args, rep: _Reporter) -> int:
 def _cmd_inspect(args, rep: _Reporter) -> int:
     import numpy as np
 
+    from .exceptions import ConfigError
     from .systems import load_system
     from .systems.inspect import inspect_json, inspect_text
-
-    from .exceptions import ConfigError
 
     opts = _robot_options(args)
     try:

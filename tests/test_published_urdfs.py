@@ -105,8 +105,8 @@ def test_skid_steer_ties_each_side_and_names_one_pair_on_request():
     for name, (v, w) in spins.items():
         side = 1.0 if "left" in name else -1.0
         assert v == pytest.approx(1 / husky.axle.radius) and w == pytest.approx(-side * half)
-    rear, _ = load("husky.urdf", "differential_drive", wheels=["rear_left_wheel_joint",
-                                                                "rear_right_wheel_joint"])  # fmt: skip
+    pair = ["rear_left_wheel_joint", "rear_right_wheel_joint"]
+    rear, _ = load("husky.urdf", "differential_drive", wheels=pair)
     assert not rear.axle.skid_steer
     assert [w.joint for w in rear.wheels] == ["rear_left_wheel_joint", "rear_right_wheel_joint"]
     # a car is not a skid-steer base: the refusal says so and how to pick a pair
@@ -143,10 +143,15 @@ def test_mesh_only_wheels_need_a_radius_and_the_refusal_names_every_joint():
         load("fetch.urdf", "mobile_manipulator", **opts)
     msg = str(info.value)
     for joint in ("l_wheel_joint", "r_wheel_joint"):
-        assert re.search(rf"{joint} \(link '\w+' has no cylinder or sphere and its meshes .*"
-                         r"do not resolve: give the radius with robot.wheel_radius", msg)  # fmt: skip
+        assert re.search(
+            rf"{joint} \(link '\w+' has no cylinder or sphere and its meshes .*"
+            r"do not resolve: give the radius with robot.wheel_radius",
+            msg,
+        )
     # the others it looked at: wrong parent, tilted axes (rad), prismatic
-    assert "shoulder_pan_joint (not on the base body: it moves with joint 'torso_lift_joint')" in msg
+    assert (
+        "shoulder_pan_joint (not on the base body: it moves with joint 'torso_lift_joint')" in msg
+    )
     assert "head_pan_joint (not on the base body: it moves with joint 'torso_lift_joint')" in msg
     assert "torso_lift_joint (prismatic, not a wheel)" in msg
     with pytest.raises(ConfigError, match="robot.wheel_radius"):
@@ -171,7 +176,9 @@ def test_mesh_radius_from_the_bounding_box_when_the_mesh_resolves(tmp_path, monk
         else:
             monkeypatch.setenv("ROS_PACKAGE_PATH", str(tmp_path / "ws"))
             system, _ = load("fetch.urdf", "mobile_manipulator", **opts)
-        assert [w.radius for w in system.wheels] == pytest.approx([0.0613, 0.0613], abs=1e-7)  # STL: float32
+        assert [w.radius for w in system.wheels] == pytest.approx(
+            [0.0613, 0.0613], abs=1e-7
+        )  # STL: float32
         assert any(str(pkg.parent.parent) == d for d in system.robot.package_dirs)
     with pytest.raises(ConfigError, match=r"robot.package_dirs\[0\]"):
         load("fetch.urdf", "mobile_manipulator", **opts, package_dirs=[str(tmp_path / "no")])
@@ -222,16 +229,19 @@ def _car_text(order: str) -> str:
              'iyy="0.1" izz="0.1" ixy="0" ixz="0" iyz="0"/></inertial></link>']  # fmt: skip
     for side, y in (("l", 0.12), ("r", -0.12)):
         parts.append(wheel_link(f"{side}_rear"))
-        parts.append(joint(f"{side}_rear_j", "continuous", "base", f"{side}_rear", f"0 {y} 0", "0 1 0"))
-        parts.append(wheel_link(f"{side}_front"))
-        parts.append(f'<link name="{side}_mid">{small}</link>')
+        mid, front, at = f"{side}_mid", f"{side}_front", f"0.4 {y} 0"
+        parts.append(
+            joint(f"{side}_rear_j", "continuous", "base", f"{side}_rear", f"0 {y} 0", "0 1 0")
+        )
+        parts.append(wheel_link(front))
+        parts.append(f'<link name="{mid}">{small}</link>')
         if order == "steer_spin":
-            parts.append(joint(f"{side}_steer", "revolute", "base", f"{side}_mid", f"0.4 {y} 0", "0 0 1"))
-            parts.append(joint(f"{side}_spin", "continuous", f"{side}_mid", f"{side}_front", "0 0 0", "0 1 0"))
+            parts.append(joint(f"{side}_steer", "revolute", "base", mid, at, "0 0 1"))
+            parts.append(joint(f"{side}_spin", "continuous", mid, front, "0 0 0", "0 1 0"))
         else:
-            parts.append(joint(f"{side}_spin", "continuous", "base", f"{side}_mid", f"0.4 {y} 0", "0 1 0"))
-            parts.append(joint(f"{side}_steer", "revolute", f"{side}_mid", f"{side}_front", "0 0 0", "0 0 1"))
-    return "\n".join(parts) + "</robot>"  # fmt: skip
+            parts.append(joint(f"{side}_spin", "continuous", "base", mid, at, "0 1 0"))
+            parts.append(joint(f"{side}_steer", "revolute", mid, front, "0 0 0", "0 0 1"))
+    return "\n".join(parts) + "</robot>"
 
 
 def test_car_chains_steer_then_spin_and_spin_then_steer(tmp_path):
@@ -299,8 +309,9 @@ def test_inspect_takes_the_robot_options(capsys, tmp_path):
     assert code == 0 and "skid steer" in out and out.count("wheel left") == 2
     assert len(err.strip().splitlines()) == 1 and err.startswith("nhplan: warning:")
     assert "link 'front_left_wheel': package://husky_description/meshes/wheel.mtl" in err
-    code, out, _ = _inspect([DATA / "husky.urdf", "--system", "differential_drive", "--json",
-                             "--wheels", "rear_left_wheel_joint", "rear_right_wheel_joint"], capsys)  # fmt: skip
+    pair = ["rear_left_wheel_joint", "rear_right_wheel_joint"]
+    husky = [DATA / "husky.urdf", "--system", "differential_drive", "--json", "--wheels", *pair]
+    code, out, _ = _inspect(husky, capsys)
     info = yaml.safe_load(out)
     assert code == 0 and [w["joint"] for w in info["wheels"]] == [
         "rear_left_wheel_joint", "rear_right_wheel_joint"]  # fmt: skip
@@ -327,8 +338,10 @@ def test_inspect_takes_the_robot_options(capsys, tmp_path):
         (["--system", "differential_drive", "--wheel-radius", "-1"], "--wheel-radius: expected"),
         (["--system", "differential_drive", "--wheels", "a", "b"], "'a' is not a wheel joint"),
         (["--system", "differential_drive", "--package-dir", "/no/such"], "--package-dir[0]"),
-        (["--system", "mobile_manipulator", "--frame", "base_link", "--fixed", "x"],
-         "--fixed: expected JOINT=VALUE"),
+        (
+            ["--system", "mobile_manipulator", "--frame", "base_link", "--fixed", "x"],
+            "--fixed: expected JOINT=VALUE",
+        ),
         (["--system", "differential_drive", "--frame", "base_link"], "--frame: expected an option"),
     ],
 )

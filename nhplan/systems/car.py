@@ -7,8 +7,8 @@ the steering axis -- or, as some files chain them, a spin joint on the base carr
 vertical steering joint whose link is the wheel. (In that order the spin axis does not turn
 with the steering in Pinocchio; the wheels' spin enters ``F`` about that axis, exact at
 ``delta = 0`` and for wheels whose inertia is the same about every diameter.) Angles within
-``AXIS_TOL`` count as vertical/horizontal. The wheelbase ``L`` (rear axle to the steering axes) and the radii are read
-from the file.
+``AXIS_TOL`` count as vertical/horizontal. The wheelbase ``L`` (rear axle to the steering
+axes) and the radii are read from the file.
 
 State ``q = (x, y, theta, delta)``: pose of the rear-axle frame and the bicycle's steering
 angle; control ``u = (v, delta')``; output ``y = (x, y, theta)``:
@@ -155,7 +155,9 @@ class Car(System):
                     f"vertical within {AXIS_TOL:g} rad)"
                 )
         if not out:
-            listed = f"; looked at: {', '.join(looked)}" if looked else "; no other joint on the base"
+            listed = (
+                f"; looked at: {', '.join(looked)}" if looked else "; no other joint on the base"
+            )
             raise ConstraintError(
                 source,
                 "car: expected a steered front wheel (a revolute joint on the base with a "
