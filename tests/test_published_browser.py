@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import test_browser as tb  # skips this module too when Chromium or Playwright is missing
+import test_animation_browser as tb  # skips this module too when Chromium or Playwright is missing
 
 from nhplan.cli import main
 from nhplan.config import load_run
