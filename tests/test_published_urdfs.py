@@ -374,3 +374,33 @@ def test_yaml_robot_keys_for_published_urdfs(tmp_path, write_run):
     data["robot"]["wheel_radius"], data["robot"]["package_dirs"] = 0.05, ["nowhere"]
     with pytest.raises(ConfigError, match=r"robot.package_dirs\[0\]: expected an existing"):
         load_run(write_run(data))
+
+
+def test_car_refusal_names_the_joints_it_looked_at(tmp_path):
+    text = (DATA / "mit_racecar.urdf").read_text()
+    for side in ("left", "right"):  # weld the front wheels: no steering joint remains
+        for kind in ("revolute", "continuous"):
+            hinge = f'<joint name="{side}_steering_hinge_joint" type='
+            text = text.replace(f'{hinge}"{kind}">', f'{hinge}"fixed">')
+    path = tmp_path / "welded.urdf"
+    path.write_text(text)
+    with pytest.raises(ConstraintError) as info:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", MeshWarning)
+            rear = ["left_rear_wheel_joint", "right_rear_wheel_joint"]
+            nhplan.load_system(path, kind="car", wheels=rear)
+    msg = str(info.value)
+    assert "expected a steered front wheel" in msg
+    assert "hokuyo_joint (vertical, but carries no horizontal wheel joint)" in msg
+    assert "left_front_wheel_joint (horizontal, not on the rear axle" in msg
+
+
+def test_a_robot_with_package_dirs_pickles_for_batch_workers(tmp_path):
+    import pickle
+
+    system, _ = load("kobuki_standalone.urdf", "differential_drive", package_dirs=[tmp_path])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", MeshWarning)
+        robot = pickle.loads(pickle.dumps(system.robot))
+    assert robot.user_package_dirs == (str(tmp_path.resolve()),)
+    assert robot.package_dirs == system.robot.package_dirs
