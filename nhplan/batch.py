@@ -22,7 +22,9 @@ stops them on Ctrl-C / SIGTERM, writes the summary of what finished and returns.
 
 from __future__ import annotations
 
+import copy
 import csv
+import dataclasses
 import io
 import json
 import logging
@@ -106,68 +108,142 @@ def _publish(tmp: Path, final: Path) -> None:
     os.replace(tmp, final)
 
 
+class CaseTimeout(Exception):
+    """Raised between plan iterations once a case has used its time limit (cluster workers)."""
+
+
+def failure_status(exc: BaseException) -> str:
+    """``invalid`` for a refused run mapping, ``error`` for anything else a case raised."""
+    return "invalid" if type(exc).__name__ == "ConfigError" else "error"
+
+
+def run_case(
+    job: dict,
+    folder: Path,
+    robot_urdf: str | None = None,
+    time_limit: float | None = None,
+) -> list[dict]:
+    """Run one case into ``folder`` (existing, empty); never raises for a case's own failure
+    (its folder is then left empty).
+
+    Args:
+        job: ``index``, ``name``, ``overrides``, ``data`` (the merged run mapping), ``source``
+            and ``base_dir`` (where relative paths of ``data`` start); on a cluster worker also
+            ``robot_urdf`` and ``robot_urdf_spec``, the client's URDF path and spelling.
+        folder: where the run's files go.
+        robot_urdf: on a cluster worker, the local copy of the run's URDF: the run is loaded
+            from it but its files name the client's URDF, exactly as a local run writes them.
+        time_limit: stop a plan between two iterations after this many seconds (``timeout``).
+    """
+    from .config import load_system_for, parse_run
+    from .exceptions import NhplanError
+    from .run import execute_run
+
+    start = time.perf_counter()
+    progress = None
+    if time_limit is not None:
+        deadline = time.monotonic() + time_limit
+
+        def progress(inverse, iteration, error):
+            if time.monotonic() > deadline:
+                raise CaseTimeout
+
+    def failed(status: str, message: str) -> list[dict]:
+        shutil.rmtree(folder, ignore_errors=True)
+        folder.mkdir(parents=True)
+        return failure_rows(job, status, message, time.perf_counter() - start)
+
+    try:
+        if robot_urdf is None:
+            config = parse_run(job["data"], source=job["source"], base_dir=job["base_dir"])
+            system = None
+        else:
+            data = copy.deepcopy(job["data"])
+            data["robot"]["urdf"] = robot_urdf
+            local = parse_run(data, source=job["source"], base_dir=Path(robot_urdf).parent)
+            system = load_system_for(local)
+            robot = dataclasses.replace(
+                local.robot, urdf=job["robot_urdf"], urdf_spec=job["robot_urdf_spec"]
+            )
+            config = dataclasses.replace(local, robot=robot)
+        outcomes = execute_run(config, folder, progress=progress, system=system)
+    except CaseTimeout:
+        return failed("timeout", f"stopped after the case time limit {time_limit} s")
+    except NhplanError as exc:
+        return failed(failure_status(exc), " ".join(str(exc).split()))
+    except Exception as exc:  # a case that raises is recorded; the others go on
+        log.debug("case %s raised:\n%s", job["name"], traceback.format_exc())
+        return failed("error", f"{type(exc).__name__}: {exc}")
+    rows = []
+    for o in outcomes:
+        rec = o.record
+        if rec["task"] == "plan":
+            status = "converged" if rec["converged"] else "not_converged"
+            rows.append(
+                _row(
+                    job,
+                    inverse=o.inverse,
+                    status=status,
+                    converged=rec["converged"],
+                    iterations=rec["iterations"],
+                    error=rec["error"],
+                    wall_time_s=rec["wall_time_s"],
+                    message=o.reason,
+                )
+            )
+        else:
+            rows.append(
+                _row(
+                    job,
+                    inverse=o.inverse,
+                    status="done" if o.completed else "incomplete",
+                    max_drift=rec["max_drift"],
+                    wall_time_s=rec["wall_time_s"],
+                    message="" if o.completed else o.reason,
+                )
+            )
+    return rows
+
+
+def publish_case(
+    out: Path,
+    name: str,
+    rows: list[dict],
+    files: dict[str, bytes] | None = None,
+    tmp: Path | None = None,
+) -> None:
+    """Move a finished case into place as ``out/name``, atomically.
+
+    ``tmp`` is a folder under ``out/.tmp`` already holding the case's files (local workers);
+    otherwise one is made and ``files`` (relative names -> bytes, sent back by a cluster
+    worker) are written into it. ``case.json`` (``rows``) is added last.
+    """
+    if tmp is None:
+        tmp = out / TMP / f"{name}-client"
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+    if files:
+        from .bundle import unpack_files
+
+        unpack_files(files, tmp)
+    write_json(tmp / "case.json", {"rows": rows})
+    _publish(tmp, out / name)
+
+
 def run_job(job: dict) -> list[dict]:
-    """Run one case and publish its folder; never raises for a case's own failure.
+    """Run one case and publish its folder (local processes); never raises for a case's own
+    failure.
 
     ``job`` holds ``index``, ``name``, ``overrides``, ``data`` (the merged run mapping),
     ``base_dir``, ``source`` and ``out_dir``.
     """
-    from .config import parse_run
-    from .exceptions import NhplanError
-    from .run import execute_run
-
     out = Path(job["out_dir"])
     tmp = out / TMP / f"{job['name']}-{os.getpid()}"
     if tmp.exists():
         shutil.rmtree(tmp)
     tmp.mkdir(parents=True)
-    start = time.perf_counter()
-    try:
-        config = parse_run(job["data"], source=job["source"], base_dir=job["base_dir"])
-        outcomes = execute_run(config, tmp)
-    except NhplanError as exc:
-        status = "invalid" if type(exc).__name__ == "ConfigError" else "error"
-        rows = failure_rows(job, status, " ".join(str(exc).split()), time.perf_counter() - start)
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
-    except Exception as exc:  # a case that raises is recorded; the others go on
-        log.debug("case %s raised:\n%s", job["name"], traceback.format_exc())
-        rows = failure_rows(
-            job, "error", f"{type(exc).__name__}: {exc}", time.perf_counter() - start
-        )
-        shutil.rmtree(tmp, ignore_errors=True)
-        tmp.mkdir(parents=True)
-    else:
-        rows = []
-        for o in outcomes:
-            rec = o.record
-            if rec["task"] == "plan":
-                status = "converged" if rec["converged"] else "not_converged"
-                rows.append(
-                    _row(
-                        job,
-                        inverse=o.inverse,
-                        status=status,
-                        converged=rec["converged"],
-                        iterations=rec["iterations"],
-                        error=rec["error"],
-                        wall_time_s=rec["wall_time_s"],
-                        message=o.reason,
-                    )
-                )
-            else:
-                rows.append(
-                    _row(
-                        job,
-                        inverse=o.inverse,
-                        status="done" if o.completed else "incomplete",
-                        max_drift=rec["max_drift"],
-                        wall_time_s=rec["wall_time_s"],
-                        message="" if o.completed else o.reason,
-                    )
-                )
-    write_json(tmp / "case.json", {"rows": rows})
-    _publish(tmp, out / job["name"])
+    rows = run_case(job, tmp)
+    publish_case(out, job["name"], rows, tmp=tmp)
     return rows
 
 
@@ -276,56 +352,44 @@ def _run_local(jobs, workers, on_rows, case_time_limit, stop_flag) -> bool:
 def _record_failure(job: dict, status: str, message: str) -> list[dict]:
     """Write the case folder of a case whose worker died or was killed."""
     rows = failure_rows(job, status, message)
-    out = Path(job["out_dir"])
-    tmp = out / TMP / f"{job['name']}-parent"
-    shutil.rmtree(tmp, ignore_errors=True)
-    tmp.mkdir(parents=True)
-    write_json(tmp / "case.json", {"rows": rows})
-    _publish(tmp, out / job["name"])
+    publish_case(Path(job["out_dir"]), job["name"], rows)
     return rows
 
 
-def _run_dask(jobs, scheduler, on_rows, stop_flag) -> bool:
-    try:
-        from dask.distributed import Client, as_completed
-    except ImportError as exc:
-        from .exceptions import NhplanError
+# ---------------------------------------------------------------------------------------------
+class ProgressLine:
+    """One live line on stderr for a batch: cases done of total, failed, rate and ETA."""
 
-        raise NhplanError(
-            "--scheduler: expected dask.distributed to be installed (pip install 'nhplan[dask]')"
-        ) from exc
-    from .exceptions import NhplanError
+    def __init__(self, name: str, total: int, done: int, stream=None):
+        import sys
 
-    try:
-        client = Client(scheduler, timeout=10) if isinstance(scheduler, str) else Client(scheduler)
-    except (OSError, TimeoutError) as exc:
-        raise NhplanError(f"--scheduler: cannot connect to {scheduler!r} ({exc})") from None
-    interrupted = False
-    try:
-        futures = {}
-        for job in jobs:
-            fut = client.submit(
-                run_job, job, key=f"nhplan-{job['name']}-{time.time_ns()}", pure=False
-            )
-            futures[fut] = job
-        try:
-            for fut in as_completed(futures):
-                job = futures[fut]
-                try:
-                    rows = fut.result()
-                except Exception as exc:  # KilledWorker and friends
-                    rows = _record_failure(job, "crashed", f"{type(exc).__name__}: {exc}")
-                on_rows(job, rows)
-                if stop_flag():
-                    interrupted = True
-                    break
-        except KeyboardInterrupt:
-            interrupted = True
-        if interrupted:
-            client.cancel(list(futures))
-    finally:
-        client.close()
-    return interrupted
+        from tqdm import tqdm
+
+        self.stream = stream or sys.stderr
+        self.failed = 0
+        self.bar = tqdm(
+            total=total,
+            initial=done,
+            desc=name,
+            unit="case",
+            file=self.stream,
+            dynamic_ncols=True,
+            smoothing=0.1,
+            bar_format="{desc}: {n_fmt}/{total_fmt} done, {postfix} | {rate_fmt} | ETA {remaining}",
+            postfix="0 failed",
+        )
+
+    def advance(self, ok: bool) -> None:
+        if not ok:
+            self.failed += 1
+            self.bar.set_postfix_str(f"{self.failed} failed", refresh=False)
+        self.bar.update(1)
+
+    def write(self, line: str) -> None:
+        self.bar.write(line, file=self.stream)
+
+    def close(self) -> None:
+        self.bar.close()
 
 
 # ---------------------------------------------------------------------------------------------
@@ -362,6 +426,7 @@ def run_batch(
     force: bool = False,
     progress: Callable[[str], None] | None = None,
     case_time_limit: float | None = None,
+    progress_line: bool = False,
 ) -> Summary:
     """Run every case of ``batch`` under ``out_dir`` and write the summary.
 
@@ -371,16 +436,25 @@ def run_batch(
         workers: local processes (default ``os.cpu_count()``); ignored with ``scheduler``.
         scheduler: a Dask scheduler address (``"tcp://host:8786"``) or a ``Cluster`` object.
         force: rerun cases already done.
-        progress: ``progress(line)`` for human-readable progress.
-        case_time_limit: local processes only -- kill a case after this many seconds.
+        progress: ``progress(line)`` for human-readable progress (a line per case).
+        case_time_limit: stop a case after this many seconds (``timeout``): local processes
+            are killed; on a cluster a plan stops between two iterations, and a case that does
+            not stop is abandoned and its worker restarted.
+        progress_line: instead of a line per finished case, one live line on stderr (done,
+            failed, total, rate, ETA; ``tqdm``), with the failed cases printed above it.
 
     Returns:
         The :class:`Summary` (also written as ``summary.csv`` / ``summary.json``).
+
+    Raises:
+        SchedulerLost: the Dask scheduler went away (an :class:`~nhplan.NhplanError`); the
+            summary of what finished is written first.
     """
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     shutil.rmtree(out / TMP, ignore_errors=True)  # leftovers of an interrupted batch
     say = progress or (lambda line: None)
+    bar = None
 
     jobs = []
     skipped = 0
@@ -401,6 +475,9 @@ def run_batch(
             }
         )
     total = len(batch.cases)
+    if progress_line and jobs:
+        bar = ProgressLine(batch.name, total, skipped)
+        say = bar.write
     if skipped:
         say(f"{skipped} of {total} cases already done (use --force to rerun them)")
 
@@ -422,13 +499,25 @@ def run_batch(
         r = rows[0]
         extra = f" error {r['error']:.2e}" if isinstance(r.get("error"), float) else ""
         msg = f" ({r['message']})" if r.get("status") not in DONE_STATUSES else ""
-        say(f"[{done['n']}/{total}] {job['name']}: {r['status']}{extra}{msg}")
+        ok = all(row.get("status") in ("converged", "done") for row in rows)
+        if bar is None or not ok:
+            say(f"[{done['n']}/{total}] {job['name']}: {r['status']}{extra}{msg}")
+        if bar is not None:
+            bar.advance(ok)
 
     interrupted = False
+    lost = None
     try:
         if jobs:
             if scheduler is not None:
-                interrupted = _run_dask(jobs, scheduler, on_rows, lambda: stop["flag"])
+                from .cluster import SchedulerLost, run_on_cluster
+
+                try:
+                    interrupted = run_on_cluster(
+                        jobs, scheduler, out, on_rows, lambda: stop["flag"], case_time_limit
+                    )
+                except SchedulerLost as exc:
+                    lost = exc
             else:
                 n = workers or os.cpu_count() or 1
                 interrupted = _run_local(jobs, n, on_rows, case_time_limit, lambda: stop["flag"])
@@ -436,6 +525,8 @@ def run_batch(
         for sig, h in old_handlers.items():
             signal.signal(sig, h)
         shutil.rmtree(out / TMP, ignore_errors=True)
+        if bar is not None:
+            bar.close()
     interrupted = interrupted or stop["flag"]
 
     rows: list[dict] = []
@@ -451,6 +542,8 @@ def run_batch(
             ]
         rows.extend(case_rows)
     write_summary(out, rows)
+    if lost is not None:
+        raise lost
     if interrupted:
         say("interrupted: finished cases are kept; run the batch again to resume")
     return Summary(rows, interrupted)

@@ -97,7 +97,7 @@ def _parser() -> argparse.ArgumentParser:
         "--case-time-limit",
         type=float,
         default=None,
-        help="kill a case after this many seconds [s] (local processes)",
+        help="stop a case after this many seconds [s] (local processes and Dask workers)",
     )
 
     v = add("view", "serve a run's animation on 127.0.0.1 until Ctrl-C")
@@ -170,6 +170,7 @@ def _cmd_batch(args, rep: _Reporter) -> int:
         force=args.force,
         progress=rep.line,
         case_time_limit=args.case_time_limit,
+        progress_line=not args.quiet and sys.stderr.isatty(),
     )
     counts: dict[str, int] = {}
     for row in summary.rows:
