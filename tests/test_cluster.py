@@ -1,0 +1,318 @@
+"""Issue 13: batches on a real Dask cluster whose workers share no files with the client.
+
+A ``dask scheduler`` and two ``dask worker`` subprocesses on 127.0.0.1. Each worker runs in its
+own mount namespace with a private ``/tmp`` (``unshare -m``, a tmpfs over ``/tmp``), so the batch
+folder (under the client's ``/tmp``) does not exist for it; where ``unshare`` is not allowed, a
+preloaded audit hook refuses every ``open`` under the batch folder instead. The tests check that
+the workers indeed cannot read the batch file before running it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import textwrap
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import CONFIGS
+
+import nhplan
+from nhplan.batch import run_batch
+from nhplan.config import load_batch
+
+distributed = pytest.importorskip("dask.distributed")
+
+pytestmark = pytest.mark.cluster
+
+GOALS = [
+    [0.5, -1.0, "-pi/2"],
+    [1.0, 0.5, 0],
+    [1.5, 0.0, "-pi/2"],
+    [2.0, -0.5, 0],
+    [1.0, -1.0, 0],
+    [2.5, 1.0, "-pi/2"],
+]
+PLOTS = ("controls.png", "states.png", "error.png", "path.png")
+STARTUP_S = 90
+
+
+def strip(rows):
+    """Summary rows without the wall time (the only field allowed to differ between runs)."""
+    return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]
+
+
+def write_batch(folder: Path, goals: list) -> Path:
+    """The ball batch of ``configs/batch_ball_goals.yaml`` (adaptive DC) for ``goals``, with
+    its URDF copied next to it, all under ``folder`` (the client's ``/tmp``)."""
+    (folder / "urdf").mkdir(parents=True)
+    shutil.copy(CONFIGS.parent / "urdf" / "rolling_ball.urdf", folder / "urdf")
+    (folder / "configs").mkdir()
+    shutil.copy(CONFIGS / "ball_planning.yaml", folder / "configs")
+    doc = {
+        "name": "ball_goals",
+        "base": "ball_planning.yaml",
+        "common": {
+            "task.inverse": "dc",
+            "task.mode": "adaptive",
+            "task.max_iterations": 300,
+            "output.animation": False,
+        },
+        "sweep": {"task.goal": goals},
+    }
+    path = folder / "configs" / "batch.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _unshare_works() -> bool:
+    try:
+        r = subprocess.run(
+            ["unshare", "-m", "--propagation", "private", "sh", "-c", "mount -t tmpfs t /tmp"],
+            capture_output=True,
+            timeout=20,
+        )
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+    return r.returncode == 0
+
+
+DENY_PRELOAD = textwrap.dedent(
+    '''
+    """Worker preload: refuse to open anything under $NHPLAN_TEST_DENY (the client's folder)."""
+    import os, sys
+
+    _DENY = os.path.realpath(os.environ["NHPLAN_TEST_DENY"])
+
+    def _hook(event, args):
+        if event == "open" and args and isinstance(args[0], (str, bytes, os.PathLike)):
+            path = os.path.realpath(os.fsdecode(args[0]))
+            if path == _DENY or path.startswith(_DENY + os.sep):
+                raise PermissionError(f"worker may not read the client's files: {path}")
+
+    sys.addaudithook(_hook)
+    '''
+)
+
+
+def _stop(proc: subprocess.Popen) -> None:
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGTERM)
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=15)
+
+
+class Cluster:
+    """A scheduler and named workers as subprocesses; ``address`` is the scheduler's."""
+
+    def __init__(self, client_dir: Path, log_dir: Path):
+        self.client_dir = client_dir
+        self.log_dir = log_dir
+        self.isolated = _unshare_works() and not os.environ.get("NHPLAN_TEST_NO_UNSHARE")
+        self.procs: list[subprocess.Popen] = []
+        self.workers: dict[str, subprocess.Popen] = {}
+        root = str(Path(nhplan.__file__).resolve().parents[1])
+        self.env = dict(os.environ, PYTHONPATH=root, PYTHONUNBUFFERED="1")
+        self.env.pop("NHPLAN_TEST_DENY", None)
+        port = _free_port()
+        self.address = f"tcp://127.0.0.1:{port}"
+        self._spawn(
+            "scheduler",
+            [sys.executable, "-m", "dask", "scheduler", "--host", "127.0.0.1"]
+            + ["--port", str(port), "--no-dashboard"],
+            cwd=log_dir,
+        )
+
+    def _spawn(self, name, cmd, cwd, env=None) -> subprocess.Popen:
+        log = open(self.log_dir / f"{name}.log", "wb")  # noqa: SIM115 -- kept for the process
+        proc = subprocess.Popen(
+            cmd, cwd=cwd, env=env or self.env, stdout=log, stderr=subprocess.STDOUT
+        )
+        log.close()
+        self.procs.append(proc)
+        return proc
+
+    def add_worker(self, name: str) -> None:
+        worker = [sys.executable, "-m", "dask", "worker", self.address, "--name", name]
+        worker += ["--host", "127.0.0.1", "--nthreads", "1", "--no-nanny", "--no-dashboard"]
+        if self.isolated:  # a private /tmp: the client's /tmp (and the batch) is not there
+            home = f"/tmp/{name}"
+            script = (
+                f"mount -t tmpfs nhplan-{name} /tmp && mkdir -p {home} && cd {home} && "
+                f"exec {' '.join(worker)} --local-directory {home}/dask"
+            )
+            cmd = ["unshare", "-m", "--propagation", "private", "sh", "-c", script]
+            env = dict(self.env, TMPDIR="/tmp")
+            cwd = "/"
+        else:  # an audit hook refuses reads under the client's folder
+            home = Path(tempfile.mkdtemp(prefix=f"nhplan-{name}-"))
+            (home / "deny_preload.py").write_text(DENY_PRELOAD)
+            cmd = worker + ["--local-directory", str(home / "dask")]
+            cmd += ["--preload", str(home / "deny_preload.py")]
+            env = dict(self.env, TMPDIR=str(home), NHPLAN_TEST_DENY=str(self.client_dir))
+            cwd = home
+        self.workers[name] = self._spawn(name, cmd, cwd=cwd, env=env)
+
+    def client(self):
+        return distributed.Client(self.address, timeout=STARTUP_S, set_as_default=False)
+
+    def close(self) -> None:
+        for proc in reversed(self.procs):
+            _stop(proc)
+
+    def logs(self) -> str:
+        return "\n".join(
+            f"--- {p.name}\n{p.read_text(errors='replace')[-3000:]}"
+            for p in sorted(self.log_dir.glob("*.log"))
+        )
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    client_dir = tmp_path / "client"
+    client_dir.mkdir()
+    logs = Path(tempfile.mkdtemp(prefix="nhplan-cluster-logs-"))
+    c = Cluster(client_dir, logs)
+    try:
+        c.add_worker("wa")
+        c.add_worker("wb")
+        with c.client() as client:
+            client.wait_for_workers(2, timeout=STARTUP_S)
+        yield c
+    finally:
+        c.close()
+        shutil.rmtree(logs, ignore_errors=True)
+
+
+def _workers_cannot_read(cluster: Cluster, path: Path) -> None:
+    """Every worker fails to read ``path`` (which the client reads) and has its own cwd/tmp."""
+
+    def probe(p):
+        try:
+            with open(p, "rb") as f:
+                f.read(1)
+            readable = True
+        except OSError:
+            readable = False
+        return readable, os.getcwd(), tempfile.gettempdir()
+
+    assert path.read_bytes()
+    with cluster.client() as client:
+        seen = client.run(probe, str(path))
+    assert len(seen) == 2
+    for readable, cwd, tmp in seen.values():
+        assert not readable
+        assert cwd != os.getcwd() and not cwd.startswith(str(cluster.client_dir))
+        assert tmp != tempfile.gettempdir() or cluster.isolated  # same name, another /tmp
+
+
+def _check_case_folders(out: Path, rows: list[dict], plots: bool) -> None:
+    for r in rows:
+        folder = out / r["case"]
+        assert json.loads((folder / "case.json").read_text())["rows"] == [r]
+        assert (folder / "config.yaml").is_file()
+        res = json.loads((folder / "dc" / "result.json").read_text())
+        assert res["converged"] is True and res["error"] < 1e-4
+        assert res["error"] == r["error"] and res["iterations"] == r["iterations"]
+        with np.load(folder / "dc" / "trajectory.npz") as z:
+            assert z["q"].shape == (201, 5) and np.all(np.isfinite(z["q"]))
+        for png in PLOTS:
+            p = folder / "dc" / png
+            assert p.is_file() == plots
+            if plots:
+                assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_workers_without_the_client_files_run_every_case_and_send_the_files_back(cluster, tmp_path):
+    path = write_batch(cluster.client_dir, GOALS[:4])
+    _workers_cannot_read(cluster, path)
+    out = cluster.client_dir / "out"
+    summary = run_batch(load_batch(path), out, scheduler=cluster.address)
+    assert not summary.interrupted
+    assert [r["status"] for r in summary.rows] == ["converged"] * 4
+    assert json.loads((out / "summary.json").read_text())["rows"] == summary.rows
+    _check_case_folders(out, summary.rows, plots=True)
+    assert not (out / ".tmp").exists()
+    # the same numbers and files as a local run (the worker's paths appear nowhere)
+    local = run_batch(load_batch(path), tmp_path / "local", workers=1)
+    assert strip(summary.rows) == strip(local.rows)
+    for r in local.rows:
+        a, b = out / r["case"], tmp_path / "local" / r["case"]
+        assert (a / "config.yaml").read_text() == (b / "config.yaml").read_text()
+        with np.load(a / "dc" / "trajectory.npz") as za, np.load(b / "dc" / "trajectory.npz") as zb:
+            assert all(np.array_equal(za[k], zb[k]) for k in ("t", "q", "u"))
+
+
+def test_a_worker_killed_mid_batch_loses_nothing(cluster, tmp_path):
+    path = write_batch(cluster.client_dir, GOALS)
+    _workers_cannot_read(cluster, path)
+    reference = run_batch(load_batch(path), tmp_path / "reference", workers=1)
+    assert [r["status"] for r in reference.rows] == ["converged"] * len(GOALS)
+
+    out = cluster.client_dir / "out"
+    batch = subprocess.Popen(
+        [sys.executable, "-m", "nhplan.cli", "batch", str(path), "--out", str(out)]
+        + ["--scheduler", cluster.address],
+        cwd=cluster.client_dir, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    killed = False
+    try:
+        with cluster.client() as client:
+            victim = next(
+                a for a, w in client.scheduler_info()["workers"].items() if w["name"] == "wa"
+            )
+            deadline = time.monotonic() + STARTUP_S
+            while time.monotonic() < deadline and batch.poll() is None:
+                done = list(out.glob("0*/case.json"))
+                busy = client.processing(workers=[victim]).get(victim, ())
+                if done and busy:  # mid-batch, and wa holds a case
+                    os.kill(cluster.workers["wa"].pid, signal.SIGKILL)
+                    killed = True
+                    break
+                time.sleep(0.02)
+        _, err = batch.communicate(timeout=300)
+    finally:
+        if batch.poll() is None:
+            batch.kill()
+            batch.wait(timeout=15)
+    assert killed, "the batch finished before a worker could be killed\n" + cluster.logs()
+    assert cluster.workers["wa"].wait(timeout=15) == -signal.SIGKILL
+    assert batch.returncode == 0, err + cluster.logs()
+    rows = json.loads((out / "summary.json").read_text())["rows"]
+    assert strip(rows) == strip(reference.rows)
+    _check_case_folders(out, rows, plots=True)
+    assert "summary: converged 6" in err
+
+
+def test_a_case_whose_workers_died_three_times_is_crashed(cluster):
+    """The fourth start of a case finds three tries in the scheduler's metadata."""
+    from nhplan.cluster import MAX_TRIES, run_remote
+
+    job = {"index": 0, "name": "0000_x", "overrides": {}}
+    with cluster.client() as client:
+        client.register_plugin(__import__("nhplan.cluster").cluster.RobotFiles({}), name="p")
+        tried = [f"tcp://127.0.0.1:{i}" for i in range(MAX_TRIES)]
+        client.set_metadata(["topic", job["name"]], tried)
+        result = client.submit(run_remote, job, "p", "topic", None, pure=False).result(60)
+    assert result["files"] == {}
+    [row] = result["rows"]
+    assert row["status"] == "crashed" and row["converged"] is False
+    assert f"died {MAX_TRIES} times" in row["message"] and tried[-1] in row["message"]
