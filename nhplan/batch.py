@@ -537,13 +537,19 @@ def run_batch(
                 _row(
                     {"name": case.name, "index": case.index, "overrides": case.overrides},
                     status="pending",
-                    message="not run (interrupted)",
+                    message="not run (the scheduler went away)"
+                    if lost is not None
+                    else "not run (interrupted)",
                 )
             ]
         rows.extend(case_rows)
     write_summary(out, rows)
     if lost is not None:
-        raise lost
+        counts: dict[str, int] = {}
+        for row in rows:
+            counts[row["status"]] = counts.get(row["status"], 0) + 1
+        told = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+        raise type(lost)(f"{lost} (summary: {told})") from None
     if interrupted:
         say("interrupted: finished cases are kept; run the batch again to resume")
     return Summary(rows, interrupted)

@@ -316,3 +316,72 @@ def test_a_case_whose_workers_died_three_times_is_crashed(cluster):
     [row] = result["rows"]
     assert row["status"] == "crashed" and row["converged"] is False
     assert f"died {MAX_TRIES} times" in row["message"] and tried[-1] in row["message"]
+
+
+SLOW = {"task.mode": "fixed", "task.tolerance": 1e-300, "task.max_iterations": 10**7}
+
+
+def _cases_batch(folder: Path, cases: list[dict]) -> Path:
+    path = write_batch(folder, GOALS[:1])
+    doc = yaml.safe_load(path.read_text())
+    del doc["sweep"]
+    doc["cases"] = cases
+    doc["common"]["output.plots"] = False
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+def test_case_time_limit_holds_on_the_cluster(cluster):
+    cases = [{"task.goal": GOALS[0]}, {**SLOW, "task.goal": GOALS[1]}, {"task.goal": GOALS[2]}]
+    path = _cases_batch(cluster.client_dir, cases)
+    out = cluster.client_dir / "out"
+    start = time.monotonic()
+    summary = run_batch(load_batch(path), out, scheduler=cluster.address, case_time_limit=10)
+    assert time.monotonic() - start < 60
+    assert [r["status"] for r in summary.rows] == ["converged", "timeout", "converged"]
+    assert "time limit 10" in summary.rows[1]["message"]
+    assert 10 <= summary.rows[1]["wall_time_s"] < 20
+    assert os.listdir(out / summary.rows[1]["case"]) == ["case.json"]
+
+
+def test_scheduler_gone_stops_the_batch_and_keeps_finished_cases(tmp_path):
+    client_dir = tmp_path / "client"
+    client_dir.mkdir()
+    logs = Path(tempfile.mkdtemp(prefix="nhplan-cluster-logs-"))
+    c = Cluster(client_dir, logs)
+    try:
+        c.add_worker("wa")
+        with c.client() as client:
+            client.wait_for_workers(1, timeout=STARTUP_S)
+        cases = [{"task.goal": GOALS[0]}, {**SLOW, "task.goal": GOALS[1]}]
+        cases += [{"task.goal": g} for g in GOALS[2:4]]
+        path = _cases_batch(client_dir, cases)
+        out = client_dir / "out"
+        batch = subprocess.Popen(
+            [sys.executable, "-m", "nhplan.cli", "batch", str(path), "--out", str(out)]
+            + ["--scheduler", c.address],
+            cwd=client_dir, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        )  # fmt: skip
+        try:
+            deadline = time.monotonic() + STARTUP_S
+            while not list(out.glob("0000_*/case.json")) and time.monotonic() < deadline:
+                time.sleep(0.05)
+            time.sleep(1.0)  # case 1 (endless) is running on the only worker
+            c.procs[0].kill()  # the scheduler
+            _, err = batch.communicate(timeout=120)
+        finally:
+            if batch.poll() is None:
+                batch.kill()
+                batch.wait(timeout=15)
+    finally:
+        c.workers["wa"].kill()
+        c.close()
+        shutil.rmtree(logs, ignore_errors=True)
+    assert batch.returncode == 2, err
+    assert "the scheduler" in err and "went away" in err and "Traceback" not in err
+    rows = json.loads((out / "summary.json").read_text())["rows"]
+    assert [r["status"] for r in rows] == ["converged", "crashed", "pending", "pending"]
+    assert "scheduler went away while it ran" in rows[1]["message"]
+    assert "converged 1, crashed 1, pending 2" in err
+    assert (out / rows[0]["case"] / "dc" / "result.json").is_file()
+    assert not (out / rows[2]["case"]).exists() and not (out / ".tmp").exists()
