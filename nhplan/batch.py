@@ -375,7 +375,7 @@ class ProgressLine:
             file=self.stream,
             dynamic_ncols=True,
             smoothing=0.1,
-            bar_format="{desc}: {n_fmt}/{total_fmt} done, {postfix} | {rate_fmt} | ETA {remaining}",
+            bar_format="{desc}: {n_fmt}/{total_fmt} done{postfix} | {rate_fmt} | ETA {remaining}",
             postfix="0 failed",
         )
 

@@ -23,7 +23,11 @@ What it measures:
   ``k(q(T)) = y_d``, from the same ``lambda0``; setup (graph + NLP construction) and solve apart;
 * scaling of one endpoint + Jacobian + metric evaluation in ``steps`` and in ``s``, with fitted
   exponents;
-* batch throughput of ``nhplan batch configs/batch_ball_goals.yaml`` with 1 and 2 workers.
+* batch throughput of ``nhplan batch configs/batch_ball_goals.yaml`` with 1 and 2 workers;
+* the same batch with plots off on a Dask cluster (a ``dask scheduler`` and 1 or 2
+  ``dask worker`` subprocesses on 127.0.0.1, ``--scheduler``) against the local pool with as
+  many processes: cases/s of the whole command, the first batch on fresh workers (cold) and a
+  second one on the same workers (warm).
 """
 
 from __future__ import annotations
@@ -379,6 +383,100 @@ def bench_batch(log):
     return out
 
 
+def _free_port():
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def _start_cluster(workers, folder):
+    """A scheduler and ``workers`` single-thread workers as subprocesses; (address, procs)."""
+    from dask.distributed import Client
+
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    dask = [sys.executable, "-m", "dask"]
+    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, cwd=folder)
+    procs = [
+        subprocess.Popen(
+            [*dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+            **quiet,
+        )
+    ]
+    for i in range(workers):
+        procs.append(
+            subprocess.Popen(
+                [*dask, "worker", address, "--host", "127.0.0.1", "--nthreads", "1"]
+                + ["--no-nanny", "--no-dashboard", "--name", f"w{i}"]
+                + ["--local-directory", str(Path(folder) / f"w{i}")],
+                **quiet,
+            )
+        )
+    with Client(address, timeout=60, set_as_default=False) as client:
+        client.wait_for_workers(workers, timeout=120)
+    return address, procs
+
+
+def _stop_cluster(procs):
+    for proc in reversed(procs):
+        proc.terminate()
+    for proc in procs:
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=15)
+
+
+def bench_cluster(log):
+    """cases/s of the ball batch (plots off): local pool vs 1 and 2 Dask workers."""
+    exe = shutil.which("nhplan")
+    cmd_base = [exe] if exe else [sys.executable, "-m", "nhplan.cli"]
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = Path(tmp) / "batch_ball_goals_noplots.yaml"
+        import yaml
+
+        doc = yaml.safe_load((ROOT / "configs/batch_ball_goals.yaml").read_text())
+        doc["base"] = str(ROOT / "configs" / doc["base"])
+        doc["common"]["output.plots"] = False
+        cfg.write_text(yaml.safe_dump(doc, sort_keys=False))
+
+        def timed(extra, name):
+            d = Path(tmp) / name
+            t0 = time.perf_counter()
+            proc = subprocess.run(
+                [*cmd_base, "batch", str(cfg), "--out", str(d), "--quiet", *extra],
+                capture_output=True,
+                text=True,
+            )
+            dt = time.perf_counter() - t0
+            rows = json.loads((d / "summary.json").read_text())["rows"]
+            converged = sum(r["status"] == "converged" for r in rows)
+            return dict(cases=len(rows), converged=converged, wall_s=dt,
+                        cases_per_s=len(rows) / dt, exit_code=proc.returncode)  # fmt: skip
+
+        for workers in (1, 2):
+            res = {"local": timed(["--workers", str(workers)], f"local{workers}")}
+            address, procs = _start_cluster(workers, tmp)
+            try:
+                res["cluster_cold"] = timed(["--scheduler", address], f"cold{workers}")
+                res["cluster_warm"] = timed(["--scheduler", address], f"warm{workers}")
+            finally:
+                _stop_cluster(procs)
+            out[f"workers_{workers}"] = res
+            log(
+                f"[cluster] {workers} worker(s), plots off: local pool "
+                f"{res['local']['cases_per_s']:.2f} cases/s, Dask cold "
+                f"{res['cluster_cold']['cases_per_s']:.2f}, warm "
+                f"{res['cluster_warm']['cases_per_s']:.2f} cases/s"
+            )
+    return out
+
+
 def print_table(name, res):
     print(
         f"\n{name}: one endpoint+Jacobian+metric evaluation {res['one_evaluation_s'] * 1e3:.3f} ms "
@@ -407,6 +505,8 @@ def main(argv=None):
     ap.add_argument("--no-casadi", action="store_true")
     ap.add_argument("--no-batch", action="store_true")
     ap.add_argument("--no-scaling", action="store_true")
+    ap.add_argument("--no-cluster", action="store_true", help="skip the Dask cluster batches")
+    ap.add_argument("--only-cluster", action="store_true", help="only the Dask cluster batches")
     args = ap.parse_args(argv)
     repeats = 2 if args.quick else args.repeats
 
@@ -414,12 +514,20 @@ def main(argv=None):
         print(msg, file=sys.stderr, flush=True)
 
     result = {"machine": machine(), "date": time.strftime("%Y-%m-%d")}
+    if args.only_cluster:
+        result["cluster"] = bench_cluster(log)
+        print(json.dumps(result["cluster"], indent=2))
+        Path(args.out).write_text(json.dumps(result, indent=2))
+        print(f"wrote {args.out}")
+        return
     for case in (ball_case(), pioneer_case()):
         result[case["name"]] = bench_case(case, repeats, not args.no_casadi, log)
     if not args.no_scaling:
         result["scaling"] = bench_scaling(repeats, log, args.quick)
     if not args.no_batch:
         result["batch"] = bench_batch(log)
+    if not args.no_cluster:
+        result["cluster"] = bench_cluster(log)
     print(f"machine: {result['machine']['cpu']}, {result['machine']['cores']} cores")
     for name in ("ball", "pioneer"):
         print_table(name, result[name])
@@ -433,6 +541,15 @@ def main(argv=None):
             f"{b['workers_2']['cases_per_s']:.2f} cases/s (2 workers), "
             f"{b['speedup_2_over_1']:.2f}x"
         )
+    if "cluster" in result:
+        for workers in (1, 2):
+            c = result["cluster"][f"workers_{workers}"]
+            print(
+                f"cluster, plots off, {workers} worker(s): local pool "
+                f"{c['local']['cases_per_s']:.2f} cases/s, Dask "
+                f"{c['cluster_cold']['cases_per_s']:.2f} (fresh workers), "
+                f"{c['cluster_warm']['cases_per_s']:.2f} (warm workers)"
+            )
     Path(args.out).write_text(json.dumps(result, indent=2))
     print(f"wrote {args.out}")
 

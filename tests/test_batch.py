@@ -172,3 +172,48 @@ def test_interrupted_batch_resumes_to_the_same_summary(tmp_path):
     resumed = json.loads((out / "summary.json").read_text())["rows"]
     diff = [(a, b) for a, b in zip(strip(resumed), strip(full.rows), strict=True) if a != b]
     assert not diff, diff
+
+
+def test_progress_is_one_live_line_on_a_terminal_and_plain_lines_otherwise(tmp_path):
+    import fcntl
+    import pty
+    import struct
+    import termios
+
+    goals = [GOALS[0], [1.0, 2.0], GOALS[1]]  # the middle case is invalid
+    path = write_batch(tmp_path, {"sweep": {"task.goal": goals}})
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
+    try:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "nhplan.cli", "batch", str(path), "--out", str(tmp_path / "a")]
+            + ["--workers", "1"],
+            stdout=subprocess.PIPE, stderr=slave, text=True,
+        )  # fmt: skip
+        os.close(slave)
+        chunks = []
+        while True:
+            try:
+                data = os.read(master, 4096)
+            except OSError:  # the child closed the terminal
+                break
+            if not data:
+                break
+            chunks.append(data)
+        proc.wait(timeout=120)
+    finally:
+        os.close(master)
+    tty = b"".join(chunks).decode(errors="replace")
+    assert proc.returncode == 1
+    assert "\r" in tty and "3/3 done, 1 failed" in tty and "ETA" in tty
+    assert "case/s" in tty or "s/case" in tty  # the rate
+    assert "[2/3] 0001_goal=1,2: invalid" in tty  # a failed case is told above the line
+    assert "[1/3]" not in tty and "[3/3]" not in tty  # no line per converged case
+    assert "summary: converged 2, invalid 1" in tty
+
+    proc = _batch_proc(path, tmp_path / "b", "--workers", "1")
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 1
+    assert "\r" not in err and "ETA" not in err  # not a terminal: no live line
+    assert "[1/3] 0000_" in err and "[3/3] 0002_" in err
+    assert "summary: converged 2, invalid 1" in err
