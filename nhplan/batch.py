@@ -112,6 +112,10 @@ class CaseTimeout(Exception):
     """Raised between plan iterations once a case has used its time limit (cluster workers)."""
 
 
+class CaseCancelled(Exception):
+    """Raised between plan iterations once the client has cancelled the case (Ctrl-C)."""
+
+
 def failure_status(exc: BaseException) -> str:
     """``invalid`` for a refused run mapping, ``error`` for anything else a case raised."""
     return "invalid" if type(exc).__name__ == "ConfigError" else "error"
@@ -122,6 +126,7 @@ def run_case(
     folder: Path,
     robot_urdf: str | None = None,
     time_limit: float | None = None,
+    cancelled: Callable[[], bool] | None = None,
 ) -> list[dict]:
     """Run one case into ``folder`` (existing, empty); never raises for a case's own failure
     (its folder is then left empty).
@@ -134,6 +139,8 @@ def run_case(
         robot_urdf: on a cluster worker, the local copy of the run's URDF: the run is loaded
             from it but its files name the client's URDF, exactly as a local run writes them.
         time_limit: stop a plan between two iterations after this many seconds (``timeout``).
+        cancelled: stop a plan between two iterations once this returns True (the rows then
+            say ``pending``; nobody publishes them).
     """
     from .config import load_system_for, parse_run
     from .exceptions import NhplanError
@@ -141,12 +148,14 @@ def run_case(
 
     start = time.perf_counter()
     progress = None
-    if time_limit is not None:
-        deadline = time.monotonic() + time_limit
+    if time_limit is not None or cancelled is not None:
+        deadline = math.inf if time_limit is None else time.monotonic() + time_limit
 
         def progress(inverse, iteration, error):
             if time.monotonic() > deadline:
                 raise CaseTimeout
+            if cancelled is not None and cancelled():
+                raise CaseCancelled
 
     def failed(status: str, message: str) -> list[dict]:
         shutil.rmtree(folder, ignore_errors=True)
@@ -169,6 +178,8 @@ def run_case(
         outcomes = execute_run(config, folder, progress=progress, system=system)
     except CaseTimeout:
         return failed("timeout", f"stopped after the case time limit {time_limit} s")
+    except CaseCancelled:
+        return failed("pending", "stopped: the client cancelled it")
     except NhplanError as exc:
         return failed(failure_status(exc), " ".join(str(exc).split()))
     except Exception as exc:  # a case that raises is recorded; the others go on
@@ -294,8 +305,9 @@ class _Worker:
         self.conn.close()
 
 
-def _run_local(jobs, workers, on_rows, case_time_limit, stop_flag) -> bool:
-    """Run ``jobs``; returns True when interrupted."""
+def _run_local(jobs, workers, on_rows, case_time_limit, stop_flag, stopped=None) -> bool:
+    """Run ``jobs``; returns True when interrupted (the names of the cases then running are
+    added to ``stopped``)."""
     ctx = mp.get_context("spawn")
     pending = list(jobs)
     pool = [_Worker(ctx) for _ in range(min(workers, len(pending)))]
@@ -345,6 +357,8 @@ def _run_local(jobs, workers, on_rows, case_time_limit, stop_flag) -> bool:
         interrupted = True
     finally:
         for w in pool:
+            if interrupted and w.job is not None and stopped is not None:
+                stopped.add(w.job["name"])
             w.stop(kill=interrupted or w.job is not None)
     return interrupted
 
@@ -416,6 +430,12 @@ def write_summary(out: Path, rows: list[dict]) -> None:
     for r in rows:
         w.writerow({k: _csv_value(r.get(k)) for k in FIELDS})
     write_text(out / "summary.csv", buf.getvalue())
+
+
+def _pending_message(was_running: bool, scheduler_lost: bool) -> str:
+    if was_running:
+        return "stopped while running (interrupted); runs again on resume"
+    return "not run (the scheduler went away)" if scheduler_lost else "not run (interrupted)"
 
 
 def run_batch(
@@ -507,6 +527,7 @@ def run_batch(
 
     interrupted = False
     lost = None
+    stopped: set[str] = set()  # cases running when the batch was interrupted
     try:
         if jobs:
             if scheduler is not None:
@@ -514,13 +535,21 @@ def run_batch(
 
                 try:
                     interrupted = run_on_cluster(
-                        jobs, scheduler, out, on_rows, lambda: stop["flag"], case_time_limit
+                        jobs,
+                        scheduler,
+                        out,
+                        on_rows,
+                        lambda: stop["flag"],
+                        case_time_limit,
+                        stopped,
                     )
                 except SchedulerLost as exc:
                     lost = exc
             else:
                 n = workers or os.cpu_count() or 1
-                interrupted = _run_local(jobs, n, on_rows, case_time_limit, lambda: stop["flag"])
+                interrupted = _run_local(
+                    jobs, n, on_rows, case_time_limit, lambda: stop["flag"], stopped
+                )
     finally:
         for sig, h in old_handlers.items():
             signal.signal(sig, h)
@@ -537,9 +566,7 @@ def run_batch(
                 _row(
                     {"name": case.name, "index": case.index, "overrides": case.overrides},
                     status="pending",
-                    message="not run (the scheduler went away)"
-                    if lost is not None
-                    else "not run (interrupted)",
+                    message=_pending_message(case.name in stopped, lost is not None),
                 )
             ]
         rows.extend(case_rows)

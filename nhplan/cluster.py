@@ -26,7 +26,8 @@ Faults:
 * the scheduler going away: the batch stops with :class:`SchedulerLost`; finished cases are
   kept, cases that were running are ``crashed`` (run again on the next run), the others stay
   ``pending``.
-* Ctrl-C: the futures are cancelled; finished cases are kept and the next run resumes.
+* Ctrl-C: the futures are cancelled (a running plan notices at its next iteration and frees
+  its worker); finished cases are kept and the next run resumes.
 """
 
 from __future__ import annotations
@@ -94,8 +95,18 @@ class RobotFiles(_worker_plugin_base()):
 def run_remote(job: dict, plugin: str, topic: str, time_limit: float | None) -> dict:
     """The task of one case on a worker: ``{"rows", "files", "worker"}``."""
     from distributed import get_client, get_worker
+    from distributed.worker import thread_state
 
     worker = get_worker()
+    task_key = getattr(thread_state, "key", None)
+
+    def cancelled() -> bool:  # the client cancelled (Ctrl-C): the worker marks the task
+        try:
+            ts = worker.state.tasks.get(task_key)
+            return ts is None or ts.state == "cancelled"
+        except Exception:  # noqa: BLE001 -- another distributed: never stop a case for it
+            return False
+
     robots = worker.plugins.get(plugin)
     if robots is None:
         raise RuntimeError(f"worker {worker.address} has no plugin {plugin!r} (the batch's robots)")
@@ -113,7 +124,9 @@ def run_remote(job: dict, plugin: str, topic: str, time_limit: float | None) -> 
     with tempfile.TemporaryDirectory(prefix="nhplan-case-", dir=robots.folder) as tmp:
         folder = Path(tmp) / "case"
         folder.mkdir()
-        rows = run_case(job, folder, robot_urdf=str(urdf), time_limit=time_limit)
+        rows = run_case(
+            job, folder, robot_urdf=str(urdf), time_limit=time_limit, cancelled=cancelled
+        )
         files = pack_folder(folder)
     return {"rows": rows, "files": files, "worker": worker.address}
 
@@ -184,8 +197,10 @@ def run_on_cluster(
     on_rows: Callable[[dict, list[dict]], None],
     stop_flag: Callable[[], bool],
     case_time_limit: float | None = None,
+    stopped: set[str] | None = None,
 ) -> bool:
-    """Run ``jobs`` on the Dask cluster at ``scheduler``; returns True when interrupted.
+    """Run ``jobs`` on the Dask cluster at ``scheduler``; returns True when interrupted (the
+    names of the cases then running are added to ``stopped``).
 
     Raises:
         NhplanError: no dask, or the scheduler cannot be reached.
@@ -256,6 +271,9 @@ def run_on_cluster(
     except KeyboardInterrupt:
         interrupted = True
     finally:
+        if interrupted and stopped is not None:
+            with lock:
+                stopped.update(job["name"] for job in pending.values() if job["name"] in started)
         with contextlib.suppress(Exception):
             if pending:
                 client.cancel(list(pending))

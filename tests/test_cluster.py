@@ -385,3 +385,40 @@ def test_scheduler_gone_stops_the_batch_and_keeps_finished_cases(tmp_path):
     assert "converged 1, crashed 1, pending 2" in err
     assert (out / rows[0]["case"] / "dc" / "result.json").is_file()
     assert not (out / rows[2]["case"]).exists() and not (out / ".tmp").exists()
+
+
+def test_ctrl_c_cancels_the_cases_on_the_cluster_and_the_batch_resumes(cluster):
+    cases = [{"task.goal": GOALS[0]}, {**SLOW, "task.goal": GOALS[1]}]
+    cases += [{"task.goal": g} for g in GOALS[2:4]]
+    path = _cases_batch(cluster.client_dir, cases)
+    out = cluster.client_dir / "out"
+    cmd = [sys.executable, "-m", "nhplan.cli", "batch", str(path), "--out", str(out)]
+    cmd += ["--scheduler", cluster.address]
+    batch = subprocess.Popen(cmd, cwd=cluster.client_dir, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + STARTUP_S
+        while len(list(out.glob("0*/case.json"))) < 3 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.5)  # only the endless case 1 is left, running
+        batch.send_signal(signal.SIGINT)
+        _, err = batch.communicate(timeout=60)
+    finally:
+        if batch.poll() is None:
+            batch.kill()
+            batch.wait(timeout=15)
+    assert batch.returncode == 130, err
+    rows = json.loads((out / "summary.json").read_text())["rows"]
+    assert [r["status"] for r in rows] == ["converged", "pending", "converged", "converged"]
+    assert "stopped while running" in rows[1]["message"]
+    assert not (out / rows[1]["case"]).exists() and not (out / ".tmp").exists()
+    with cluster.client() as client:  # the cancelled plan stopped: both workers are free
+        for addr in client.scheduler_info()["workers"]:
+            fut = client.submit(os.getpid, workers=[addr], pure=False)
+            assert fut.result(timeout=30) > 0
+    done = (rows[0], rows[2], rows[3])
+    before = {r["case"]: (out / r["case"] / "case.json").stat().st_mtime_ns for r in done}
+    # resume: only case 1 runs again (its time limit ends it this time)
+    resumed = run_batch(load_batch(path), out, scheduler=cluster.address, case_time_limit=5)
+    assert [r["status"] for r in resumed.rows] == ["converged", "timeout", "converged", "converged"]
+    for r in done:
+        assert (out / r["case"] / "case.json").stat().st_mtime_ns == before[r["case"]]
