@@ -55,6 +55,11 @@ SCHEDULER_GRACE_S = 10.0
 HARD_LIMIT_GRACE_S = 10.0
 
 
+#: one case at a time per worker process: a loaded system (and its Pinocchio workspace) is
+#: shared by the cases of a process, so threads of one worker must not run two at once
+_CASE_LOCK = threading.Lock()
+
+
 class SchedulerLost(NhplanError):
     """The Dask scheduler went away during a batch (finished cases are kept)."""
 
@@ -110,24 +115,28 @@ def run_remote(job: dict, plugin: str, topic: str, time_limit: float | None) -> 
     robots = worker.plugins.get(plugin)
     if robots is None:
         raise RuntimeError(f"worker {worker.address} has no plugin {plugin!r} (the batch's robots)")
-    client = get_client()
-    key = [topic, job["name"]]
-    tried = list(client.get_metadata(key, default=None) or [])
-    if len(tried) >= MAX_TRIES:
-        message = (
-            f"the worker running it died {len(tried)} times ({', '.join(tried)}); not tried again"
-        )
-        return {"rows": failure_rows(job, "crashed", message), "files": {}, "worker": None}
-    client.set_metadata(key, [*tried, worker.address])
-    worker.log_event(topic, {"case": job["name"], "worker": worker.address})
-    urdf = robots.urdf(job["robot_digest"])
-    with tempfile.TemporaryDirectory(prefix="nhplan-case-", dir=robots.folder) as tmp:
-        folder = Path(tmp) / "case"
-        folder.mkdir()
-        rows = run_case(
-            job, folder, robot_urdf=str(urdf), time_limit=time_limit, cancelled=cancelled
-        )
-        files = pack_folder(folder)
+    with _CASE_LOCK:
+        if cancelled():
+            return {"rows": [], "files": {}, "worker": worker.address}
+        client = get_client()
+        key = [topic, job["name"]]
+        tried = list(client.get_metadata(key, default=None) or [])
+        if len(tried) >= MAX_TRIES:
+            message = (
+                f"the worker running it died {len(tried)} times ({', '.join(tried)}); "
+                "not tried again"
+            )
+            return {"rows": failure_rows(job, "crashed", message), "files": {}, "worker": None}
+        client.set_metadata(key, [*tried, worker.address])
+        worker.log_event(topic, {"case": job["name"], "worker": worker.address})
+        urdf = robots.urdf(job["robot_digest"])
+        with tempfile.TemporaryDirectory(prefix="nhplan-case-", dir=robots.folder) as tmp:
+            folder = Path(tmp) / "case"
+            folder.mkdir()
+            rows = run_case(
+                job, folder, robot_urdf=str(urdf), time_limit=time_limit, cancelled=cancelled
+            )
+            files = pack_folder(folder)
     return {"rows": rows, "files": files, "worker": worker.address}
 
 
@@ -226,8 +235,22 @@ def run_on_cluster(
         ready, bundles = _prepare(jobs, out, on_rows)
         if not ready:
             return False
-        client.register_plugin(RobotFiles(bundles), name=plugin)
+        try:
+            client.register_plugin(RobotFiles(bundles), name=plugin)
+        except Exception as exc:  # noqa: BLE001 -- the workers could not take the plugin
+            raise NhplanError(
+                f"--scheduler: the workers of {address} could not take the batch's robot files "
+                f"({type(exc).__name__}: {exc}); is nhplan installed on them?"
+            ) from None
         registered = True
+        workers = client.scheduler_info().get("workers", {})
+        if not workers:
+            log.warning("no workers at %s yet: the cases wait for one to connect", address)
+        elif any(w.get("nthreads", 1) > 1 for w in workers.values()):
+            log.warning(
+                "workers with several threads run one case at a time; start them with "
+                "--nthreads 1 (and --nworkers N) to use every core"
+            )
         client.subscribe_topic(topic, on_event)
         for job, wire in ready:
             fut = client.submit(
@@ -279,6 +302,9 @@ def run_on_cluster(
                 client.cancel(list(pending))
         with contextlib.suppress(Exception):
             client.unsubscribe_topic(topic)
+        with contextlib.suppress(Exception):
+            if client.status == "running":
+                client.set_metadata([topic], None)  # the try counts of this batch
         if registered and client.status == "running":
             with contextlib.suppress(Exception):
                 client.unregister_worker_plugin(plugin)

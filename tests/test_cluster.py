@@ -285,7 +285,7 @@ def test_a_worker_killed_mid_batch_loses_nothing(cluster, tmp_path):
                 busy = client.processing(workers=[victim]).get(victim, ())
                 if done and busy:  # mid-batch, and wa holds a case
                     os.kill(cluster.workers["wa"].pid, signal.SIGKILL)
-                    killed = True
+                    killed = [str(k) for k in busy]
                     break
                 time.sleep(0.02)
         _, err = batch.communicate(timeout=300)
@@ -294,6 +294,7 @@ def test_a_worker_killed_mid_batch_loses_nothing(cluster, tmp_path):
             batch.kill()
             batch.wait(timeout=15)
     assert killed, "the batch finished before a worker could be killed\n" + cluster.logs()
+    assert all(k.startswith("nhplan-") for k in killed)  # wa died holding a case
     assert cluster.workers["wa"].wait(timeout=15) == -signal.SIGKILL
     assert batch.returncode == 0, err + cluster.logs()
     rows = json.loads((out / "summary.json").read_text())["rows"]
