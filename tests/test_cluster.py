@@ -51,7 +51,7 @@ def strip(rows):
     return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]
 
 
-def write_batch(folder: Path, goals: list) -> Path:
+def write_batch(folder: Path, goals: list, animation: bool = False) -> Path:
     """The ball batch of ``configs/batch_ball_goals.yaml`` (adaptive DC) for ``goals``, with
     its URDF copied next to it, all under ``folder`` (the client's ``/tmp``)."""
     (folder / "urdf").mkdir(parents=True)
@@ -65,7 +65,7 @@ def write_batch(folder: Path, goals: list) -> Path:
             "task.inverse": "dc",
             "task.mode": "adaptive",
             "task.max_iterations": 300,
-            "output.animation": False,
+            "output.animation": animation,
         },
         "sweep": {"task.goal": goals},
     }
@@ -242,7 +242,7 @@ def _check_case_folders(out: Path, rows: list[dict], plots: bool) -> None:
 
 
 def test_workers_without_the_client_files_run_every_case_and_send_the_files_back(cluster, tmp_path):
-    path = write_batch(cluster.client_dir, GOALS[:4])
+    path = write_batch(cluster.client_dir, GOALS[:4], animation=True)
     _workers_cannot_read(cluster, path)
     out = cluster.client_dir / "out"
     summary = run_batch(load_batch(path), out, scheduler=cluster.address)
@@ -257,6 +257,9 @@ def test_workers_without_the_client_files_run_every_case_and_send_the_files_back
     for r in local.rows:
         a, b = out / r["case"], tmp_path / "local" / r["case"]
         assert (a / "config.yaml").read_text() == (b / "config.yaml").read_text()
+        # the page differs only in meshcat's random object uuids (fixed length)
+        page, page_local = (a / "animation.html").read_bytes(), (b / "animation.html").read_bytes()
+        assert page.startswith(b"<!DOCTYPE html>") and len(page) == len(page_local) > 10**5
         with np.load(a / "dc" / "trajectory.npz") as za, np.load(b / "dc" / "trajectory.npz") as zb:
             assert all(np.array_equal(za[k], zb[k]) for k in ("t", "q", "u"))
 
