@@ -9,6 +9,11 @@ leftovers and runs what is missing. Cases already finished (``converged``, ``not
 unless ``force``; failed ones (``invalid``, ``error``, ``crashed``,
 ``timeout``) are run again.
 
+With ``scheduler`` the cases run on a Dask cluster whose workers need not see the client's
+files (:mod:`nhplan.cluster`): the robot's files travel to the workers, each case's files come
+back as bytes and only this process writes under ``DIR``, through the same ``DIR/.tmp/`` and
+rename as the local pool.
+
 Local execution uses long-lived worker processes, each running one case at a time; when a
 worker dies (killed, out of memory, a crash in compiled code) its case is recorded as
 ``crashed`` with the exit code and a fresh worker takes its place. With ``case_time_limit`` a
@@ -158,6 +163,8 @@ def run_case(
                 raise CaseCancelled
 
     def failed(status: str, message: str) -> list[dict]:
+        if robot_urdf is not None:  # name the client's file, not the worker's copy
+            message = message.replace(str(robot_urdf), job["robot_urdf"])
         shutil.rmtree(folder, ignore_errors=True)
         folder.mkdir(parents=True)
         return failure_rows(job, status, message, time.perf_counter() - start)

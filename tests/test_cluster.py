@@ -30,7 +30,10 @@ import nhplan
 from nhplan.batch import run_batch
 from nhplan.config import load_batch
 
-distributed = pytest.importorskip("dask.distributed")
+if os.environ.get("CI"):  # CI installs the [test] extra: these tests must run there
+    import dask.distributed as distributed
+else:
+    distributed = pytest.importorskip("dask.distributed")
 
 pytestmark = pytest.mark.cluster
 
@@ -335,17 +338,33 @@ def _cases_batch(folder: Path, cases: list[dict]) -> Path:
     return path
 
 
-def test_case_time_limit_holds_on_the_cluster(cluster):
-    cases = [{"task.goal": GOALS[0]}, {**SLOW, "task.goal": GOALS[1]}, {"task.goal": GOALS[2]}]
+def test_every_status_is_what_happened_on_the_cluster(cluster):
+    cases = [
+        {"task.goal": GOALS[0]},
+        {**SLOW, "task.goal": GOALS[1]},  # stopped by --case-time-limit
+        {"task.goal": [1.0, 2.0]},  # refused by the worker: r = 3 for the ball
+        {"task.gamma": -1.0},  # refused by the client's schema check: never sent
+        {"robot.system": "differential_drive"},  # the ball has no wheels: raises on the worker
+        {"task.goal": GOALS[2]},
+    ]
     path = _cases_batch(cluster.client_dir, cases)
     out = cluster.client_dir / "out"
     start = time.monotonic()
     summary = run_batch(load_batch(path), out, scheduler=cluster.address, case_time_limit=10)
     assert time.monotonic() - start < 60
-    assert [r["status"] for r in summary.rows] == ["converged", "timeout", "converged"]
-    assert "time limit 10" in summary.rows[1]["message"]
-    assert 10 <= summary.rows[1]["wall_time_s"] < 20
-    assert os.listdir(out / summary.rows[1]["case"]) == ["case.json"]
+    statuses = [r["status"] for r in summary.rows]
+    assert statuses == ["converged", "timeout", "invalid", "invalid", "error", "converged"]
+    timeout, goal, gamma, wheels = summary.rows[1:5]
+    assert "time limit 10" in timeout["message"] and 10 <= timeout["wall_time_s"] < 20
+    assert "task.goal" in goal["message"] and "3 numbers" in goal["message"]
+    assert "task.gamma" in gamma["message"]
+    # the message names the client's URDF, not the worker's copy of it
+    urdf = str((cluster.client_dir / "urdf" / "rolling_ball.urdf").resolve())
+    assert "nhplan-robots-" not in wheels["message"]
+    assert urdf in wheels["message"] or "wheel" in wheels["message"]
+    for r in summary.rows[1:5]:
+        assert os.listdir(out / r["case"]) == ["case.json"]
+    assert json.loads((out / "summary.json").read_text())["rows"] == summary.rows
 
 
 def test_scheduler_gone_stops_the_batch_and_keeps_finished_cases(tmp_path):
