@@ -538,7 +538,15 @@ def run_batch(
     try:
         if jobs:
             if scheduler is not None:
-                from .cluster import SchedulerLost, run_on_cluster
+                try:
+                    from .cluster import SchedulerLost, run_on_cluster
+                except ImportError as exc:
+                    from .exceptions import NhplanError
+
+                    raise NhplanError(
+                        "--scheduler: expected dask.distributed to be installed "
+                        f"(pip install 'nhplan[dask]'; {exc})"
+                    ) from None
 
                 try:
                     interrupted = run_on_cluster(

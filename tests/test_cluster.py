@@ -338,6 +338,25 @@ def _cases_batch(folder: Path, cases: list[dict]) -> Path:
     return path
 
 
+def _wait_started(address: str, prefix: str) -> None:
+    """Until a worker has announced (to the scheduler's event log) that it runs case
+    ``prefix...``; then a moment for the event to reach the batch's client."""
+    deadline = time.monotonic() + STARTUP_S
+    with distributed.Client(address, timeout=STARTUP_S, set_as_default=False) as client:
+        while time.monotonic() < deadline:
+            events = client.get_events()
+            if any(
+                topic.startswith("nhplan-") and msg.get("case", "").startswith(prefix)
+                for topic, log in events.items()
+                for _, msg in log
+                if isinstance(msg, dict)
+            ):
+                time.sleep(0.5)
+                return
+            time.sleep(0.05)
+    raise AssertionError(f"case {prefix} never started")
+
+
 def test_every_status_is_what_happened_on_the_cluster(cluster):
     cases = [
         {"task.goal": GOALS[0]},
@@ -349,9 +368,13 @@ def test_every_status_is_what_happened_on_the_cluster(cluster):
     ]
     path = _cases_batch(cluster.client_dir, cases)
     out = cluster.client_dir / "out"
+    # warm both workers first (imports, compiled kernels), so that only the endless case can
+    # reach the limit even on a loaded machine
+    warm = _cases_batch(cluster.client_dir / "warm", [{"task.goal": g} for g in GOALS[:4]])
+    run_batch(load_batch(warm), cluster.client_dir / "warm" / "out", scheduler=cluster.address)
     start = time.monotonic()
     summary = run_batch(load_batch(path), out, scheduler=cluster.address, case_time_limit=10)
-    assert time.monotonic() - start < 60
+    assert time.monotonic() - start < 120  # the endless case did not hold the batch
     statuses = [r["status"] for r in summary.rows]
     assert statuses == ["converged", "timeout", "invalid", "invalid", "error", "converged"]
     timeout, goal, gamma, wheels = summary.rows[1:5]
@@ -389,7 +412,7 @@ def test_scheduler_gone_stops_the_batch_and_keeps_finished_cases(tmp_path):
             deadline = time.monotonic() + STARTUP_S
             while not list(out.glob("0000_*/case.json")) and time.monotonic() < deadline:
                 time.sleep(0.05)
-            time.sleep(1.0)  # case 1 (endless) is running on the only worker
+            _wait_started(c.address, "0001_")  # case 1 (endless) runs on the only worker
             c.procs[0].kill()  # the scheduler
             _, err = batch.communicate(timeout=120)
         finally:
@@ -422,7 +445,7 @@ def test_ctrl_c_cancels_the_cases_on_the_cluster_and_the_batch_resumes(cluster):
         deadline = time.monotonic() + STARTUP_S
         while len(list(out.glob("0*/case.json"))) < 3 and time.monotonic() < deadline:
             time.sleep(0.05)
-        time.sleep(0.5)  # only the endless case 1 is left, running
+        _wait_started(cluster.address, "0001_")  # only the endless case 1 is left, running
         batch.send_signal(signal.SIGINT)
         _, err = batch.communicate(timeout=60)
     finally:
