@@ -527,7 +527,12 @@ def main(argv=None):
     if not args.no_batch:
         result["batch"] = bench_batch(log)
     if not args.no_cluster:
-        result["cluster"] = bench_cluster(log)
+        try:
+            import dask.distributed  # noqa: F401
+        except ImportError:
+            log("[cluster] skipped: dask.distributed is not installed (pip install '.[dask]')")
+        else:
+            result["cluster"] = bench_cluster(log)
     print(f"machine: {result['machine']['cpu']}, {result['machine']['cores']} cores")
     for name in ("ball", "pioneer"):
         print_table(name, result[name])
