@@ -121,3 +121,37 @@ def test_case_files_round_trip_and_unsafe_names_are_refused(tmp_path):
         with pytest.raises(ValueError, match="refusing"):
             unpack_files({bad: b"x"}, tmp_path / "bad")
     assert not (tmp_path / "x").exists()
+
+
+def test_a_case_sends_no_file_and_the_robot_goes_once_for_every_case(tmp_path):
+    pytest.importorskip("dask.distributed")
+    import pickle
+
+    from conftest import CONFIGS
+
+    from nhplan.cluster import _prepare
+    from nhplan.config import load_batch
+
+    batch = load_batch(CONFIGS / "batch_ball_goals.yaml")
+    jobs = [
+        {
+            "index": c.index,
+            "name": c.name,
+            "overrides": c.overrides,
+            "data": c.data,
+            "base_dir": batch.base_dir,
+            "source": f"{batch.source} (case {c.name})",
+            "out_dir": str(tmp_path),
+        }
+        for c in batch.cases
+    ]
+    told = []
+    ready, bundles = _prepare(jobs, tmp_path, lambda job, rows: told.append(rows))
+    assert not told and len(ready) == len(jobs) == 50
+    [bundle] = bundles.values()  # one robot for the 50 cases
+    urdf = (CONFIGS.parent / "urdf" / "rolling_ball.urdf").resolve()
+    assert bundle.files[bundle.urdf] == urdf.read_bytes()
+    for _, wire in ready:
+        assert wire["robot_digest"] == bundle.digest and wire["robot_urdf"] == str(urdf)
+        assert "out_dir" not in wire and "base_dir" not in wire
+        assert len(pickle.dumps(wire)) < 2000  # the run mapping, not the robot's bytes
