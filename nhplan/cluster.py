@@ -15,11 +15,12 @@ What travels over the wire:
 
 Faults:
 
-* a worker that dies mid-case: the scheduler gives the case to another worker. Each attempt
-  is counted in the scheduler's metadata (``[batch token, case]``) before it starts; a fourth
-  start records the case as ``crashed`` naming the workers that died (at most
-  :data:`MAX_TRIES` tries, whatever the scheduler's ``allowed-failures``). A ``KilledWorker``
-  from the scheduler is ``crashed`` too.
+* a worker that dies mid-case: the scheduler gives the case to another worker. Each try
+  is noted in the scheduler's metadata (``[batch token, case]``) before the case starts and
+  withdrawn when it ends, so what stays are the tries whose worker died; a start that finds
+  :data:`MAX_TRIES` of them records the case as ``crashed``, naming the workers (at most 3
+  tries, whatever the scheduler's ``allowed-failures``). A ``KilledWorker`` from the scheduler
+  is ``crashed`` too.
 * ``case_time_limit``: a plan stops between two iterations once over the limit (``timeout``);
   a case that does not stop (an immobilization, a hang in compiled code) is recorded as
   ``timeout`` by the client shortly after and its worker restarted when it has a nanny.
@@ -137,6 +138,9 @@ def run_remote(job: dict, plugin: str, topic: str, time_limit: float | None) -> 
                 job, folder, robot_urdf=str(urdf), time_limit=time_limit, cancelled=cancelled
             )
             files = pack_folder(folder)
+        # this try did not die: only tries that died count (a finished case whose result is
+        # lost with its worker before the client fetched it is computed again, not blamed)
+        client.set_metadata(key, tried)
     return {"rows": rows, "files": files, "worker": worker.address}
 
 

@@ -153,9 +153,17 @@ class Cluster:
         self.procs.append(proc)
         return proc
 
-    def add_worker(self, name: str) -> None:
+    def add_worker(self, name: str, nanny: bool = False, preload: str | None = None) -> None:
+        """A worker process (with a nanny that restarts it when it dies, if ``nanny``);
+        ``preload``: a module of tests/ the worker imports first."""
         worker = [sys.executable, "-m", "dask", "worker", self.address, "--name", name]
-        worker += ["--host", "127.0.0.1", "--nthreads", "1", "--no-nanny", "--no-dashboard"]
+        worker += ["--host", "127.0.0.1", "--nthreads", "1", "--no-dashboard"]
+        worker += [] if nanny else ["--no-nanny"]
+        env = self.env
+        if preload:
+            worker += ["--preload", preload]
+            tests = str(Path(__file__).resolve().parent)
+            env = dict(env, PYTHONPATH=f"{env['PYTHONPATH']}{os.pathsep}{tests}")
         if self.isolated:  # a private /tmp: the client's /tmp (and the batch) is not there
             home = f"/tmp/{name}"
             script = (
@@ -163,14 +171,14 @@ class Cluster:
                 f"exec {' '.join(worker)} --local-directory {home}/dask"
             )
             cmd = ["unshare", "-m", "--propagation", "private", "sh", "-c", script]
-            env = dict(self.env, TMPDIR="/tmp")
+            env = dict(env, TMPDIR="/tmp")
             cwd = "/"
         else:  # an audit hook refuses reads under the client's folder
             home = Path(tempfile.mkdtemp(prefix=f"nhplan-{name}-"))
             (home / "deny_preload.py").write_text(DENY_PRELOAD)
             cmd = worker + ["--local-directory", str(home / "dask")]
             cmd += ["--preload", str(home / "deny_preload.py")]
-            env = dict(self.env, TMPDIR=str(home), NHPLAN_TEST_DENY=str(self.client_dir))
+            env = dict(env, TMPDIR=str(home), NHPLAN_TEST_DENY=str(self.client_dir))
             cwd = home
         self.workers[name] = self._spawn(name, cmd, cwd=cwd, env=env)
 
@@ -468,3 +476,27 @@ def test_ctrl_c_cancels_the_cases_on_the_cluster_and_the_batch_resumes(cluster):
     assert [r["status"] for r in resumed.rows] == ["converged", "timeout", "converged", "converged"]
     for r in done:
         assert (out / r["case"] / "case.json").stat().st_mtime_ns == before[r["case"]]
+
+
+def test_a_case_that_kills_its_worker_is_tried_three_times_then_crashed(tmp_path):
+    client_dir = tmp_path / "client"
+    client_dir.mkdir()
+    logs = Path(tempfile.mkdtemp(prefix="nhplan-cluster-logs-"))
+    c = Cluster(client_dir, logs)
+    try:
+        c.add_worker("wa", nanny=True, preload="_cluster_crash_preload")
+        with c.client() as client:
+            client.wait_for_workers(1, timeout=STARTUP_S)
+        cases = [{"task.goal": GOALS[0]}, {"steps": 77}, {"task.goal": GOALS[2]}]
+        path = _cases_batch(client_dir, cases)
+        summary = run_batch(load_batch(path), client_dir / "out", scheduler=c.address)
+        with c.client() as client:  # the nanny brought the worker back each time
+            assert len(client.scheduler_info()["workers"]) == 1
+    finally:
+        c.close()
+        shutil.rmtree(logs, ignore_errors=True)
+    assert [r["status"] for r in summary.rows] == ["converged", "crashed", "converged"], [
+        r["message"] for r in summary.rows
+    ]
+    message = summary.rows[1]["message"]
+    assert "died 3 times" in message and message.count("tcp://127.0.0.1:") == 3
