@@ -140,7 +140,9 @@ def run_case(
     Args:
         job: ``index``, ``name``, ``overrides``, ``data`` (the merged run mapping), ``source``
             and ``base_dir`` (where relative paths of ``data`` start); on a cluster worker also
-            ``robot_urdf`` and ``robot_urdf_spec``, the client's URDF path and spelling.
+            ``robot_urdf``, ``robot_urdf_spec`` and ``robot_package_dirs``, the client's URDF
+            path, its spelling and the client's ``robot.package_dirs`` (for the written
+            ``config.yaml``; ``data`` names the worker's own).
         folder: where the run's files go.
         robot_urdf: on a cluster worker, the local copy of the run's URDF: the run is loaded
             from it but its files name the client's URDF, exactly as a local run writes them.
@@ -179,8 +181,11 @@ def run_case(
             data["robot"]["urdf"] = robot_urdf
             local = parse_run(data, source=job["source"], base_dir=Path(robot_urdf).parent)
             system = load_system_for(local)
-            robot = dataclasses.replace(
-                local.robot, urdf=job["robot_urdf"], urdf_spec=job["robot_urdf_spec"]
+            robot = dataclasses.replace(  # the files name the client's paths
+                local.robot,
+                urdf=job["robot_urdf"],
+                urdf_spec=job["robot_urdf_spec"],
+                package_dirs=job.get("robot_package_dirs"),
             )
             config = dataclasses.replace(local, robot=robot)
         outcomes = execute_run(config, folder, progress=progress, system=system)

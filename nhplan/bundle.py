@@ -8,9 +8,13 @@ The names are laid out so that the unpacked URDF resolves every reference the sa
 
 * a relative reference keeps its path relative to the URDF (the URDF sits under as many
   ``up/`` folders as its references climb with ``..``);
-* ``package://NAME/SUB`` becomes ``NAME/SUB`` next to the URDF (``load_robot`` looks for a
-  folder ``NAME`` in the URDF's directory before any installed package);
-* an absolute reference is rewritten, in the URDF text only, to ``abs/K/BASENAME``.
+* ``package://NAME/SUB`` (found where ``load_robot`` finds it: the run's
+  ``robot.package_dirs``, ``ROS_PACKAGE_PATH``, the URDF's ancestors, example-robot-data)
+  becomes ``NAME/SUB`` next to the URDF; the worker's run mapping names the URDF's folder as
+  its only ``robot.package_dirs``, so its lookup finds these copies first;
+* an absolute reference is rewritten, in the URDF text only, to ``abs/K/BASENAME``;
+* a reference that does not resolve at the client is not sent and stays as written: the
+  worker's load gives the same :class:`~nhplan.exceptions.MeshWarning` (not an error).
 
 :func:`unpack` writes a bundle into a folder and returns the URDF's path there;
 :func:`pack_folder` / :func:`unpack_files` do the same for a finished case folder (the files a
@@ -22,14 +26,11 @@ from __future__ import annotations
 import hashlib
 import os
 import posixpath
-import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
 from .exceptions import ModelError
-
-_PACKAGE_RE = re.compile(r"package://([^/\"'\s]+)/")
 
 
 @dataclass(frozen=True)
@@ -39,6 +40,12 @@ class RobotBundle:
     urdf: str
     files: dict[str, bytes]
     digest: str
+    missing: tuple[str, ...] = ()  # references that did not resolve at the client (not sent)
+
+    @property
+    def urdf_text(self) -> str:
+        """The URDF as sent (absolute mesh paths rewritten)."""
+        return self.files[self.urdf].decode("utf-8")
 
     @property
     def size(self) -> int:
@@ -54,36 +61,6 @@ def digest_files(files: dict[str, bytes]) -> str:
         h.update(name.encode("utf-8") + b"\0" + str(len(data)).encode() + b"\0")
         h.update(data)
     return h.hexdigest()
-
-
-def _erd_share_dir() -> Path | None:
-    try:
-        from example_robot_data.robots_loader import getModelPath
-
-        robots = Path(getModelPath("tiago_description")).resolve()
-    except Exception:  # noqa: BLE001 -- example-robot-data absent or broken: no extra dir
-        return None
-    return robots.parent.parent
-
-
-def package_dirs(urdf: Path, text: str) -> list[Path]:
-    """Where ``package://NAME/...`` is looked for, in ``load_robot``'s order."""
-    dirs: list[Path] = []
-    ancestors = [urdf.parent, *urdf.parent.parents]
-    for name in sorted(set(_PACKAGE_RE.findall(text))):
-        for anc in ancestors:
-            if anc.name == name and anc.parent not in dirs:
-                dirs.append(anc.parent)
-                break
-            if (anc / name).is_dir() and anc not in dirs:
-                dirs.append(anc)
-                break
-    share = _erd_share_dir()
-    if share is not None and share not in dirs:
-        dirs.append(share)
-    if urdf.parent not in dirs:
-        dirs.append(urdf.parent)
-    return dirs
 
 
 def referenced_files(text: str) -> list[str]:
@@ -110,13 +87,24 @@ def _climb(rel: str) -> int:
     return -low
 
 
-def pack_robot(urdf_path: str | os.PathLike) -> RobotBundle:
-    """Read the URDF at ``urdf_path`` and every file it references.
+def pack_robot(urdf_path: str | os.PathLike, package_dirs=None) -> RobotBundle:
+    """Read the URDF at ``urdf_path`` and every file it references that resolves.
+
+    A reference is looked up as :func:`nhplan.robot.load_robot` looks it up (the same
+    function, :func:`nhplan.robot.package_search_dirs`): ``package://`` in ``package_dirs``
+    (the run's ``robot.package_dirs``), then ``ROS_PACKAGE_PATH``, then the URDF's ancestors
+    and example-robot-data. A reference that does not resolve is not sent (it is listed in
+    :attr:`RobotBundle.missing`): the worker's load then warns about it
+    (:class:`~nhplan.exceptions.MeshWarning`) as the client's would.
 
     Raises:
-        ModelError: the URDF cannot be read or parsed, or a reference does not resolve to a
-            file (naming the reference and where it was looked for).
+        ModelError: the URDF cannot be read or parsed, or two references would be sent under
+            one name.
+        ConfigError: one of ``package_dirs`` is not a directory.
     """
+    from .robot import package_search_dirs
+    from .urdf_source import check_package_dirs, mesh_file
+
     urdf = Path(urdf_path).resolve()
     source = str(urdf)
     try:
@@ -124,26 +112,22 @@ def pack_robot(urdf_path: str | os.PathLike) -> RobotBundle:
         refs = referenced_files(text)
     except (OSError, UnicodeDecodeError, ET.ParseError) as exc:
         raise ModelError(source, f"cannot read the URDF to send it to the workers: {exc}") from exc
-    pkg_dirs = package_dirs(urdf, text) if any(r.startswith("package://") for r in refs) else []
+    user_dirs = check_package_dirs(package_dirs, source)
+    has_packages = any(r.startswith("package://") for r in refs)
+    pkg_dirs = package_search_dirs(urdf, text, user_dirs) if has_packages else []
 
     relative: dict[str, Path] = {}  # reference -> file, for references kept as written
     absolute: dict[str, Path] = {}  # reference -> file, for references rewritten
+    missing: list[str] = []  # references that do not resolve: not sent, the worker warns
     for ref in refs:
-        if ref.startswith("package://"):
-            package, _, sub = ref[len("package://") :].partition("/")
-            hits = [d / package / sub for d in pkg_dirs if (d / package / sub).is_file()]
-            found = hits[0] if hits else None
-            where = f"package {package!r} searched in {[str(d) for d in pkg_dirs]}"
-            if found is None:
-                raise ModelError(source, f"mesh {ref!r} does not resolve to a file ({where})")
+        found, _where = mesh_file(ref, urdf, pkg_dirs)
+        if found is None:
+            missing.append(ref)
+        elif ref.startswith("package://"):
             relative[ref] = found
-            continue
-        path_text = ref[len("file://") :] if ref.startswith("file://") else ref
-        p = Path(path_text)
-        found = p if p.is_absolute() else urdf.parent / p
-        if not found.is_file():
-            raise ModelError(source, f"mesh {ref!r} does not resolve to a file ({found})")
-        (absolute if p.is_absolute() else relative)[ref] = found
+        else:
+            p = Path(ref[len("file://") :] if ref.startswith("file://") else ref)
+            (absolute if p.is_absolute() else relative)[ref] = found
 
     climb = max((_climb(r) for r in relative if not r.startswith("package://")), default=0)
     prefix = "/".join(["up"] * climb)
@@ -172,7 +156,7 @@ def pack_robot(urdf_path: str | os.PathLike) -> RobotBundle:
             raise ModelError(source, f"cannot rewrite the absolute mesh path {ref!r} to send it")
         text = replaced
     files[urdf_name] = text.encode("utf-8")
-    return RobotBundle(urdf_name, files, digest_files(files))
+    return RobotBundle(urdf_name, files, digest_files(files), tuple(missing))
 
 
 def _safe_name(name: str) -> str:

@@ -43,7 +43,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from .batch import failure_rows, failure_status, publish_case, run_case
-from .bundle import RobotBundle, pack_folder, pack_robot, unpack
+from .bundle import RobotBundle, pack_folder, pack_robot, referenced_files, unpack
 from .exceptions import NhplanError
 
 log = logging.getLogger(__name__)
@@ -154,26 +154,32 @@ def _prepare(jobs, out: Path, on_rows) -> tuple[list[tuple[dict, dict]], dict[st
     """
     from .config import parse_run
 
-    by_path: dict[str, RobotBundle] = {}
+    by_path: dict[tuple, RobotBundle] = {}
     bundles: dict[str, RobotBundle] = {}
     ready = []
     for job in jobs:
         start = time.perf_counter()
         try:
             config = parse_run(job["data"], source=job["source"], base_dir=job["base_dir"])
-            urdf = config.robot.urdf
-            if urdf not in by_path:
-                by_path[urdf] = pack_robot(urdf)
+            urdf, dirs = config.robot.urdf, config.robot.package_dirs
+            if (urdf, dirs) not in by_path:  # the files the client's load would read
+                by_path[urdf, dirs] = pack_robot(urdf, package_dirs=dirs)
         except NhplanError as exc:
             message = " ".join(str(exc).split())
             rows = failure_rows(job, failure_status(exc), message, time.perf_counter() - start)
             publish_case(out, job["name"], rows)
             on_rows(job, rows)
             continue
-        bundle = by_path[urdf]
+        bundle = by_path[urdf, dirs]
         bundles[bundle.digest] = bundle
         data = dict(job["data"])
         data["robot"] = dict(data["robot"], urdf=urdf)
+        # the client's package dirs do not exist on the worker: its package:// files are
+        # unpacked next to its URDF, which run_case takes as base_dir, so "." names them
+        # (ahead of the worker's own ROS_PACKAGE_PATH)
+        data["robot"].pop("package_dirs", None)
+        if any(name.startswith("package://") for name in referenced_files(bundle.urdf_text)):
+            data["robot"]["package_dirs"] = ["."]
         wire = {
             "index": job["index"],
             "name": job["name"],
@@ -183,6 +189,7 @@ def _prepare(jobs, out: Path, on_rows) -> tuple[list[tuple[dict, dict]], dict[st
             "robot_digest": bundle.digest,
             "robot_urdf": urdf,
             "robot_urdf_spec": config.robot.urdf_spec,
+            "robot_package_dirs": dirs,  # for the case's config.yaml only
         }
         ready.append((job, wire))
     return ready, bundles

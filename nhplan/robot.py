@@ -78,9 +78,12 @@ def resolve_urdf_path(path: str | os.PathLike) -> pathlib.Path:
     return candidate.resolve()
 
 
-def _package_dirs(path: pathlib.Path, text: str, user_dirs=()) -> list[str]:
-    """Directories in which ``package://NAME/...`` resolves to ``DIR/NAME/...``: the user's
-    (and ``ROS_PACKAGE_PATH``'s, :func:`nhplan.urdf_source.search_dirs`) first."""
+def package_search_dirs(path: pathlib.Path, text: str, user_dirs=()) -> list[str]:
+    """Directories in which ``package://NAME/...`` of the URDF ``path`` (its ``text``)
+    resolves to ``DIR/NAME/...``, in order: the user's (checked, absolute) and
+    ``ROS_PACKAGE_PATH``'s (:func:`nhplan.urdf_source.search_dirs`) first, then the URDF's
+    ancestors and example-robot-data. The one lookup of :func:`load_robot` and of
+    :func:`nhplan.bundle.pack_robot` (what a cluster worker is sent)."""
     from .urdf_source import search_dirs
 
     names = set(re.findall(r"package://([^/\"'\s]+)/", text))
@@ -331,7 +334,7 @@ def load_robot(path: str | os.PathLike, root: str = "fixed", package_dirs=None) 
         raise ModelError(source, f"invalid URDF: {problems}")
 
     check_inertials(urdf, source)
-    package_dirs = _package_dirs(file, text, user_dirs)
+    package_dirs = package_search_dirs(file, text, user_dirs)
     missing = missing_meshes(urdf, file, package_dirs)
     warn_missing_meshes(missing, source, package_dirs)
 

@@ -9,8 +9,9 @@ from pathlib import Path
 import pytest
 
 from nhplan.bundle import pack_folder, pack_robot, referenced_files, unpack, unpack_files
-from nhplan.exceptions import ModelError
+from nhplan.exceptions import MeshWarning
 from nhplan.robot import load_robot
+from nhplan.urdf_source import mesh_file
 
 URDF = """<?xml version="1.0"?>
 <robot name="meshy">
@@ -101,11 +102,31 @@ def test_package_meshes_of_an_installed_robot_travel_with_it(tmp_path):
     assert robot.model.nq == client.model.nq and robot.total_mass == client.total_mass
 
 
-def test_a_mesh_that_does_not_resolve_is_refused_at_the_client(tmp_path):
-    urdf = tmp_path / "r.urdf"
+def test_a_mesh_that_does_not_resolve_is_not_sent_and_the_worker_warns_as_the_client(tmp_path):
+    client = tmp_path / "client"
+    client.mkdir()
+    (client / "c.stl").write_bytes(_stl(3))
+    urdf = client / "r.urdf"
     urdf.write_text(URDF.format(up="meshes/nope.stl", absolute="/nope/b.stl", url="c.stl"))
-    with pytest.raises(ModelError, match="meshes/nope.stl"):
-        pack_robot(urdf)
+    with pytest.warns(MeshWarning) as mine:
+        load_robot(urdf)
+    bundle = pack_robot(urdf)  # no error: only c.stl is sent
+    assert bundle.missing == ("meshes/nope.stl", "/nope/b.stl")
+    assert sorted(bundle.files) == ["c.stl", "r.urdf"] and bundle.urdf_text == urdf.read_text()
+    local = unpack(bundle, tmp_path / "worker")
+    shutil.rmtree(client)
+    with pytest.warns(MeshWarning) as theirs:
+        robot = load_robot(local)
+    assert len(mine) == len(theirs) == 1
+    lines = [str(w.message).replace(str(urdf), "URDF") for w in (*mine, *theirs)]
+    assert lines[0] == lines[1].replace(str(local), "URDF")  # the same warning
+    assert "link 'base': meshes/nope.stl, /nope/b.stl; link 'arm': meshes/nope.stl" in lines[1]
+    missed = [(link, name) for link, _kind, name, _where in robot.missing_meshes]
+    assert missed == [
+        ("base", "meshes/nope.stl"),
+        ("base", "/nope/b.stl"),
+        ("arm", "meshes/nope.stl"),
+    ]
 
 
 def test_case_files_round_trip_and_unsafe_names_are_refused(tmp_path):
@@ -155,3 +176,141 @@ def test_a_case_sends_no_file_and_the_robot_goes_once_for_every_case(tmp_path):
         assert wire["robot_digest"] == bundle.digest and wire["robot_urdf"] == str(urdf)
         assert "out_dir" not in wire and "base_dir" not in wire
         assert len(pickle.dumps(wire)) < 2000  # the run mapping, not the robot's bytes
+
+
+def _published_arm(robots: Path, refs: list[str]) -> Path:
+    """The paper's planar 3R arm with its rods drawn by the meshes ``refs`` (link1, link2, ...)."""
+    from conftest import ROOT
+
+    text = (ROOT / "urdf" / "planar_3r.urdf").read_text()
+    rod = '<geometry><cylinder radius="0.03" length="1.0"/></geometry>'
+    for ref in refs:
+        assert rod in text
+        text = text.replace(rod, f'<geometry><mesh filename="{ref}"/></geometry>', 1)
+    robots.mkdir(parents=True)
+    (robots / "arm.urdf").write_text(text)
+    return robots / "arm.urdf"
+
+
+def _arm_job(tmp_path: Path, urdf: Path, base_dir: Path, package_dirs: list[str]) -> dict:
+    """A short immobilization of the arm as a batch case (what cluster._prepare takes)."""
+    from conftest import CONFIGS, absolute_run
+
+    data = absolute_run(CONFIGS / "arm3r_immobilization.yaml", {"task.duration": 0.5})
+    data["robot"] = dict(data["robot"], urdf=str(urdf), package_dirs=package_dirs)
+    data["task"]["inverse"] = ["dc"]
+    data["output"] = {"animation": False, "plots": False}
+    return {
+        "index": 0,
+        "name": "arm",
+        "overrides": {},
+        "data": data,
+        "base_dir": base_dir,
+        "source": "batch.yaml (case arm)",
+        "out_dir": str(tmp_path / "out"),
+    }
+
+
+def test_package_meshes_found_through_package_dirs_and_ros_package_path_reach_the_worker(
+    tmp_path, monkeypatch
+):
+    """link1's mesh is only in robot.package_dirs, link2's only on ROS_PACKAGE_PATH: the
+    worker, without the client's folders, loads the same files and writes the client's
+    config.yaml."""
+    pytest.importorskip("dask.distributed")
+    import pickle
+
+    import yaml
+
+    from nhplan.batch import run_case
+    from nhplan.cluster import _prepare
+    from nhplan.config import parse_run
+    from nhplan.run import load_system_for
+
+    client = tmp_path / "client"
+    (client / "pkgs" / "mypkg" / "meshes").mkdir(parents=True)
+    (client / "pkgs" / "mypkg" / "meshes" / "a.stl").write_bytes(_stl(1))
+    (client / "ros" / "src" / "rospkg" / "meshes").mkdir(parents=True)
+    (client / "ros" / "src" / "rospkg" / "meshes" / "b.stl").write_bytes(_stl(2))
+    (client / "cfg").mkdir()
+    refs = ["package://mypkg/meshes/a.stl", "package://rospkg/meshes/b.stl"]
+    urdf = _published_arm(client / "robots", refs)
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    assert pack_robot(urdf).missing == tuple(refs)  # neither is next to the URDF
+    monkeypatch.setenv("ROS_PACKAGE_PATH", str(client / "ros"))
+    assert pack_robot(urdf).missing == tuple(refs[:1])  # mypkg only through package_dirs
+
+    job = _arm_job(tmp_path, urdf, client / "cfg", ["../pkgs"])
+    mine = load_robot(urdf, package_dirs=[client / "pkgs"])  # what a local run loads
+    expected = [Path(p).read_bytes() for p in _mesh_paths(mine)]
+    assert sorted(expected) == sorted([_stl(1), _stl(2)])
+    told = []
+    ready, bundles = _prepare([job], tmp_path / "out", lambda job, rows: told.append(rows))
+    assert not told
+    [(_, wire)] = ready
+    [bundle] = bundles.values()
+    assert bundle.missing == () and sorted(bundle.files) == [
+        "arm.urdf",
+        "mypkg/meshes/a.stl",
+        "rospkg/meshes/b.stl",
+    ]
+    assert wire["data"]["robot"]["package_dirs"] == ["."]  # no client folder goes to the worker
+    assert str(client) not in repr(wire["data"]["robot"]["package_dirs"])
+    assert wire["robot_package_dirs"] == (str((client / "pkgs").resolve()),)
+    assert str(tmp_path) not in pickle.dumps(bundle).decode("latin-1")
+
+    client.rename(tmp_path / "gone")  # the worker sees none of the client's files
+    local = unpack(pickle.loads(pickle.dumps(bundle)), tmp_path / "worker")
+    data = dict(wire["data"], robot=dict(wire["data"]["robot"], urdf=str(local)))
+    config = parse_run(data, source=wire["source"], base_dir=local.parent)  # as run_case does
+    theirs = load_system_for(config).robot
+    assert [Path(p).read_bytes() for p in _mesh_paths(theirs)] == expected
+    assert all(Path(p).is_relative_to(tmp_path / "worker") for p in _mesh_paths(theirs))
+    assert theirs.missing_meshes == []
+
+    folder = tmp_path / "case"
+    folder.mkdir()
+    [row] = run_case(wire, folder, robot_urdf=str(local))
+    assert row["status"] == "done", row
+    written = yaml.safe_load((folder / "config.yaml").read_text())["robot"]
+    assert written["urdf"] == str(urdf)  # the client's paths, as a local run writes them
+    assert written["package_dirs"] == [str((client / "pkgs").resolve())]
+
+
+def test_a_package_mesh_missing_at_the_client_gives_the_worker_the_same_warning(tmp_path):
+    pytest.importorskip("dask.distributed")
+    from nhplan.cluster import _prepare
+    from nhplan.config import parse_run
+    from nhplan.run import load_system_for
+
+    client = tmp_path / "client"
+    (client / "pkgs" / "mypkg" / "meshes").mkdir(parents=True)
+    (client / "pkgs" / "mypkg" / "meshes" / "a.stl").write_bytes(_stl(1))
+    refs = ["package://mypkg/meshes/a.stl", "package://gone/meshes/b.stl"]
+    urdf = _published_arm(client / "robots", refs)
+    job = _arm_job(tmp_path, urdf, client, ["pkgs"])
+    with pytest.warns(MeshWarning) as mine:
+        load_robot(urdf, package_dirs=[client / "pkgs"])
+    ready, bundles = _prepare([job], tmp_path / "out", lambda job, rows: None)
+    [(_, wire)] = ready
+    [bundle] = bundles.values()
+    assert bundle.missing == ("package://gone/meshes/b.stl",)
+    assert sorted(bundle.files) == ["arm.urdf", "mypkg/meshes/a.stl"]
+
+    shutil.rmtree(client)
+    local = unpack(bundle, tmp_path / "worker")
+    data = dict(wire["data"], robot=dict(wire["data"]["robot"], urdf=str(local)))
+    config = parse_run(data, source=wire["source"], base_dir=local.parent)
+    with pytest.warns(MeshWarning) as theirs:
+        robot = load_system_for(config).robot
+    assert len(mine) == len(theirs) == 1
+    for w in (*mine, *theirs):  # one line naming the same link and file
+        assert "1 link(s)" in str(w.message)
+        assert "link 'link2': package://gone/meshes/b.stl" in str(w.message)
+    assert [m[:3] for m in robot.missing_meshes] == [
+        ("link2", "visual", "package://gone/meshes/b.stl")
+    ]
+    # the mesh that did resolve resolves to the worker's copy (Pinocchio's geometry refuses a
+    # missing mesh; the viewer substitutes it, nhplan.urdf_source.viewer_xml)
+    found, _ = mesh_file(refs[0], robot.path, robot.package_dirs)
+    assert found.is_relative_to(tmp_path / "worker") and found.read_bytes() == _stl(1)
