@@ -36,6 +36,12 @@ _LAZY = {
     "PlanResult": "nhplan.endogenous",
     "ImmobilizationResult": "nhplan.endogenous",
     "Trajectory": "nhplan.endogenous",
+    "ConstraintReport": "nhplan.endogenous",
+    "JointLimits": "nhplan.constraints",
+    "VelocityLimits": "nhplan.constraints",
+    "Obstacles": "nhplan.constraints",
+    "Disc": "nhplan.constraints",
+    "Box": "nhplan.constraints",
 }
 
 __all__ = [

@@ -6,10 +6,11 @@ from .immobilization import immobilize, immobilize_endogenous, immobilize_holono
 from .inverses import RightInverse, right_inverse
 from .options import ImmobilizeOptions, PlanOptions
 from .planner import plan_motion
-from .results import ImmobilizationResult, PlanResult, Trajectory
+from .results import ConstraintReport, ImmobilizationResult, PlanResult, Trajectory
 
 __all__ = [
     "Basis",
+    "ConstraintReport",
     "EndogenousSpace",
     "Evaluation",
     "ImmobilizationResult",

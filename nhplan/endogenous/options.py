@@ -21,6 +21,8 @@ from ..exceptions import InputError, OptionError
 from .inverses import DEFAULT_COND_LIMIT, INVERSES
 
 MODES = ("fixed", "adaptive")
+#: how the constraint row enters the step (docs/constraints.md sec. 3)
+CONSTRAINT_FORMS = ("egalitarian", "prioritarian")
 #: YAML ``task.duration`` of a holonomic immobilization when the file gives none [s]
 DEFAULT_DURATION = 10.0
 
@@ -103,9 +105,20 @@ class PlanOptions:
     cond_limit: float = DEFAULT_COND_LIMIT
     trust_radius: float = 1.0
     min_alpha: float = 1e-6
+    #: constraints: the penalised set is ``g + constraint_margin <= 0`` [units of g], while
+    #: convergence is judged on the true ``g <= 1e-6`` (hysteresis of the active set)
+    constraint_margin: float = 0.02
+    #: constraints: ``"egalitarian"`` (sigma appended to the task) or ``"prioritarian"``
+    #: (sigma corrected in the null space of the task)
+    constraint_form: str = "egalitarian"
 
     def __post_init__(self):
         own = "plan_motion"
+        _choice(own, "constraint_form", self.constraint_form, CONSTRAINT_FORMS)
+        margin = _number(own, "constraint_margin", self.constraint_margin, "a number >= 0")
+        if margin < 0.0:
+            raise OptionError(own, "constraint_margin", "a number >= 0", self.constraint_margin)
+        _set(self, "constraint_margin", margin)
         _choice(own, "inverse", self.inverse, INVERSES)
         _choice(own, "mode", self.mode, MODES)
         if self.mode == "fixed":

@@ -21,11 +21,30 @@ class Trajectory:
 
 
 @dataclass(frozen=True)
+class ConstraintReport:
+    """The dense constraint check of a plan (SPEC sec. 7), after the last iterate.
+
+    Checked on every RK4 stage point of the grid plus the final node, to ``1e-6`` [m or rad].
+
+    Attributes:
+        satisfied: every limit and every clearance margin holds to the tolerance.
+        max_limit_violation: largest ``max(g, 0)`` of the joint/steering/velocity limits
+            [rad, m/s or rad/s]; 0 when every limit holds (or there are none).
+        min_clearance: least footprint-obstacle signed distance [m]; None without obstacles.
+    """
+
+    satisfied: bool
+    max_limit_violation: float
+    min_clearance: float | None
+
+
+@dataclass(frozen=True)
 class PlanResult:
     """Outcome of :func:`nhplan.plan_motion`.
 
     Attributes:
-        converged: ``error < tol`` was reached.
+        converged: ``error < tol`` was reached (and, with constraints, every constraint
+            holds on the dense grid).
         iterations: number of continuation steps taken.
         jacobian_evaluations: number of endpoint+Jacobian evaluations (the cost measure).
         error: final ``||K(lam) - goal||``.
@@ -40,6 +59,9 @@ class PlanResult:
         condition_history: condition number of the dexterity matrix ``D`` at each iteration.
         damping: damping used (0 when none), per iteration where recorded.
         lam_history: coefficients per iteration, shape ``(iterations+1, s)``, when recorded.
+        constraints: None for a plan without constraints, else the
+            :class:`ConstraintReport` of the final trajectory (``converged`` then also
+            requires ``constraints.satisfied``).
     """
 
     converged: bool
@@ -57,6 +79,7 @@ class PlanResult:
     condition_history: np.ndarray = field(default_factory=lambda: np.zeros(0))
     damping: np.ndarray = field(default_factory=lambda: np.zeros(0))
     lam_history: np.ndarray | None = None
+    constraints: ConstraintReport | None = None
 
 
 @dataclass(frozen=True)
