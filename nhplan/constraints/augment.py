@@ -30,10 +30,34 @@ import math
 
 import numpy as np
 
-from .base import integrand
+from .base import Constraint, integrand
 
 #: RK4 stage weights, times h
 RK4_WEIGHTS = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
+
+
+class Tightened(Constraint):
+    """``g + margin <= 0``: the constraint ``con`` with its feasible set shrunk by ``margin``
+    [units of g] (the planner's hysteresis, docs/constraints.md sec. 3); same derivatives."""
+
+    def __init__(self, con: Constraint, margin: float):
+        self.con = con
+        self.margin = float(margin)
+        self.kind = con.kind
+        self.names = con.names
+
+    def values(self, Q, U):
+        return self.con.values(Q, U) + self.margin
+
+    def jacobians(self, Q, U):
+        return self.con.jacobians(Q, U)
+
+
+def tightened(constraints, margin: float):
+    """The list ``constraints`` tightened by ``margin`` (the list itself when ``margin == 0``)."""
+    if not margin:
+        return list(constraints)
+    return [Tightened(c, margin) for c in constraints]
 
 
 def augmented_state(constraints, Q_stage, U_stage, h, P_stage=None, S_stage=None, pen=None):

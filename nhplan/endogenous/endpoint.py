@@ -53,6 +53,11 @@ class Evaluation:
         q: states on the grid nodes, ``(steps + 1, n)``.
         u: controls on the grid nodes, ``(steps + 1, m)``.
         S: sensitivities ``dq/dlam`` on the grid nodes, ``(steps + 1, n, s)``, when requested.
+        z: with constraints (issue 12), the augmented state ``z(T)`` of the constraints
+            tightened by the margin (docs/constraints.md); None without.
+        dz: ``dz(T)/dlam``, ``(s,)``, with constraints and the Jacobian; else None.
+        Q_stage: with constraints, the RK4 stage states ``(steps, 4, n)`` (the dense check).
+        U_stage: with constraints, the stage controls ``(steps, 4, m)``.
     """
 
     lam: np.ndarray
@@ -62,17 +67,23 @@ class Evaluation:
     q: np.ndarray
     u: np.ndarray
     S: np.ndarray | None = None
+    z: float | None = None
+    dz: np.ndarray | None = None
+    Q_stage: np.ndarray | None = None
+    U_stage: np.ndarray | None = None
 
     @property
     def finite(self) -> bool:
         """True when every computed array is finite."""
         # one reduction per array: a sum is finite exactly when every entry is (no overflow
         # at the magnitudes a rollout can reach without already being non-finite)
-        arrays = [self.y, self.q] + [a for a in (self.J, self.R) if a is not None]
+        arrays = [self.y, self.q] + [a for a in (self.J, self.R, self.dz) if a is not None]
+        if self.z is not None and not np.isfinite(self.z):
+            return False
         return all(np.isfinite(a.sum()) or bool(np.all(np.isfinite(a))) for a in arrays)
 
 
-def _rollout(system, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens):
+def _rollout(system, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens, stages=False):
     r"""RK4 on the grid, with the exact discrete sensitivity when ``with_sens``.
 
     Stage ``i`` of step ``k`` uses ``u`` at ``t_k`` (stage 1), ``t_k + h/2`` (stages 2, 3) and
@@ -93,9 +104,15 @@ def _rollout(system, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens
     so ``S_{k+1} = Phi_k S_k + Gamma_k`` (the chain rule through every stage) is the exact
     sensitivity of the discrete map; only this last recursion is sequential.
 
+    With ``stages`` (constraints, issue 12) the stage states ``Q_stage`` ``(N, 4, n)`` and,
+    with ``with_sens``, the stage sensitivities
+    ``S_{k,i} = S_k + c_i h (D_{i-1} S_k + E_{i-1})`` ``(N, 4, n, s)`` are returned too, one
+    batched product after the recursion; without, every operation is as before.
+
     Returns:
         ``(Q, S_T, S_all)``: states ``(N+1, n)``, final sensitivity ``(n, s)`` (or None) and
-        all sensitivities ``(N+1, n, s)`` when ``keep_sens`` (else None).
+        all sensitivities ``(N+1, n, s)`` when ``keep_sens`` (else None); with ``stages``,
+        ``(Q, S_T, S_all, (Q_stage, S_stage or None))``.
     """
     N = u_mid.shape[0]
     n = q0.shape[0]
@@ -109,14 +126,19 @@ def _rollout(system, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens
     h6 = h / 6.0
     if not with_sens:
         q = q0.copy()
+        Qs = np.empty((N, 4, n)) if stages else None
         for k in range(N):
             um = u_mid[k]
             k1 = G(q) @ u_nodes[k]
             k2 = G(q + h2 * k1) @ um
             k3 = G(q + h2 * k2) @ um
             k4 = G(q + h * k3) @ u_nodes[k + 1]
+            if stages:
+                Qs[k] = (q, q + h2 * k1, q + h2 * k2, q + h * k3)
             q = q + h6 * (k1 + 2.0 * k2 + 2.0 * k3 + k4)
             Q[k + 1] = q
+        if stages:
+            return Q, None, None, (Qs, None)
         return Q, None, None
 
     # (1) forward pass, keeping the stage states and control matrices
@@ -167,6 +189,8 @@ def _rollout(system, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens
     # (3) the sequential sensitivity recursion S_{k+1} = Phi_k S_k + Gamma_k
     S = np.zeros((n, s))
     S_all = None
+    if stages:
+        keep_sens = True
     if keep_sens:
         S_all = np.empty((N + 1, n, s))
         S_all[0] = S
@@ -176,18 +200,28 @@ def _rollout(system, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens
     else:
         for k in range(N):
             S = Phi[k] @ S + Gam[k]
+    if stages:
+        Sk = S_all[:-1]
+        S_stage = np.empty((N, 4, n, s))
+        S_stage[:, 0] = Sk
+        for i, (c, Di, Ei) in enumerate(((h2, D1, E1), (h2, D2, E2), (h, D3, E3)), start=1):
+            S_stage[:, i] = Sk + c * (Di @ Sk + Ei)
+        return Q, S, S_all, (Qs, S_stage)
     return Q, S, S_all
 
 
-def fast_rollout(kernel_spec, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens):
-    """Drop-in for ``endpoint._rollout``: returns ``(Q, S_T, S_all)`` the same way."""
+def fast_rollout(
+    kernel_spec, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, keep_sens, stages=False
+):
+    """Drop-in for ``endpoint._rollout``: returns ``(Q, S_T, S_all)`` the same way (and the
+    stage arrays with ``stages``)."""
     kind, prm = kernel_spec
     N = u_mid.shape[0]
     n = q0.shape[0]
     s = u_nodes.shape[1] * p_nodes.shape[1]
     Q = np.empty((N + 1, n))
     S_all = np.empty((N + 1 if keep_sens else 1, n, s if with_sens else 0))
-    kernels.rollout(
+    args = (
         int(kind),
         np.asarray(prm, dtype=float),
         np.ascontiguousarray(q0, dtype=float),
@@ -200,6 +234,15 @@ def fast_rollout(kernel_spec, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, 
         Q,
         S_all,
     )
+    if stages:
+        Q_stage = np.empty((N, 4, n))
+        S_stage = np.empty((N, 4, n, s if with_sens else 0))
+        kernels.rollout(*args, Q_stage, S_stage)
+        S_T = S_all[-1].copy() if keep_sens else S_all[0]
+        if not with_sens:
+            return Q, None, None, (Q_stage, None)
+        return Q, S_T, S_all if keep_sens else None, (Q_stage, S_stage)
+    kernels.rollout(*args)
     if not with_sens:
         return Q, None, None
     if keep_sens:
@@ -320,6 +363,8 @@ class EndogenousSpace:
         jacobian: bool = True,
         metric: bool = False,
         sensitivities: bool = False,
+        constraints=None,
+        margin: float = 0.0,
     ) -> Evaluation:
         """One pass over the grid: endpoint, and on request Jacobian, metric, sensitivities.
 
@@ -328,7 +373,17 @@ class EndogenousSpace:
             jacobian: compute ``J`` (propagates ``S``).
             metric: compute ``R`` from the states on the grid.
             sensitivities: keep ``S`` on every node (implies ``jacobian``).
+            constraints: a list of :class:`~nhplan.constraints.Constraint` (issue 12): also
+                the augmented state ``z(T)`` of the constraints tightened to
+                ``g + margin <= 0`` and, with the Jacobian, its exact ``dz/dlam`` through the
+                RK4 stages (:func:`~nhplan.constraints.augmented_state`); None or empty: the
+                evaluation is exactly the one without.
+            margin: the tightening ``>= 0`` [units of g] of the penalised constraints.
         """
+        if constraints:
+            return self._evaluate_constrained(
+                lam, jacobian, metric, sensitivities, constraints, margin
+            )
         lam = self.check_lam(lam)
         m = self.m
         u_nodes = self.basis.controls(self._p_nodes, lam, m)
@@ -351,6 +406,58 @@ class EndogenousSpace:
         J = np.asarray(self.system.C(qT), dtype=float) @ S_T if with_sens else None
         R = self.metric_from_states(Q) if metric else None
         return Evaluation(lam=lam, y=y, J=J, R=R, q=Q, u=u_nodes, S=S_all)
+
+    def _evaluate_constrained(self, lam, jacobian, metric, sensitivities, constraints, margin):
+        """:meth:`evaluate` with the augmented state (same rollout, stage arrays kept)."""
+        from ..constraints.augment import augmented_state, tightened
+
+        lam = self.check_lam(lam)
+        m = self.m
+        u_nodes = self.basis.controls(self._p_nodes, lam, m)
+        u_mid = self.basis.controls(self._p_mid, lam, m)
+        with_sens = jacobian or sensitivities
+        Q, S_T, S_all, (Q_stage, S_stage) = self._rollout(
+            self._rollout_arg,
+            self.q0,
+            self.h,
+            u_nodes,
+            u_mid,
+            self._p_nodes,
+            self._p_mid,
+            with_sens,
+            sensitivities,
+            stages=True,
+        )
+        N = self.steps
+        U_stage = np.empty((N, 4, m))
+        U_stage[:, 0] = u_nodes[:-1]
+        U_stage[:, 1] = U_stage[:, 2] = u_mid
+        U_stage[:, 3] = u_nodes[1:]
+        P_stage = None
+        if with_sens:
+            P_stage = np.empty((N, 4, self._p_nodes.shape[1]))
+            P_stage[:, 0] = self._p_nodes[:-1]
+            P_stage[:, 1] = P_stage[:, 2] = self._p_mid
+            P_stage[:, 3] = self._p_nodes[1:]
+        cons = tightened(constraints, margin)
+        z, dz = augmented_state(cons, Q_stage, U_stage, self.h, P_stage, S_stage)
+        qT = Q[-1]
+        y = np.asarray(self.system.k(qT), dtype=float)
+        J = np.asarray(self.system.C(qT), dtype=float) @ S_T if with_sens else None
+        R = self.metric_from_states(Q) if metric else None
+        return Evaluation(
+            lam=lam,
+            y=y,
+            J=J,
+            R=R,
+            q=Q,
+            u=u_nodes,
+            S=S_all,
+            z=z,
+            dz=dz,
+            Q_stage=Q_stage,
+            U_stage=U_stage,
+        )
 
     def metric_from_states(self, Q: np.ndarray) -> np.ndarray:
         r""":math:`\mathscr R = \sum_k w_k P_k^T F(q_k) P_k` (trapezoid) for node states ``Q``."""

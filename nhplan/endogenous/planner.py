@@ -49,7 +49,7 @@ from ..exceptions import InputError, RolloutError
 from .endpoint import EndogenousSpace
 from .inverses import right_inverse
 from .options import MODES, PlanOptions, with_overrides
-from .results import PlanResult
+from .results import ConstraintReport, PlanResult
 
 __all__ = ["MODES", "PlanOptions", "plan_motion"]
 
@@ -62,6 +62,7 @@ def plan_motion(
     options: PlanOptions | None = None,
     callback=None,
     record_lam: bool = False,
+    constraints=None,
     **kwargs,
 ) -> PlanResult:
     r"""Steer ``K(lam)`` to ``goal`` by the continuation method (eq. (23)).
@@ -91,8 +92,20 @@ def plan_motion(
               to ``max(1, ||lam0||)``;
             * ``min_alpha``: adaptive mode: the line search gives up below this fraction of
               the Newton step.
+            * ``constraint_margin``, ``constraint_form``: with constraints, see below.
         callback: ``callback(iteration, error)`` after each step.
         record_lam: keep ``lam`` of every iterate in ``lam_history``.
+        constraints: a list of :class:`~nhplan.constraints.Constraint`
+            (:class:`~nhplan.constraints.JointLimits`, ``VelocityLimits``, ``Obstacles``), or
+            None. With constraints the task is extended by ``sigma = sqrt(2 z(T))``, ``z`` the
+            augmented state of the constraints tightened by ``constraint_margin`` (README,
+            "Constraints"; docs/constraints.md): the row is appended while ``sigma > 0``
+            (``constraint_form="egalitarian"``) or corrected in the null space of ``J``
+            (``"prioritarian"``), the line search / trust region works on
+            ``||(K - y_d, sigma)||``, and the run converges when ``||K - y_d|| < tol`` and
+            every (untightened) constraint holds to 1e-6 on every RK4 stage point and the
+            final node. ``result.constraints`` is then a
+            :class:`~nhplan.endogenous.results.ConstraintReport`.
 
     Returns:
         A :class:`~nhplan.endogenous.results.PlanResult`.
@@ -117,6 +130,7 @@ def plan_motion(
             f"plan_motion: goal: expected {space.r} finite numbers, found {goal.tolist()}"
         )
     opts = with_overrides(PlanOptions, "plan_motion", options, kwargs)
+    cons = _check_constraints(constraints)
 
     start = time.perf_counter()
     n_eval = 0
@@ -124,18 +138,32 @@ def plan_motion(
     def evaluate(x):
         nonlocal n_eval
         n_eval += 1
+        if cons:
+            return space.evaluate(
+                x,
+                jacobian=True,
+                metric=opts.inverse == "dc",
+                constraints=cons,
+                margin=opts.constraint_margin,
+            )
         return space.evaluate(x, jacobian=True, metric=opts.inverse == "dc")
+
+    def done(ev, err):
+        # the task error below tolerance and, with constraints, the dense check
+        if not cons:
+            return err < opts.tol
+        return _task_error(ev, goal) < opts.tol and _check(cons, ev).satisfied
 
     ev = evaluate(lam)
     if not ev.finite:
         raise RolloutError("plan_motion", "lam0")
-    err = err0 = float(np.linalg.norm(ev.y - goal))
-    errors = [err]
+    err = err0 = float(np.linalg.norm(_residual(ev, goal)))
+    errors = [_task_error(ev, goal) if cons else err]
     conds: list[float] = []
     damps: list[float] = []
     lams = [lam.copy()] if record_lam else None
     reason = ""
-    converged = err < opts.tol
+    converged = done(ev, err)
     iterations = 0
     # adaptive mode: trust radius on ||dlam|| (see the module docstring)
     radius = opts.trust_radius * max(1.0, float(np.linalg.norm(lam)))
@@ -148,7 +176,7 @@ def plan_motion(
         if opts.time_limit_s is not None and time.perf_counter() - start > opts.time_limit_s:
             reason = f"time limit ({opts.time_limit_s:g} s)"
             break
-        direction, cond, used_damping, reason = _direction(ev, ev.y - goal, inv, opts)
+        direction, cond, used_damping, reason = _direction(ev, goal, inv, opts)
         if reason:
             break
         conds.append(cond)
@@ -165,12 +193,12 @@ def plan_motion(
 
         lam, ev, err = new_lam, new_ev, new_err
         iterations += 1
-        errors.append(err)
+        errors.append(_task_error(ev, goal) if cons else err)
         if lams is not None:
             lams.append(lam.copy())
         if callback is not None:
-            callback(iterations, err)
-        if err < opts.tol:
+            callback(iterations, errors[-1])
+        if done(ev, err):
             converged = True
             break
         if err > opts.divergence_factor * max(err0, opts.tol):
@@ -179,6 +207,12 @@ def plan_motion(
             )
             break
 
+    report = None
+    if cons:
+        report = _check(cons, ev)
+        err = _task_error(ev, goal)
+        if not converged and not report.satisfied and err < opts.tol:
+            reason = f"constraints violated ({reason})"
     if converged:
         reason = "converged"
     return PlanResult(
@@ -197,29 +231,124 @@ def plan_motion(
         condition_history=np.asarray(conds),
         damping=np.asarray(damps),
         lam_history=np.asarray(lams) if lams is not None else None,
+        constraints=report,
     )
 
 
-def _direction(ev, e, inv, opts: PlanOptions):
+# -- constraints (issue 12; README "Constraints", docs/constraints.md) -------------------------
+#: tolerance of the dense constraint check [m or rad] (SPEC sec. 7)
+CHECK_TOL = 1e-6
+
+
+def _check_constraints(constraints):
+    """The constraint list (None when empty), each a :class:`~nhplan.constraints.Constraint`."""
+    if constraints is None:
+        return None
+    from ..constraints.base import Constraint
+
+    if isinstance(constraints, Constraint):
+        constraints = [constraints]
+    try:
+        cons = list(constraints)
+    except TypeError as exc:
+        raise InputError(
+            f"plan_motion: constraints: expected a list of constraints, found {constraints!r}"
+        ) from exc
+    for i, c in enumerate(cons):
+        if not isinstance(c, Constraint):
+            raise InputError(
+                f"plan_motion: constraints[{i}]: expected a Constraint (JointLimits, "
+                f"VelocityLimits, Obstacles), found {type(c).__name__}"
+            )
+    cons = [c for c in cons if c.size]
+    return cons or None
+
+
+def _check(cons, ev) -> ConstraintReport:
+    """The dense check on every RK4 stage point and the final node (SPEC sec. 7)."""
+    from ..constraints.base import check
+
+    n, m = ev.q.shape[1], ev.u.shape[1]
+    Q = np.vstack([ev.Q_stage.reshape(-1, n), ev.q[-1:]])
+    U = np.vstack([ev.U_stage.reshape(-1, m), ev.u[-1:]])
+    res = check(cons, Q, U)
+    return ConstraintReport(
+        satisfied=bool(res.satisfied(CHECK_TOL)),
+        max_limit_violation=float(res.max_violation),
+        min_clearance=None if res.min_clearance is None else float(res.min_clearance),
+    )
+
+
+def _sigma(ev):
+    """``(sigma, dsigma/dlam)`` of an evaluation with constraints (``sigma = sqrt(2 z)``)."""
+    from ..constraints.augment import violation_norm
+
+    return violation_norm(ev.z, ev.dz)
+
+
+def _task_error(ev, goal) -> float:
+    return float(np.linalg.norm(ev.y - goal))
+
+
+def _residual(ev, goal):
+    """The task error: ``K - y_d``, extended by ``sigma`` while it is positive (active set)."""
+    e = ev.y - goal
+    if ev.z is None or ev.z <= 0.0:
+        return e
+    return np.append(e, _sigma(ev)[0])
+
+
+def _task_jacobian(ev, opts: PlanOptions):
+    """The Jacobian the inverse is built from: ``J``, or ``(J; dsigma)`` for the egalitarian
+    form while ``sigma > 0``."""
+    if ev.z is None or ev.z <= 0.0 or opts.constraint_form == "prioritarian":
+        return ev.J
+    return np.vstack([ev.J, _sigma(ev)[1]])
+
+
+def _prioritarian(ev, goal, inv, direction, opts: PlanOptions):
+    r"""``J^#R e + N_R (j_sigma N_R)^#R (sigma - j_sigma J^#R e)``: the task step with the
+    ``R``-least-norm null-space motion that corrects ``sigma`` to first order (second)."""
+    if ev.z is None or ev.z <= 0.0:
+        return direction
+    sigma, js = _sigma(ev)
+    X = inv.solve_weight(ev.J.T)  # R^-1 J^T
+    jn = js - (js @ X) @ inv.solve_D(ev.J)  # j_sigma N_R
+    Rinv_jn = inv.solve_weight(jn)
+    den = float(jn @ Rinv_jn)
+    if not den > 1e-14 * max(1.0, float(js @ inv.solve_weight(js))):
+        return direction
+    x = Rinv_jn * ((sigma - js @ direction) / den)
+    return x - X @ inv.solve_D(ev.J @ x)  # N_R x
+
+
+def _direction(ev, goal, inv, opts: PlanOptions):
     """``(J^# e, condition, damping used, stop reason)`` at the current point.
 
     ``inv`` is the inverse there when a trial step already built it (else None). A singular
     point is damped when ``opts.damping > 0``; otherwise (or when even the damped inverse is
     not usable) the reason is returned and the walk stops.
     """
+    e = _residual(ev, goal)
+    J = _task_jacobian(ev, opts)
     if inv is None:
-        inv = right_inverse(ev.J, opts.inverse, ev.R, cond_limit=opts.cond_limit)
+        inv = right_inverse(J, opts.inverse, ev.R, cond_limit=opts.cond_limit)
     diag = inv.diagnostics
     used_damping = 0.0
     if diag.singular:
         if opts.damping > 0.0:
             inv = right_inverse(
-                ev.J, opts.inverse, ev.R, damping=opts.damping, cond_limit=opts.cond_limit
+                J, opts.inverse, ev.R, damping=opts.damping, cond_limit=opts.cond_limit
             )
             used_damping = opts.damping
         if not inv.usable:
             return None, 0.0, 0.0, diag.reason or "singular Jacobian"
-    direction = inv.apply(e)
+    if J is ev.J and e.shape[0] > J.shape[0]:
+        # prioritarian: the task step, then sigma in the null space of J
+        direction = inv.apply(e[:-1])
+        direction = direction + _prioritarian(ev, goal, inv, direction, opts)
+    else:
+        direction = inv.apply(e)
     if used_damping:
         # condition of the matrix actually factorised, D + mu^2 I (finite)
         lam_d = np.clip(np.linalg.eigvalsh(inv.diagnostics.D), 0.0, None) + used_damping**2
@@ -233,7 +362,7 @@ def _fixed_step(evaluate, lam, direction, goal, opts: PlanOptions):
     new_ev = evaluate(new_lam)
     if not new_ev.finite:
         return None, None, None, "diverged (non-finite rollout)"
-    return new_lam, new_ev, float(np.linalg.norm(new_ev.y - goal)), ""
+    return new_lam, new_ev, float(np.linalg.norm(_residual(new_ev, goal))), ""
 
 
 def _adaptive_step(evaluate, lam, err, direction, goal, radius, opts: PlanOptions):
@@ -259,12 +388,12 @@ def _adaptive_step(evaluate, lam, err, direction, goal, radius, opts: PlanOption
         if not new_ev.finite:
             why = "non-finite rollout"
         else:
-            new_err = float(np.linalg.norm(new_ev.y - goal))
+            new_err = float(np.linalg.norm(_residual(new_ev, goal)))
             if not new_err <= (1.0 - 1e-4 * alpha) * err:
                 why = "no decrease of ||e||"
             else:
                 trial_inv = right_inverse(
-                    new_ev.J, opts.inverse, new_ev.R, cond_limit=opts.cond_limit
+                    _task_jacobian(new_ev, opts), opts.inverse, new_ev.R, cond_limit=opts.cond_limit
                 )
                 if not (trial_inv.diagnostics.singular and opts.damping == 0.0):
                     step = alpha * norm_d

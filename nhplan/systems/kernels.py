@@ -248,11 +248,17 @@ inertia = _jit(_inertia)
 # -- the fused RK4 rollout with exact discrete sensitivities, and the metric ------------------
 # In this module so that numba's on-disk cache, which is keyed on a function's own source
 # file, is invalidated whenever a kernel they inline changes.
-def _rollout(kind, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, Q, S_all):
+def _rollout(
+    kind, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, Q, S_all,
+    Q_stage=None, S_stage=None,
+):  # fmt: skip
     """Fill ``Q`` ``(N+1, n)`` and, when ``with_sens``, ``S_all`` ``(N+1 or 1, n, s)``.
 
     ``S_all`` with one row keeps only the running sensitivity (the final one on return);
-    with ``N+1`` rows it keeps every node's.
+    with ``N+1`` rows it keeps every node's. The optional outputs (constraints, issue 12)
+    ``Q_stage`` ``(N, 4, n)`` and, with ``with_sens``, ``S_stage`` ``(N, 4, n, s)`` receive
+    the RK4 stage states and stage sensitivities ``S_k + c_i h dk_{i-1}``; omitted, the
+    compiled loop is the one without them (numba prunes the branches).
     """
     N = u_mid.shape[0]
     n = q0.shape[0]
@@ -281,6 +287,15 @@ def _rollout(kind, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, Q, S_a
             else:
                 for a in range(n):
                     qs[a] = q[a] + c * kq[st - 1, a]
+            if Q_stage is not None:
+                Q_stage[k, st] = qs
+            if S_stage is not None and with_sens:
+                if st == 0:
+                    S_stage[k, 0] = S
+                else:
+                    for a in range(n):
+                        for b in range(s):
+                            S_stage[k, st, a, b] = S[a, b] + c * dk[st - 1, a, b]
             if st == 0:
                 uu = u_nodes[k]
                 pp = p_nodes[k]
