@@ -91,6 +91,40 @@ def augmented_state(constraints, Q_stage, U_stage, h, P_stage=None, S_stage=None
     return z, dz
 
 
+def augmented_windows(
+    constraints, Q_stage, U_stage, h, P_stage=None, S_stage=None, windows=1, pen=None
+):
+    r""":func:`augmented_state` split over ``windows`` consecutive time windows of the grid
+    (the steps ``k`` with ``k windows // N = j`` form window ``j``): one augmented state per
+    window, :math:`\dot z_j = c(q, u) 1_{[t_j, t_{j+1})}(t)`, so ``sum_j z_j = z(T)``.
+
+    Returns:
+        ``(z, dz)``: ``(windows,)`` and ``(windows, s)`` (None without ``S_stage``).
+    """
+    Q_stage = np.asarray(Q_stage, dtype=float)
+    U_stage = np.asarray(U_stage, dtype=float)
+    N, _, n = Q_stage.shape
+    m = U_stage.shape[2]
+    W = max(1, min(int(windows), N))
+    c, cq, cu = integrand(constraints, Q_stage.reshape(4 * N, n), U_stage.reshape(4 * N, m), pen)
+    w = h * RK4_WEIGHTS
+    starts = (np.arange(W) * N) // W
+    zk = c.reshape(N, 4) @ w
+    z = np.add.reduceat(zk, starts)
+    if S_stage is None:
+        return z, None
+    wq = cq.reshape(N, 4, n) * w[None, :, None]
+    wu = cu.reshape(N, 4, m) * w[None, :, None]
+    active = np.flatnonzero(zk > 0.0)  # steps where the penalty is zero add nothing
+    s = S_stage.shape[3]
+    dzk = np.zeros((N, s))
+    if active.size:
+        a = active
+        dzk[a] = np.einsum("kia,kias->ks", wq[a], np.asarray(S_stage)[a])
+        dzk[a] += np.einsum("kij,kip->kjp", wu[a], np.asarray(P_stage)[a]).reshape(a.size, -1)
+    return z, np.add.reduceat(dzk, starts, axis=0)
+
+
 def violation_norm(z: float, dz: np.ndarray | None = None):
     r"""The task output :math:`\sigma = \sqrt{2 z(T)}` proposed for the extended task (for
     ``p = 2`` the quadrature's :math:`L^2(0, T)` norm of the violations

@@ -53,9 +53,10 @@ class Evaluation:
         q: states on the grid nodes, ``(steps + 1, n)``.
         u: controls on the grid nodes, ``(steps + 1, m)``.
         S: sensitivities ``dq/dlam`` on the grid nodes, ``(steps + 1, n, s)``, when requested.
-        z: with constraints (issue 12), the augmented state ``z(T)`` of the constraints
-            tightened by the margin (docs/constraints.md); None without.
-        dz: ``dz(T)/dlam``, ``(s,)``, with constraints and the Jacobian; else None.
+        z: with constraints (issue 12), the augmented states ``z_j(T)`` of the constraints
+            tightened by the margin, one per time window, ``(windows,)``
+            (docs/constraints.md); ``z.sum()`` is ``z(T)``; None without.
+        dz: ``dz_j(T)/dlam``, ``(windows, s)``, with constraints and the Jacobian; else None.
         Q_stage: with constraints, the RK4 stage states ``(steps, 4, n)`` (the dense check).
         U_stage: with constraints, the stage controls ``(steps, 4, m)``.
     """
@@ -67,7 +68,7 @@ class Evaluation:
     q: np.ndarray
     u: np.ndarray
     S: np.ndarray | None = None
-    z: float | None = None
+    z: np.ndarray | None = None
     dz: np.ndarray | None = None
     Q_stage: np.ndarray | None = None
     U_stage: np.ndarray | None = None
@@ -78,7 +79,7 @@ class Evaluation:
         # one reduction per array: a sum is finite exactly when every entry is (no overflow
         # at the magnitudes a rollout can reach without already being non-finite)
         arrays = [self.y, self.q] + [a for a in (self.J, self.R, self.dz) if a is not None]
-        if self.z is not None and not np.isfinite(self.z):
+        if self.z is not None and not np.isfinite(self.z.sum()):
             return False
         return all(np.isfinite(a.sum()) or bool(np.all(np.isfinite(a))) for a in arrays)
 
@@ -365,6 +366,7 @@ class EndogenousSpace:
         sensitivities: bool = False,
         constraints=None,
         margin: float = 0.0,
+        windows: int = 1,
     ) -> Evaluation:
         """One pass over the grid: endpoint, and on request Jacobian, metric, sensitivities.
 
@@ -379,10 +381,11 @@ class EndogenousSpace:
                 RK4 stages (:func:`~nhplan.constraints.augmented_state`); None or empty: the
                 evaluation is exactly the one without.
             margin: the tightening ``>= 0`` [units of g] of the penalised constraints.
+            windows: number of consecutive time windows, one augmented state each.
         """
         if constraints:
             return self._evaluate_constrained(
-                lam, jacobian, metric, sensitivities, constraints, margin
+                lam, jacobian, metric, sensitivities, constraints, margin, windows
             )
         lam = self.check_lam(lam)
         m = self.m
@@ -407,9 +410,11 @@ class EndogenousSpace:
         R = self.metric_from_states(Q) if metric else None
         return Evaluation(lam=lam, y=y, J=J, R=R, q=Q, u=u_nodes, S=S_all)
 
-    def _evaluate_constrained(self, lam, jacobian, metric, sensitivities, constraints, margin):
-        """:meth:`evaluate` with the augmented state (same rollout, stage arrays kept)."""
-        from ..constraints.augment import augmented_state, tightened
+    def _evaluate_constrained(
+        self, lam, jacobian, metric, sensitivities, constraints, margin, windows
+    ):
+        """:meth:`evaluate` with the augmented states (same rollout, stage arrays kept)."""
+        from ..constraints.augment import augmented_windows, tightened
 
         lam = self.check_lam(lam)
         m = self.m
@@ -440,7 +445,7 @@ class EndogenousSpace:
             P_stage[:, 1] = P_stage[:, 2] = self._p_mid
             P_stage[:, 3] = self._p_nodes[1:]
         cons = tightened(constraints, margin)
-        z, dz = augmented_state(cons, Q_stage, U_stage, self.h, P_stage, S_stage)
+        z, dz = augmented_windows(cons, Q_stage, U_stage, self.h, P_stage, S_stage, windows)
         qT = Q[-1]
         y = np.asarray(self.system.k(qT), dtype=float)
         J = np.asarray(self.system.C(qT), dtype=float) @ S_T if with_sens else None

@@ -111,6 +111,8 @@ class PlanOptions:
     #: constraints: ``"egalitarian"`` (sigma appended to the task) or ``"prioritarian"``
     #: (sigma corrected in the null space of the task)
     constraint_form: str = "egalitarian"
+    #: constraints: number of time windows, one augmented state (one task row) each
+    constraint_windows: int = 1
 
     def __post_init__(self):
         own = "plan_motion"
@@ -119,6 +121,11 @@ class PlanOptions:
         if margin < 0.0:
             raise OptionError(own, "constraint_margin", "a number >= 0", self.constraint_margin)
         _set(self, "constraint_margin", margin)
+        _set(
+            self,
+            "constraint_windows",
+            _integer(own, "constraint_windows", self.constraint_windows, 1),
+        )
         _choice(own, "inverse", self.inverse, INVERSES)
         _choice(own, "mode", self.mode, MODES)
         if self.mode == "fixed":

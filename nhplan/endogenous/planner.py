@@ -145,6 +145,7 @@ def plan_motion(
                 metric=opts.inverse == "dc",
                 constraints=cons,
                 margin=opts.constraint_margin,
+                windows=opts.constraint_windows,
             )
         return space.evaluate(x, jacobian=True, metric=opts.inverse == "dc")
 
@@ -280,10 +281,12 @@ def _check(cons, ev) -> ConstraintReport:
 
 
 def _sigma(ev):
-    """``(sigma, dsigma/dlam)`` of an evaluation with constraints (``sigma = sqrt(2 z)``)."""
-    from ..constraints.augment import violation_norm
-
-    return violation_norm(ev.z, ev.dz)
+    """``(sigma, dsigma/dlam)`` of the active windows (``z_j > 0``) of an evaluation with
+    constraints: ``sigma_j = sqrt(2 z_j)``, ``(a,)`` and ``(a, s)``."""
+    act = ev.z > 0.0
+    sigma = np.sqrt(2.0 * ev.z[act])
+    ds = None if ev.dz is None else ev.dz[act] / sigma[:, None]
+    return sigma, ds
 
 
 def _task_error(ev, goal) -> float:
@@ -293,15 +296,15 @@ def _task_error(ev, goal) -> float:
 def _residual(ev, goal):
     """The task error: ``K - y_d``, extended by ``sigma`` while it is positive (active set)."""
     e = ev.y - goal
-    if ev.z is None or ev.z <= 0.0:
+    if ev.z is None or not ev.z.any():
         return e
-    return np.append(e, _sigma(ev)[0])
+    return np.concatenate([e, _sigma(ev)[0]])
 
 
 def _task_jacobian(ev, opts: PlanOptions):
     """The Jacobian the inverse is built from: ``J``, or ``(J; dsigma)`` for the egalitarian
     form while ``sigma > 0``."""
-    if ev.z is None or ev.z <= 0.0 or opts.constraint_form == "prioritarian":
+    if ev.z is None or not ev.z.any() or opts.constraint_form == "prioritarian":
         return ev.J
     return np.vstack([ev.J, _sigma(ev)[1]])
 
@@ -309,16 +312,16 @@ def _task_jacobian(ev, opts: PlanOptions):
 def _prioritarian(ev, goal, inv, direction, opts: PlanOptions):
     r"""``J^#R e + N_R (j_sigma N_R)^#R (sigma - j_sigma J^#R e)``: the task step with the
     ``R``-least-norm null-space motion that corrects ``sigma`` to first order (second)."""
-    if ev.z is None or ev.z <= 0.0:
+    if ev.z is None or not ev.z.any():
         return direction
     sigma, js = _sigma(ev)
     X = inv.solve_weight(ev.J.T)  # R^-1 J^T
-    jn = js - (js @ X) @ inv.solve_D(ev.J)  # j_sigma N_R
-    Rinv_jn = inv.solve_weight(jn)
-    den = float(jn @ Rinv_jn)
-    if not den > 1e-14 * max(1.0, float(js @ inv.solve_weight(js))):
-        return direction
-    x = Rinv_jn * ((sigma - js @ direction) / den)
+    jn = js - (js @ X) @ inv.solve_D(ev.J)  # j_sigma N_R, (a, s)
+    Rinv_jn = inv.solve_weight(jn.T)  # (s, a)
+    M = jn @ Rinv_jn
+    # least-squares (minimum-norm) solve: rows of j_sigma N_R may be dependent
+    y = np.linalg.lstsq(M, sigma - js @ direction, rcond=1e-10)[0]
+    x = Rinv_jn @ y
     return x - X @ inv.solve_D(ev.J @ x)  # N_R x
 
 
