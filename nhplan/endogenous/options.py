@@ -108,11 +108,13 @@ class PlanOptions:
     #: constraints: the penalised set is ``g + constraint_margin <= 0`` [units of g], while
     #: convergence is judged on the true ``g <= 1e-6`` (hysteresis of the active set)
     constraint_margin: float = 0.02
-    #: constraints: ``"egalitarian"`` (sigma appended to the task) or ``"prioritarian"``
-    #: (sigma corrected in the null space of the task)
-    constraint_form: str = "egalitarian"
-    #: constraints: number of time windows, one augmented state (one task row) each
-    constraint_windows: int = 1
+    #: constraints: ``"prioritarian"`` (sigma corrected in the null space of the task, the
+    #: least-squares way when its rows are dependent) or ``"egalitarian"`` (sigma appended
+    #: to the task); README "Constraints" has the measurements behind the default
+    constraint_form: str = "prioritarian"
+    #: constraints: number of time windows, one augmented state (one row of sigma) each;
+    #: None: one per RK4 step (fewer when the grid has fewer steps)
+    constraint_windows: int | None = 10
 
     def __post_init__(self):
         own = "plan_motion"
@@ -121,11 +123,9 @@ class PlanOptions:
         if margin < 0.0:
             raise OptionError(own, "constraint_margin", "a number >= 0", self.constraint_margin)
         _set(self, "constraint_margin", margin)
-        _set(
-            self,
-            "constraint_windows",
-            _integer(own, "constraint_windows", self.constraint_windows, 1),
-        )
+        if self.constraint_windows is not None:
+            windows = _integer(own, "constraint_windows", self.constraint_windows, 1)
+            _set(self, "constraint_windows", windows)
         _choice(own, "inverse", self.inverse, INVERSES)
         _choice(own, "mode", self.mode, MODES)
         if self.mode == "fixed":

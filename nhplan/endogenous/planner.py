@@ -145,7 +145,7 @@ def plan_motion(
                 metric=opts.inverse == "dc",
                 constraints=cons,
                 margin=opts.constraint_margin,
-                windows=opts.constraint_windows,
+                windows=min(opts.constraint_windows or space.steps, space.steps),
             )
         return space.evaluate(x, jacobian=True, metric=opts.inverse == "dc")
 
@@ -348,7 +348,7 @@ def _direction(ev, goal, inv, opts: PlanOptions):
             return None, 0.0, 0.0, diag.reason or "singular Jacobian"
     if J is ev.J and e.shape[0] > J.shape[0]:
         # prioritarian: the task step, then sigma in the null space of J
-        direction = inv.apply(e[:-1])
+        direction = inv.apply(e[: J.shape[0]])
         direction = direction + _prioritarian(ev, goal, inv, direction, opts)
     else:
         direction = inv.apply(e)
