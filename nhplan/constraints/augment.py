@@ -38,11 +38,12 @@ RK4_WEIGHTS = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
 
 class Tightened(Constraint):
     """``g + margin <= 0``: the constraint ``con`` with its feasible set shrunk by ``margin``
-    [units of g] (the planner's hysteresis, docs/constraints.md sec. 3); same derivatives."""
+    [units of g, a number or one per function] (the planner's hysteresis,
+    docs/constraints.md sec. 3); same derivatives."""
 
-    def __init__(self, con: Constraint, margin: float):
+    def __init__(self, con: Constraint, margin):
         self.con = con
-        self.margin = float(margin)
+        self.margin = margin
         self.kind = con.kind
         self.names = con.names
 
@@ -53,11 +54,25 @@ class Tightened(Constraint):
         return self.con.jacobians(Q, U)
 
 
-def tightened(constraints, margin: float):
-    """The list ``constraints`` tightened by ``margin`` (the list itself when ``margin == 0``)."""
+def tightened(constraints, margin: float, q0=None, m: int | None = None):
+    """The list ``constraints`` tightened by ``margin`` (the list itself when ``margin == 0``).
+
+    With the start state ``q0`` (and the number of controls ``m``), each function's margin is
+    at most half its slack at ``(q0, u = 0)``: a start on (or near) a limit -- TIAGo's torso
+    and first arm joint start at their lower limits -- must not make the tightened set empty
+    at ``t = 0``, where no control can move it.
+    """
     if not margin:
         return list(constraints)
-    return [Tightened(c, margin) for c in constraints]
+    if q0 is None:
+        return [Tightened(c, margin) for c in constraints]
+    Q0 = np.asarray(q0, dtype=float)[None, :]
+    U0 = np.zeros((1, int(m)))
+    out = []
+    for c in constraints:
+        g0 = np.asarray(c.values(Q0, U0), dtype=float)[0]
+        out.append(Tightened(c, np.clip(-0.5 * g0, 0.0, margin)))
+    return out
 
 
 def augmented_state(constraints, Q_stage, U_stage, h, P_stage=None, S_stage=None, pen=None):

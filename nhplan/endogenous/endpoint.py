@@ -444,7 +444,7 @@ class EndogenousSpace:
             P_stage[:, 0] = self._p_nodes[:-1]
             P_stage[:, 1] = P_stage[:, 2] = self._p_mid
             P_stage[:, 3] = self._p_nodes[1:]
-        cons = tightened(constraints, margin)
+        cons = tightened(constraints, margin, self.q0, m)
         z, dz = augmented_windows(cons, Q_stage, U_stage, self.h, P_stage, S_stage, windows)
         qT = Q[-1]
         y = np.asarray(self.system.k(qT), dtype=float)
