@@ -10,6 +10,7 @@ Usage::
 
     python scripts/bench.py [--out bench.json] [--repeats 5] [--quick]
                             [--no-casadi] [--no-batch] [--no-scaling]
+    python scripts/bench.py --constraints [--out bench_constraints.json]   # issue 12
 
 What it measures:
 
@@ -407,7 +408,17 @@ def main(argv=None):
     ap.add_argument("--no-casadi", action="store_true")
     ap.add_argument("--no-batch", action="store_true")
     ap.add_argument("--no-scaling", action="store_true")
+    ap.add_argument(
+        "--constraints",
+        action="store_true",
+        help="only the constrained scenes against IPOPT (scripts/bench_constraints.py)",
+    )
     args = ap.parse_args(argv)
+    if args.constraints:  # issue 12: its own module, its own output
+        import bench_constraints
+
+        bench_constraints.main(["--out", args.out])
+        return
     repeats = 2 if args.quick else args.repeats
 
     def log(msg):
