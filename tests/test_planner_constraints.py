@@ -288,3 +288,37 @@ def test_bad_constraints_argument_is_an_input_error(car):
         nhplan.plan_motion(space, CAR_LAM0, CAR_GOAL, constraint_form="both")
     with pytest.raises(nhplan.OptionError, match="constraint_margin"):
         nhplan.plan_motion(space, CAR_LAM0, CAR_GOAL, constraint_margin=-1.0)
+
+
+def test_a_start_outside_a_limit_or_an_obstacle_is_refused(car):
+    space = EndogenousSpace(car, [0, 0, 0, 0.8], 8.0, TrigonometricBasis(3), steps=10)
+    with pytest.raises(nhplan.InputError, match=r"q0: .*steer.* <= 0\.7"):
+        nhplan.plan_motion(space, CAR_LAM0, CAR_GOAL, constraints=[nhplan.JointLimits(car)])
+    inside = nhplan.Obstacles([nhplan.Disc([0.1, 0.0], 0.2)], footprint=[[0, 0, 0.1]])
+    with pytest.raises(
+        nhplan.InputError, match=r"q0: .*Disc\(center=\[0\.1, 0\.0\].*footprint disc 0"
+    ):
+        nhplan.plan_motion(_car_space(car, steps=10), CAR_LAM0, CAR_GOAL, constraints=[inside])
+
+
+def test_car_parks_between_two_boxes(car):
+    # two parked cars (boxes) ahead of and behind the slot at y = 0.5; the footprint from the
+    # URDF's collision geometry; the clearance checked by hand on the corners' distances
+    fp = footprint_from_system(car)
+    boxes = [nhplan.Box([2.25, 0.55], [0.8, 0.4]), nhplan.Box([-1.75, 0.55], [0.8, 0.4])]
+    cons = [nhplan.JointLimits(car), nhplan.Obstacles(boxes, footprint=fp, clearance=0.05)]
+    space = _car_space(car)
+    res = nhplan.plan_motion(
+        space, CAR_LAM0, CAR_GOAL, inverse="pinv", mode="adaptive", constraints=cons
+    )
+    assert res.converged, res.reason
+    Q = _dense(space, res.lam, cons)
+    c, s = np.cos(Q[:, 2]), np.sin(Q[:, 2])
+    least = np.inf
+    for x, y, r in fp:
+        P = np.stack([Q[:, 0] + c * x - s * y, Q[:, 1] + s * x + c * y], axis=1)
+        for b in boxes:  # axis-aligned: distance to the rectangle, outside
+            d = np.maximum(np.abs(P - b.center) - b.size / 2, 0.0)
+            least = min(least, float(np.min(np.linalg.norm(d, axis=1) - r)))
+    assert least >= 0.05 - 1e-6
+    assert res.constraints.min_clearance == pytest.approx(least, abs=1e-9)

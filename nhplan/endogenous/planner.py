@@ -131,6 +131,8 @@ def plan_motion(
         )
     opts = with_overrides(PlanOptions, "plan_motion", options, kwargs)
     cons = _check_constraints(constraints)
+    if cons:
+        _check_start(cons, space)
 
     start = time.perf_counter()
     n_eval = 0
@@ -263,6 +265,23 @@ def _check_constraints(constraints):
             )
     cons = [c for c in cons if c.size]
     return cons or None
+
+
+def _check_start(cons, space) -> None:
+    """A start outside a constraint no control can change (``g(q0, u = 0) > 0``: a joint
+    limit, an obstacle) is refused: :class:`InputError` naming the constraints."""
+    Q0 = space.q0[None, :]
+    U0 = np.zeros((1, space.m))
+    bad = []
+    for c in cons:
+        g = np.asarray(c.values(Q0, U0), dtype=float)[0]
+        bad += [f"{name} (by {gi:.3g})" for name, gi in zip(c.names, g, strict=True)
+                if not gi <= CHECK_TOL]  # fmt: skip
+    if bad:
+        raise InputError(
+            f"plan_motion: q0: expected a start inside every constraint, found it outside "
+            f"{', '.join(bad)}"
+        )
 
 
 def _check(cons, ev) -> ConstraintReport:
