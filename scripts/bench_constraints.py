@@ -207,6 +207,7 @@ def run(n_pioneer=30, n_car=10, log=print):
         rows.append(
             dict(
                 nhplan_ok=ok_nh, nhplan_converged=res.converged, nhplan_s=t_nh,
+                nhplan_reason=res.reason,
                 nhplan_iterations=res.iterations, ipopt_ok=ok_ip, ipopt_dense_ok=dense_ip,
                 ipopt_dense_violation=viol_ip, ipopt_status=status, ipopt_s=t_ip,
                 ipopt_error=err_ip,
@@ -235,6 +236,7 @@ def run(n_pioneer=30, n_car=10, log=print):
         rows.append(
             dict(
                 nhplan_ok=ok_nh, nhplan_converged=res.converged, nhplan_s=t_nh,
+                nhplan_reason=res.reason,
                 nhplan_iterations=res.iterations, ipopt_ok=ok_ip, ipopt_dense_ok=dense_ip,
                 ipopt_dense_violation=viol_ip, ipopt_status=status, ipopt_s=t_ip,
                 ipopt_error=err_ip,
