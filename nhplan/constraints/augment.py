@@ -30,10 +30,49 @@ import math
 
 import numpy as np
 
-from .base import integrand
+from .base import Constraint, integrand
 
 #: RK4 stage weights, times h
 RK4_WEIGHTS = np.array([1.0, 2.0, 2.0, 1.0]) / 6.0
+
+
+class Tightened(Constraint):
+    """``g + margin <= 0``: the constraint ``con`` with its feasible set shrunk by ``margin``
+    [units of g, a number or one per function] (the planner's hysteresis,
+    docs/constraints.md sec. 3); same derivatives."""
+
+    def __init__(self, con: Constraint, margin):
+        self.con = con
+        self.margin = margin
+        self.kind = con.kind
+        self.names = con.names
+
+    def values(self, Q, U):
+        return self.con.values(Q, U) + self.margin
+
+    def jacobians(self, Q, U):
+        return self.con.jacobians(Q, U)
+
+
+def tightened(constraints, margin: float, q0=None, m: int | None = None):
+    """The list ``constraints`` tightened by ``margin`` (the list itself when ``margin == 0``).
+
+    With the start state ``q0`` (and the number of controls ``m``), each function's margin is
+    at most half its slack at ``(q0, u = 0)``: a start on (or near) a limit -- TIAGo's torso
+    and first arm joint start at their lower limits -- must not make the tightened set empty
+    at ``t = 0``, where no control can move it.
+    """
+    if not margin:
+        return list(constraints)
+    if q0 is None:
+        return [Tightened(c, margin) for c in constraints]
+    Q0 = np.asarray(q0, dtype=float)[None, :]
+    U0 = np.zeros((1, int(m)))
+    out = []
+    for c in constraints:
+        g0 = np.asarray(c.values(Q0, U0), dtype=float)[0]
+        out.append(Tightened(c, np.clip(-0.5 * g0, 0.0, margin)))
+    return out
 
 
 def augmented_state(constraints, Q_stage, U_stage, h, P_stage=None, S_stage=None, pen=None):
@@ -65,6 +104,40 @@ def augmented_state(constraints, Q_stage, U_stage, h, P_stage=None, S_stage=None
     dz = np.einsum("kia,kias->s", wq, np.asarray(S_stage, dtype=float))
     dz += np.einsum("kij,kip->jp", wu, np.asarray(P_stage, dtype=float)).reshape(-1)
     return z, dz
+
+
+def augmented_windows(
+    constraints, Q_stage, U_stage, h, P_stage=None, S_stage=None, windows=1, pen=None
+):
+    r""":func:`augmented_state` split over ``windows`` consecutive time windows of the grid
+    (the steps ``k`` with ``k windows // N = j`` form window ``j``): one augmented state per
+    window, :math:`\dot z_j = c(q, u) 1_{[t_j, t_{j+1})}(t)`, so ``sum_j z_j = z(T)``.
+
+    Returns:
+        ``(z, dz)``: ``(windows,)`` and ``(windows, s)`` (None without ``S_stage``).
+    """
+    Q_stage = np.asarray(Q_stage, dtype=float)
+    U_stage = np.asarray(U_stage, dtype=float)
+    N, _, n = Q_stage.shape
+    m = U_stage.shape[2]
+    W = max(1, min(int(windows), N))
+    c, cq, cu = integrand(constraints, Q_stage.reshape(4 * N, n), U_stage.reshape(4 * N, m), pen)
+    w = h * RK4_WEIGHTS
+    starts = (np.arange(W) * N) // W
+    zk = c.reshape(N, 4) @ w
+    z = np.add.reduceat(zk, starts)
+    if S_stage is None:
+        return z, None
+    wq = cq.reshape(N, 4, n) * w[None, :, None]
+    wu = cu.reshape(N, 4, m) * w[None, :, None]
+    active = np.flatnonzero(zk > 0.0)  # steps where the penalty is zero add nothing
+    s = S_stage.shape[3]
+    dzk = np.zeros((N, s))
+    if active.size:
+        a = active
+        dzk[a] = np.einsum("kia,kias->ks", wq[a], np.asarray(S_stage)[a])
+        dzk[a] += np.einsum("kij,kip->kjp", wu[a], np.asarray(P_stage)[a]).reshape(a.size, -1)
+    return z, np.add.reduceat(dzk, starts, axis=0)
 
 
 def violation_norm(z: float, dz: np.ndarray | None = None):
