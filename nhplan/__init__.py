@@ -13,10 +13,13 @@ from .exceptions import (
     ConstraintError,
     FrameNotFound,
     InputError,
+    MeshWarning,
     ModelError,
     NhplanError,
+    NhplanWarning,
     OptionError,
     RolloutError,
+    UnexpandedXacro,
 )
 
 __version__ = "0.1.0"
@@ -36,6 +39,12 @@ _LAZY = {
     "PlanResult": "nhplan.endogenous",
     "ImmobilizationResult": "nhplan.endogenous",
     "Trajectory": "nhplan.endogenous",
+    "ConstraintReport": "nhplan.endogenous",
+    "JointLimits": "nhplan.constraints",
+    "VelocityLimits": "nhplan.constraints",
+    "Obstacles": "nhplan.constraints",
+    "Disc": "nhplan.constraints",
+    "Box": "nhplan.constraints",
 }
 
 __all__ = [
@@ -47,6 +56,9 @@ __all__ = [
     "NhplanError",
     "OptionError",
     "RolloutError",
+    "UnexpandedXacro",
+    "MeshWarning",
+    "NhplanWarning",
     "__version__",
     *_LAZY,
 ]

@@ -10,6 +10,7 @@ Usage::
 
     python scripts/bench.py [--out bench.json] [--repeats 5] [--quick]
                             [--no-casadi] [--no-batch] [--no-scaling]
+    python scripts/bench.py --constraints [--out bench_constraints.json]   # issue 12
 
 What it measures:
 
@@ -28,6 +29,10 @@ What it measures:
   the metric against the Jacobian (TIAGo, car), car parking against the ball per evaluation,
   the fixed iteration (compiled and Python loop) against CasADi + IPOPT, and the first
   ``nhplan run configs/ball_planning.yaml`` with an empty compile cache against a warm one.
+* the same batch with plots off on a Dask cluster (a ``dask scheduler`` and 1 or 2
+  ``dask worker`` subprocesses on 127.0.0.1, ``--scheduler``) against the local pool with as
+  many processes: cases/s of the whole command, the first batch on fresh workers (cold) and a
+  second one on the same workers (warm).
 """
 
 from __future__ import annotations
@@ -557,6 +562,100 @@ def print_issue14(res):
         print(f"| {what} | {measured} | <= {target:g}x | {'yes' if value <= target else 'no'} |")
 
 
+def _free_port():
+    import socket
+
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def _start_cluster(workers, folder):
+    """A scheduler and ``workers`` single-thread workers as subprocesses; (address, procs)."""
+    from dask.distributed import Client
+
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    dask = [sys.executable, "-m", "dask"]
+    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env, cwd=folder)
+    procs = [
+        subprocess.Popen(
+            [*dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"],
+            **quiet,
+        )
+    ]
+    for i in range(workers):
+        procs.append(
+            subprocess.Popen(
+                [*dask, "worker", address, "--host", "127.0.0.1", "--nthreads", "1"]
+                + ["--no-nanny", "--no-dashboard", "--name", f"w{i}"]
+                + ["--local-directory", str(Path(folder) / f"w{i}")],
+                **quiet,
+            )
+        )
+    with Client(address, timeout=60, set_as_default=False) as client:
+        client.wait_for_workers(workers, timeout=120)
+    return address, procs
+
+
+def _stop_cluster(procs):
+    for proc in reversed(procs):
+        proc.terminate()
+    for proc in procs:
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=15)
+
+
+def bench_cluster(log):
+    """cases/s of the ball batch (plots off): local pool vs 1 and 2 Dask workers."""
+    exe = shutil.which("nhplan")
+    cmd_base = [exe] if exe else [sys.executable, "-m", "nhplan.cli"]
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        cfg = Path(tmp) / "batch_ball_goals_noplots.yaml"
+        import yaml
+
+        doc = yaml.safe_load((ROOT / "configs/batch_ball_goals.yaml").read_text())
+        doc["base"] = str(ROOT / "configs" / doc["base"])
+        doc["common"]["output.plots"] = False
+        cfg.write_text(yaml.safe_dump(doc, sort_keys=False))
+
+        def timed(extra, name):
+            d = Path(tmp) / name
+            t0 = time.perf_counter()
+            proc = subprocess.run(
+                [*cmd_base, "batch", str(cfg), "--out", str(d), "--quiet", *extra],
+                capture_output=True,
+                text=True,
+            )
+            dt = time.perf_counter() - t0
+            rows = json.loads((d / "summary.json").read_text())["rows"]
+            converged = sum(r["status"] == "converged" for r in rows)
+            return dict(cases=len(rows), converged=converged, wall_s=dt,
+                        cases_per_s=len(rows) / dt, exit_code=proc.returncode)  # fmt: skip
+
+        for workers in (1, 2):
+            res = {"local": timed(["--workers", str(workers)], f"local{workers}")}
+            address, procs = _start_cluster(workers, tmp)
+            try:
+                res["cluster_cold"] = timed(["--scheduler", address], f"cold{workers}")
+                res["cluster_warm"] = timed(["--scheduler", address], f"warm{workers}")
+            finally:
+                _stop_cluster(procs)
+            out[f"workers_{workers}"] = res
+            log(
+                f"[cluster] {workers} worker(s), plots off: local pool "
+                f"{res['local']['cases_per_s']:.2f} cases/s, Dask cold "
+                f"{res['cluster_cold']['cases_per_s']:.2f}, warm "
+                f"{res['cluster_warm']['cases_per_s']:.2f} cases/s"
+            )
+    return out
+
+
 def print_table(name, res):
     print(
         f"\n{name}: one endpoint+Jacobian+metric evaluation {res['one_evaluation_s'] * 1e3:.3f} ms "
@@ -586,13 +685,31 @@ def main(argv=None):
     ap.add_argument("--no-batch", action="store_true")
     ap.add_argument("--no-scaling", action="store_true")
     ap.add_argument("--no-startup", action="store_true", help="skip the cold/warm start row")
+    ap.add_argument("--no-cluster", action="store_true", help="skip the Dask cluster batches")
+    ap.add_argument("--only-cluster", action="store_true", help="only the Dask cluster batches")
+    ap.add_argument(
+        "--constraints",
+        action="store_true",
+        help="only the constrained scenes against IPOPT (scripts/bench_constraints.py)",
+    )
     args = ap.parse_args(argv)
+    if args.constraints:  # issue 12: its own module, its own output
+        import bench_constraints
+
+        bench_constraints.main(["--out", args.out])
+        return
     repeats = 2 if args.quick else args.repeats
 
     def log(msg):
         print(msg, file=sys.stderr, flush=True)
 
     result = {"machine": machine(), "date": time.strftime("%Y-%m-%d")}
+    if args.only_cluster:
+        result["cluster"] = bench_cluster(log)
+        print(json.dumps(result["cluster"], indent=2))
+        Path(args.out).write_text(json.dumps(result, indent=2))
+        print(f"wrote {args.out}")
+        return
     result["issue14"] = bench_issue14(repeats, log, not args.no_casadi, not args.no_startup)
     for case in (ball_case(), pioneer_case()):
         result[case["name"]] = bench_case(case, repeats, not args.no_casadi, log)
@@ -600,6 +717,13 @@ def main(argv=None):
         result["scaling"] = bench_scaling(repeats, log, args.quick)
     if not args.no_batch:
         result["batch"] = bench_batch(log)
+    if not args.no_cluster:
+        try:
+            import dask.distributed  # noqa: F401
+        except ImportError:
+            log("[cluster] skipped: dask.distributed is not installed (pip install '.[dask]')")
+        else:
+            result["cluster"] = bench_cluster(log)
     print(f"machine: {result['machine']['cpu']}, {result['machine']['cores']} cores")
     for name in ("ball", "pioneer"):
         print_table(name, result[name])
@@ -614,6 +738,15 @@ def main(argv=None):
             f"{b['workers_2']['cases_per_s']:.2f} cases/s (2 workers), "
             f"{b['speedup_2_over_1']:.2f}x"
         )
+    if "cluster" in result:
+        for workers in (1, 2):
+            c = result["cluster"][f"workers_{workers}"]
+            print(
+                f"cluster, plots off, {workers} worker(s): local pool "
+                f"{c['local']['cases_per_s']:.2f} cases/s, Dask "
+                f"{c['cluster_cold']['cases_per_s']:.2f} (fresh workers), "
+                f"{c['cluster_warm']['cases_per_s']:.2f} (warm workers)"
+            )
     Path(args.out).write_text(json.dumps(result, indent=2))
     print(f"wrote {args.out}")
 
