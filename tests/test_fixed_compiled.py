@@ -163,3 +163,9 @@ def test_tree_systems_fall_back_for_dc(car):
     space, lam0, goal = car
     assert compiled_spec(space, "dc") is None  # the car's metric is not the constant-M kernel
     assert compiled_spec(space, "pinv") is not None
+
+
+def test_time_limit_before_the_first_step(ball):
+    fast, ref = both(*ball, gamma=0.02, time_limit_s=1e-9)
+    assert ref.reason == "time limit (1e-09 s)" and ref.iterations == 0
+    assert_same(fast, ref)

@@ -16,7 +16,8 @@ space's system has a compiled rollout, an output that is a selection of the stat
 constant-``M`` metric (:meth:`~nhplan.systems.System.numba_metric_kernel`): the ball, the
 differential drive (and the car with the pseudoinverse). With a ``callback`` or a
 ``time_limit_s`` the loop runs in chunks of :data:`CHUNK` iterations, the callback is called
-for each iteration of a chunk after it, and the time limit is checked between chunks.
+for each iteration of a chunk after it, and the time limit is checked after the start point
+and between chunks (not between the iterations of a chunk).
 """
 
 from __future__ import annotations
@@ -86,8 +87,12 @@ def plan_fixed_compiled(
     chunked = callback is not None or opts.time_limit_s is not None
     it, n_eval, reported = 0, 0, 0
     reason = ""
+    first = True
     while True:
-        stop = min(nmax, it + CHUNK) if chunked else nmax
+        # chunked: the first call only evaluates the start (the time limit is then checked
+        # before the first step, as the Python loop does)
+        stop = (0 if first else min(nmax, it + CHUNK)) if chunked else nmax
+        first = False
         status, new_it, evals = kernels.fixed_plan(
             *spec, space.q0, float(space.h), space._p_nodes, space._p_mid, space.weights,
             space.m, lam, goal, float(opts.gamma), float(opts.tol), it, stop, nmax,
