@@ -139,12 +139,14 @@ def test_non_finite_start(car):
 def test_callback_and_time_limit_run_in_chunks(ball):
     space, lam0, goal = ball
     seen = {True: [], False: []}
+    results = {}
     for fc in (True, False):
-        res = nhplan.plan_motion(
+        results[fc] = nhplan.plan_motion(
             space, lam0, goal, mode="fixed", gamma=0.02, fixed_compiled=fc, time_limit_s=1e6,
-            callback=lambda i, e, fc=fc: seen[fc].append((i, e)),
+            callback=lambda i, e, fc=fc: seen[fc].append((i, e)), record_lam=True,
         )  # fmt: skip
-        assert res.converged
+        assert results[fc].converged
+    assert_same(results[True], results[False])  # evaluations too: restarts are not counted
     assert len(seen[True]) == len(seen[False]) > 2 * CHUNK
     np.testing.assert_array_equal([i for i, _ in seen[True]], [i for i, _ in seen[False]])
     np.testing.assert_allclose([e for _, e in seen[True]], [e for _, e in seen[False]], atol=1e-10)

@@ -92,12 +92,12 @@ def plan_fixed_compiled(
         # chunked: the first call only evaluates the start (the time limit is then checked
         # before the first step, as the Python loop does)
         stop = (0 if first else min(nmax, it + CHUNK)) if chunked else nmax
-        first = False
+        restart, first = not first, False
         status, new_it, evals = kernels.fixed_plan(
             *spec, space.q0, float(space.h), space._p_nodes, space._p_mid, space.weights,
             space.m, lam, goal, float(opts.gamma), float(opts.tol), it, stop, nmax,
             float(errs[0]), float(opts.divergence_factor), float(opts.cond_limit), errs, conds,
-            lam_hist, info,
+            lam_hist, info, restart,
         )  # fmt: skip
         it, n_eval = int(new_it), n_eval + int(evals)
         if status == kernels.FIXED_NONFINITE_START:

@@ -789,12 +789,14 @@ fixed_evaluate = _jit(_fixed_evaluate)
 def _fixed_plan(
     kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w, m, lam, goal, gamma, tol,
     it_start, it_stop, max_iterations, err0, divergence_factor, cond_limit, errs, conds,
-    lam_hist, info,
+    lam_hist, info, restart,
 ):  # fmt: skip
     """Iterate from ``lam`` (updated in place) at iteration ``it_start`` until a stop or
-    ``it_stop``; ``errs[i]``/``conds[i]``/``lam_hist[i]`` of each iteration (``lam_hist`` with
-    one row: not kept). Returns ``(status, iterations, evaluations)``; ``info`` gets the
-    numbers of the stop's words (sigma_min, cond(D)) and ``info[2]`` the last error.
+    ``it_stop`` (``restart``: ``lam`` was evaluated by the previous call, its evaluation is
+    not counted again); ``errs[i]``/``conds[i]``/``lam_hist[i]`` of each iteration
+    (``lam_hist`` with one row: not kept). Returns ``(status, iterations, evaluations)``;
+    ``info`` gets the numbers of the stop's words (sigma_min, cond(D)), ``info[2]`` the last
+    error.
 
     One call site of :func:`fixed_evaluate` (the start point, then each trial point): the
     compile is then about that of one evaluation."""
@@ -817,7 +819,7 @@ def _fixed_plan(
     it = it_start
     first = True
     while True:
-        if not (first and it_start > 0):
+        if not (first and restart):
             n_eval += 1  # a restarted chunk re-evaluates its start point: not counted
         R, finite = fixed_evaluate(kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w,
                                    trial, m, Q, S1, y, J)  # fmt: skip
