@@ -84,11 +84,11 @@ def _parser() -> argparse.ArgumentParser:
         return sp
 
     r = add("run", "run one YAML run and write its result files")
-    r.add_argument("config", help="the run file (YAML, SPEC sec. 3)")
+    r.add_argument("config", help="the run file (YAML; every key in docs/schema.md)")
     r.add_argument("--out", "-o", help="output folder (default: out/<name>)")
 
     b = add("batch", "run the cases of a batch file, in processes or on a Dask cluster")
-    b.add_argument("config", help="the batch file (base + sweep or cases)")
+    b.add_argument("config", help="the batch file (base + sweep or cases; docs/schema.md)")
     b.add_argument("--out", "-o", help="output folder (default: out/<name>)")
     b.add_argument("--workers", "-j", type=int, default=None, help="processes (default: cores)")
     b.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://127.0.0.1:8786")
@@ -115,11 +115,25 @@ def _parser() -> argparse.ArgumentParser:
 
 
 # ---------------------------------------------------------------------------------------------
+def _out_folder(option: str | None, default: Path) -> Path:
+    """``--out`` (or ``default``) as a folder that can be created: refuse, as bad input, a path
+    that is, or lies under, an existing file."""
+    out = Path(option) if option else default
+    for p in (out, *out.parents):
+        if p.exists() and not p.is_dir():
+            what = "an existing file" if p == out else f"under the existing file {str(p)!r}"
+            raise NhplanError(
+                f"--out: expected a folder (new or existing), found {what}: {str(out)!r}; "
+                "choose another --out"
+            )
+    return out
+
+
 def _cmd_run(args, rep: _Reporter) -> int:
     from .run import execute_run, load_run
 
     config = load_run(args.config)
-    out = Path(args.out) if args.out else Path("out") / config.name
+    out = _out_folder(args.out, Path("out") / config.name)
     rep.line(f"nhplan run: {config.name} ({config.robot.system}, {config.task.kind}) -> {out}")
     outcomes = execute_run(config, out, progress=rep.iteration)
     code = EXIT_OK
@@ -159,7 +173,7 @@ def _cmd_batch(args, rep: _Reporter) -> int:
             f"--case-time-limit: expected a time > 0 [s], found {args.case_time_limit}"
         )
     batch = load_batch(args.config)
-    out = Path(args.out) if args.out else Path("out") / batch.name
+    out = _out_folder(args.out, Path("out") / batch.name)
     rep.line(f"nhplan batch: {batch.name}, {len(batch.cases)} cases -> {out}")
     summary = run_batch(
         batch,

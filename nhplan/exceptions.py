@@ -36,14 +36,22 @@ class FrameNotFound(ModelError):
 class ConfigError(NhplanError):
     """A run or batch configuration is invalid. ``path`` is the key path, e.g. ``task.goal``."""
 
-    def __init__(self, path: str, expected: str, found: object = None, source: str | None = None):
+    def __init__(
+        self,
+        path: str,
+        expected: str,
+        found: object = None,
+        source: str | None = None,
+        hint: str = "",
+    ):
         self.path = path
         self.expected = expected
         self.found = found
         self.source = source
+        self.hint = hint  # e.g. "; did you mean 'tolerance'?"
         where = f"{source}: " if source else ""
         found_txt = "" if found is None else f", found {found!r}"
-        super().__init__(f"{where}{path}: expected {expected}{found_txt}")
+        super().__init__(f"{where}{path}: expected {expected}{found_txt}{hint}")
 
 
 class InputError(NhplanError):

@@ -82,7 +82,9 @@ def load_system_for(config: RunConfig):
             # a robot key of the run (robot.frame, robot.wheels, ...): name the run file
             if config.source is None or exc.source == config.source:
                 raise
-            raise ConfigError(exc.path, exc.expected, exc.found, source=config.source) from None
+            raise ConfigError(
+                exc.path, exc.expected, exc.found, source=config.source, hint=exc.hint
+            ) from None
     return _SYSTEM_CACHE[key]
 
 
@@ -115,6 +117,17 @@ def check_dimensions(config: RunConfig, system) -> None:
     else:
         if len(config.task.f0 or ()) != s:
             raise c.fail("task.f0", f"{s} numbers (s = m (2H + 1))", len(config.task.f0))
+    _check_memory(config, system, s)
+
+
+def _check_memory(config: RunConfig, system, s: int) -> None:
+    """Refuse, naming ``steps``, a run too large for the machine (:mod:`nhplan.memory`)."""
+    from .memory import check_run_memory
+
+    robot = getattr(system, "robot", None)
+    nq = int(robot.model.nq) if robot is not None else None
+    inverses = len(config.task.inverse)
+    check_run_memory(system.n, system.m, s, config.steps, nq, inverses, source=config.source)
 
 
 def load_run(path: str | Path, check_system: bool = True) -> RunConfig:

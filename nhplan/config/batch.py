@@ -31,9 +31,10 @@ from .schema import (
     TASK_PLAN,
     resolve_urdf,
 )
-from .yaml_io import Checker, read_yaml
+from .yaml_io import Checker, did_you_mean, parse_number_text, read_yaml
 
-_BATCH_KEYS = {"name", "base", "common", "sweep", "cases"}
+BATCH_KEYS = {"name", "base", "common", "sweep", "cases"}
+_BATCH_KEYS = BATCH_KEYS
 
 
 @dataclass(frozen=True)
@@ -85,6 +86,39 @@ _KNOWN_PATHS = (
     | {f"basis.{k}" for k in BASIS_KEYS}
     | {f"output.{k}" for k in OUTPUT_KEYS}
 )
+
+
+def _check_key_path(c: Checker, where: str, key: str) -> None:
+    """Refuse an override whose key path is not the run schema's, suggesting the nearest."""
+    if key not in _KNOWN_PATHS:
+        raise c.fail(
+            where, "a key path of the run schema (see docs/schema.md)", key,
+            did_you_mean(key, _KNOWN_PATHS),
+        )  # fmt: skip
+
+
+def _numbers(value: Any) -> Any:
+    """Numbers written as text (``"-pi/2"``, ``"1e-4"``) as floats, through lists and
+    mappings; any other value as it is (the schema refuses it when the case runs)."""
+    if isinstance(value, str):
+        x = parse_number_text(value.strip())
+        return value if x is None else x
+    if isinstance(value, list):
+        return [_numbers(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _numbers(v) for k, v in value.items()}
+    return value
+
+
+def parse_overrides(overrides: dict) -> dict:
+    """A case's overrides with the values of numeric key paths (:func:`numeric_paths`) read
+    once as numbers, so the case's run and its row in ``summary.csv`` hold ``-1.5707963...``
+    where the batch file wrote ``-pi/2``. The same float the schema would read: results do
+    not change."""
+    from .schema_doc import numeric_paths
+
+    numeric = numeric_paths()
+    return {k: (_numbers(v) if k in numeric else v) for k, v in overrides.items()}
 
 
 def _slug(value: Any) -> str:
@@ -149,9 +183,9 @@ def load_batch(path: str | Path) -> BatchConfig:
 
     if "common" in data:
         common = _flatten(c.mapping(data["common"], "common"))
-        for key, value in common.items():
-            if key not in _KNOWN_PATHS:
-                raise c.fail(f"common.{key}", "a key path of the run schema", key)
+        for key in common:
+            _check_key_path(c, f"common.{key}", key)
+        for key, value in parse_overrides(common).items():
             set_path(base_data, key, value)
 
     if ("sweep" in data) == ("cases" in data):
@@ -164,10 +198,7 @@ def load_batch(path: str | Path) -> BatchConfig:
         if not sweep:
             raise c.fail("sweep", "at least one key path with a list of values", sweep)
         for key, values in sweep.items():
-            if key not in _KNOWN_PATHS:
-                raise c.fail(
-                    f"sweep.{key}", f"a key path of the run schema ({sorted(_KNOWN_PATHS)})", key
-                )
+            _check_key_path(c, f"sweep.{key}", key)
             if not isinstance(values, list) or not values:
                 raise c.fail(f"sweep.{key}", "a non-empty list of values", values)
         keys = list(sweep)
@@ -181,18 +212,18 @@ def load_batch(path: str | Path) -> BatchConfig:
             c.mapping(case, f"cases[{i}]")
             flat = _flatten(case)
             for key in flat:
-                if key not in _KNOWN_PATHS:
-                    raise c.fail(f"cases[{i}].{key}", "a key path of the run schema", key)
+                _check_key_path(c, f"cases[{i}].{key}", key)
             override_list.append(flat)
 
     name = c.string(data["name"], "name") if "name" in data else path.stem
     built = []
-    for i, overrides in enumerate(override_list):
+    for i, written in enumerate(override_list):
+        overrides = parse_overrides(written)  # the folder's name keeps the text as written
         merged = copy.deepcopy(base_data)
         for key, value in overrides.items():
             set_path(merged, key, value)
-        merged["name"] = f"{merged.get('name', name)}/{case_name(i, overrides)}"
-        built.append(Case(i, case_name(i, overrides), overrides, merged))
+        merged["name"] = f"{merged.get('name', name)}/{case_name(i, written)}"
+        built.append(Case(i, case_name(i, written), overrides, merged))
     names = [b.name for b in built]
     if len(set(names)) != len(names):  # truncated slugs could collide; the index prefix prevents it
         raise NhplanError(f"{source}: case names are not unique")

@@ -1,4 +1,4 @@
-r"""The run schema of SPEC sec. 3 (the batch file's is in :mod:`nhplan.config.batch`).
+r"""The run schema, ``docs/schema.md`` (the batch file's is in :mod:`nhplan.config.batch`).
 
 A run file is read with :func:`yaml.safe_load`-equivalent parsing (a safe loader that also
 refuses duplicate keys), then checked in two phases:
@@ -15,48 +15,12 @@ refuses duplicate keys), then checked in two phases:
 Every refusal is a :class:`~nhplan.exceptions.ConfigError` carrying the key path
 (``task.goal``), what was expected, what was found and the file.
 
-Schema (keys marked * are nhplan extensions where SPEC is silent)::
-
-    name: str                      # default: the file's stem
-    robot:
-      urdf: PATH                   # relative to the YAML file, absolute, or
-                                   # "erd:<path>" inside example-robot-data's robots/ folder,
-                                   # e.g. erd:tiago_description/robots/tiago_no_hand.urdf
-      system: differential_drive | rolling_ball | manipulator | mobile_manipulator | car
-      frame: str                   # manipulator, mobile_manipulator: output frame
-      joints: [str, ...]           # mobile_manipulator: arm joints that move
-      fixed: {joint: number}       # mobile_manipulator: values of joints held still
-      wheels: [left, right]        # differential_drive, mobile_manipulator: the driven pair
-                                   # when the URDF has several
-      heading: bool                # mobile_manipulator: output also the base heading
-    q0: [number] * n               # numbers may also be written "pi/2", "-pi", "2*pi/3", "1e-4"
-    horizon: number > 0            # T [s]; not for a holonomic immobilization
-    basis: {kind: trigonometric, harmonics: int >= 0}     # default harmonics 3
-    lambda0: [number] * s          # not for a holonomic immobilization
-    steps: int >= 1                # RK4 steps, default 200
-    task:
-      kind: plan | immobilize
-      inverse: dc | pinv | [dc, pinv]                     # default dc
-      # plan:
-      goal: [number] * r
-      mode: fixed | adaptive       # default fixed
-      gamma: number                # (0, 1] in fixed mode, > 0 in adaptive; default 0.02
-      tolerance: number > 0        # default 1e-4
-      max_iterations: int >= 1     # default 5000
-      time_limit_s*: number > 0    # wall-clock limit per plan, default none
-      damping*: number >= 0        # damped step allowed near singularities, default 0 (none)
-      # immobilize:
-      f0: [number] * s             # (length n for a holonomic system)
-      theta_end*: number > 0       # non-holonomic: end of the continuation, default 2.0
-      duration*: number > 0        # holonomic (manipulator): time span [s], default 10.0
-    output:
-      animation*: bool             # write animation.html, default true
-      plots*: bool                 # write the PNG plots, default true
-
-The defaults and ranges of ``task``'s solver keys are the fields of
-:class:`~nhplan.endogenous.options.PlanOptions` and ``ImmobilizeOptions`` (``tolerance`` is the
-field ``tol``); the YAML-only defaults are ``duration`` (``DEFAULT_DURATION``) and
-``max_iterations >= 1`` (the API also allows 0).
+Every key, its type, default and meaning is on the page ``docs/schema.md``, generated from
+:mod:`nhplan.config.schema_doc` (which reads the key sets below and the solver's options), so
+a key added here must be documented there (a test fails otherwise). The defaults and ranges of
+``task``'s solver keys are the fields of :class:`~nhplan.endogenous.options.PlanOptions` and
+``ImmobilizeOptions`` (``tolerance`` is the field ``tol``); the YAML-only defaults are
+``duration`` (``DEFAULT_DURATION``) and ``max_iterations >= 1`` (the API also allows 0).
 """
 
 from __future__ import annotations

@@ -87,8 +87,9 @@ class Checker:
     def __init__(self, source: str | None):
         self.source = source
 
-    def fail(self, path: str, expected: str, found: object = None) -> ConfigError:
-        return ConfigError(path, expected, found, source=self.source)
+    def fail(self, path: str, expected: str, found: object = None, hint: str = "") -> ConfigError:
+        """The :class:`ConfigError`; ``hint`` (e.g. :func:`did_you_mean`) ends the message."""
+        return ConfigError(path, expected, found, source=self.source, hint=hint)
 
     def mapping(self, value: Any, path: str) -> dict:
         if not isinstance(value, dict):
@@ -106,6 +107,7 @@ class Checker:
                 f"{prefix}{unknown[0]}",
                 f"one of the keys {sorted(allowed)}{why}",
                 f"unknown key {unknown[0]!r}",
+                did_you_mean(unknown[0], allowed),
             )
 
     def number(self, value: Any, path: str) -> float:
@@ -114,7 +116,7 @@ class Checker:
         if isinstance(value, int | float):
             x = float(value)
         elif isinstance(value, str):
-            x = _parse_number_text(value.strip())
+            x = parse_number_text(value.strip())
             if x is None:
                 raise self.fail(path, "a number", value)
         else:
@@ -153,7 +155,8 @@ class Checker:
 
     def choice(self, value: Any, path: str, choices: tuple[str, ...]) -> str:
         if not isinstance(value, str) or value not in choices:
-            raise self.fail(path, f"one of {list(choices)}", value)
+            hint = did_you_mean(value, choices) if isinstance(value, str) else ""
+            raise self.fail(path, f"one of {list(choices)}", value, hint)
         return value
 
     def boolean(self, value: Any, path: str) -> bool:
@@ -162,7 +165,16 @@ class Checker:
         return value
 
 
-def _parse_number_text(text: str) -> float | None:
+def did_you_mean(word: str, valid) -> str:
+    """``"; did you mean 'tolerance'?"`` for the valid name nearest ``word`` (:mod:`difflib`),
+    or ``""`` when none is near."""
+    import difflib
+
+    near = difflib.get_close_matches(word, sorted(valid), n=1, cutoff=0.6)
+    return f"; did you mean {near[0]!r}?" if near else ""
+
+
+def parse_number_text(text: str) -> float | None:
     """``"1e-4"`` (YAML 1.1 reads it as a string), ``"pi/2"``, ``"-2*pi/3"``; else None."""
     if _FLOAT_RE.match(text):
         return float(text)

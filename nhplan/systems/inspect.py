@@ -30,7 +30,7 @@ def _jsonable(value):
     if isinstance(value, np.ndarray):
         return _jsonable(value.tolist())
     if isinstance(value, (np.floating, float)):
-        v = float(value)
+        v = float(value) + 0.0  # -0.0 + 0.0 is 0.0: a user reads "0", never "-0"
         return v if math.isfinite(v) else None
     if isinstance(value, (np.integer,)):
         return int(value)
@@ -61,7 +61,7 @@ def _fmt_matrix(a, indent: str = "    ") -> str:
     a = np.atleast_2d(np.asarray(a, dtype=float))
     if a.size == 0:
         return f"{indent}(none)"
-    rows = ["  ".join(f"{x: .6g}".rjust(12) for x in row) for row in a]
+    rows = ["  ".join(f"{x + 0.0: .6g}".rjust(12) for x in row) for row in a]
     return "\n".join(indent + r for r in rows)
 
 
@@ -98,7 +98,7 @@ def inspect_text(system: System, q0=None) -> str:
             lines.append(f"  {key.replace('_', ' ')}: {value}")
     lines.append(f"  at q0 = {info['q0']}:")
     if "y0" in info:
-        lines.append(f"  y0 = k(q0) = {[round(v, 9) for v in info['y0']]}")
+        lines.append(f"  y0 = k(q0) = {[round(v, 9) + 0.0 for v in info['y0']]}")
     lines.append("  G(q0) =")
     lines.append(_fmt_matrix(info["G"]))
     lines.append("  A(q0) =")
