@@ -328,7 +328,7 @@ def write_outcome(folder: Path, config: RunConfig, system, outcome: Outcome) -> 
         from .viz import plots
 
         if config.task.kind == "plan":
-            plots.write_plan_plots(folder, system, outcome.result)
+            plots.write_plan_plots(folder, system, outcome.result, config.task.tolerance)
         else:
             plots.write_immobilization_plots(folder, system, outcome.result)
 

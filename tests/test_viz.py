@@ -36,6 +36,7 @@ FAKE = types.SimpleNamespace(
     holonomic=False,
     planar_path=lambda Q: np.atleast_2d(Q)[:, :2],  # the System hooks plots ask
     output_path=lambda Q: None,
+    state_markers=lambda: {},
 )
 
 
@@ -70,7 +71,7 @@ def test_error_plot_drops_non_finite():
 
 def test_comparison_has_one_column_per_inverse(tmp_path):
     fig = plots.compare(FAKE, [plan("dc"), plan("pinv")], "plan", title="t")
-    assert len(fig.axes) == 4
+    assert len(fig.axes) == 2 * (1 + 3)  # per inverse: the path, then one panel per state
     path = fig.axes[0].get_lines()[0]
     np.testing.assert_allclose(path.get_xdata(), unicycle_trajectory().q[:, 0])
     plots.save(fig, tmp_path / "c.png")

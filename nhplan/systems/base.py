@@ -14,7 +14,8 @@ instead of testing the kind's name:
   (from :meth:`System.kinematics_kernel` / :meth:`System.metric_kernel`; None: NumPy path),
 * :meth:`System.F_batch` (``F`` at many states), :meth:`System.state_limits`,
 * for drawing: :meth:`System.planar_path`, :meth:`System.output_path`,
-  :meth:`System.display_frame`, :attr:`System.rolling_markers`.
+  :meth:`System.display_frame`, :attr:`System.rolling_markers`,
+  :meth:`System.state_markers` (values worth a line in a state plot, e.g. the ball's north pole).
 
 A concrete kind says how its state ``q`` and control ``u`` map to Pinocchio's configuration
 and velocity:
@@ -253,6 +254,11 @@ class System(ABC):
         return out
 
     # -- drawing (nhplan.viz asks these) ----------------------------------------------------
+    def state_markers(self) -> dict[int, list[tuple[float, str]]]:
+        """Values worth a line in a state's plot, ``{state index: [(value, label), ...]}``
+        (e.g. the ball's north pole ``q4 = 0``); none by default."""
+        return {}
+
     def planar_path(self, Q: np.ndarray) -> np.ndarray:
         """``(N, 2)``: the path drawn in the plane along states ``Q`` -- the base ``(x, y)``."""
         return np.atleast_2d(np.asarray(Q, dtype=float))[:, :2]

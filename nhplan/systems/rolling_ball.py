@@ -189,6 +189,11 @@ class RollingBall(System):
         """``F`` compiled from Pinocchio's (constant, cached) body mass matrix."""
         return kernels.BALL_F, np.concatenate([[self.radius], self.centre, self._M_const.ravel()])
 
+    def state_markers(self) -> dict[int, list[tuple[float, str]]]:
+        """The north pole ``q4 = theta = 0``: the representation singularity of the spherical
+        coordinates (``F`` is singular there), which the DC inverse avoids (paper sec. 5.2)."""
+        return {3: [(0.0, "north pole (q4 = 0), singular")]}
+
     def describe(self, q0=None) -> dict:
         q0 = self._q0(q0)
         out = super().describe()

@@ -84,11 +84,27 @@ def controls(system, traj, title: str = "controls") -> Figure:
     return _finish(fig, ax, "t [s]", "u", title)
 
 
+def state_panel(ax, system, t, q, j: int, color=None, label=None) -> None:
+    """State ``j`` over time on its own axes: its line, its name and unit on the axis, and the
+    values the system marks for it (:meth:`~nhplan.systems.System.state_markers`, e.g. the
+    ball's north pole). Everything drawn about one state goes here (one panel per state)."""
+    q = np.asarray(q, dtype=float)
+    names = _names(system.state_names, q.shape[1], "q")
+    ok = np.isfinite(q[:, j])
+    ax.plot(np.asarray(t)[ok], q[ok, j], color=color, label=label)
+    ax.set_ylabel(names[j], fontsize=8)
+    marked = system.state_markers().get(j, ())
+    for value, text in marked:
+        ax.axhline(value, color="0.25", ls=":", lw=1.3, label=text)
+    if marked:
+        ax.legend(fontsize=7, loc="best")
+    ax.grid(True, alpha=0.3)
+
+
 def states(system, traj, title: str = "states") -> Figure:
-    """States ``q(t)``, one panel per state."""
+    """States ``q(t)``, one panel per state (:func:`state_panel`), each with its own unit."""
     q = np.asarray(traj.q, dtype=float)
     n = q.shape[1]
-    names = _names(system.state_names, n, "q")
     cols = 2 if n > 3 else 1
     rows = int(np.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(7 * cols / 1.4, 1.8 * rows + 0.8), squeeze=False)
@@ -97,10 +113,7 @@ def states(system, traj, title: str = "states") -> Figure:
         if j >= n:
             ax.set_visible(False)
             continue
-        ok = np.isfinite(q[:, j])
-        ax.plot(traj.t[ok], q[ok, j])
-        ax.set_ylabel(names[j], fontsize=8)
-        ax.grid(True, alpha=0.3)
+        state_panel(ax, system, traj.t, q, j)
     for c in range(cols):
         axes[rows - 1][c].set_xlabel("t [s]")
     fig.suptitle(title)
@@ -108,14 +121,19 @@ def states(system, traj, title: str = "states") -> Figure:
     return fig
 
 
-def error_history(results, title: str = "error per iteration") -> Figure:
-    """``||K(lambda) - y_d||`` per iteration, log scale, one line per result."""
+def error_history(
+    results, title: str = "error per iteration", tolerance: float | None = None
+) -> Figure:
+    """``||K(lambda) - y_d||`` per iteration, log scale, one line per result, and the
+    ``tolerance`` the plans stop below as a dashed line (when given)."""
     fig, ax = plt.subplots(figsize=(6, 4))
     for res in results:
         e = np.asarray(res.error_history, dtype=float)
         it = np.arange(len(e))
         ok = np.isfinite(e) & (e > 0)
         ax.semilogy(it[ok], e[ok], color=COLORS.get(res.inverse), label=LABELS.get(res.inverse))
+    if tolerance is not None and np.isfinite(tolerance) and tolerance > 0:
+        ax.axhline(tolerance, color="k", ls="--", lw=1.0, label=f"tolerance {tolerance:.3g}")
     return _finish(fig, ax, "iteration", r"$\|K(\lambda) - y_d\|$", title, grid="both")
 
 
@@ -185,40 +203,62 @@ def _draw_immobilization_paths(ax, system, result):
 def compare(system, results, task: str, title: str = "") -> Figure:
     """Side by side, as in the paper: one column per inverse.
 
-    For plans: XY paths (top) and the states (bottom; for the ball the angle ``q4`` whose zero
-    is the representation singularity). For immobilization: paths over theta (top) and the
+    For plans: XY paths (top) and one panel per state below (:func:`_compare_plans`; for the
+    ball the angle ``q4`` whose zero, marked, is the representation singularity). For
+    immobilization: paths over theta (top) and the
     output drift (bottom).
     """
+    if task == "plan":
+        return _compare_plans(system, results, title)
     ncol = len(results)
     fig, axes = plt.subplots(2, ncol, figsize=(5.2 * ncol, 8.5), squeeze=False)
     for c, res in enumerate(results):
         inv = res.inverse
         top, bottom = axes[0][c], axes[1][c]
-        if task == "plan":
-            _draw_path(top, system, res.trajectory, res.goal, LABELS.get(inv, inv), COLORS.get(inv))
-            top.set_title(f"{LABELS.get(inv, inv)}\nerror {res.error:.2e}, {res.iterations} it.")
-            traj = res.trajectory
-            q = np.asarray(traj.q, dtype=float)
-            names = _names(system.state_names, q.shape[1], "q")
-            for j in range(q.shape[1]):
-                bottom.plot(traj.t, q[:, j], label=names[j])
-            bottom.set_xlabel("t [s]")
-            bottom.set_title("states")
-            bottom.legend(fontsize=7)
-            bottom.grid(True, alpha=0.3)
-        else:
-            _draw_immobilization_paths(top, system, res)
-            top.set_title(f"{LABELS.get(inv, inv)}\nmax drift {res.max_drift:.2e}")
-            y = np.asarray(res.y, dtype=float)
-            drift = np.linalg.norm(y - y[0], axis=1)
-            bottom.semilogy(res.theta, np.maximum(drift, 1e-17), color=COLORS.get(inv))
-            holo = system.holonomic
-            bottom.set_xlabel("t [s]" if holo else r"$\theta$")
-            bottom.set_ylabel(r"$\|y - y(0)\|$")
-            bottom.grid(True, which="both", alpha=0.3)
+        _draw_immobilization_paths(top, system, res)
+        top.set_title(f"{LABELS.get(inv, inv)}\nmax drift {res.max_drift:.2e}")
+        y = np.asarray(res.y, dtype=float)
+        drift = np.linalg.norm(y - y[0], axis=1)
+        bottom.semilogy(res.theta, np.maximum(drift, 1e-17), color=COLORS.get(inv))
+        holo = system.holonomic
+        bottom.set_xlabel("t [s]" if holo else r"$\theta$")
+        bottom.set_ylabel(r"$\|y - y(0)\|$")
+        bottom.grid(True, which="both", alpha=0.3)
     if title:
         fig.suptitle(title)
     fig.tight_layout()
+    return fig
+
+
+def _compare_plans(system, results, title: str = "") -> Figure:
+    """Plans side by side: the XY path on top, then one panel per state (:func:`state_panel`,
+    its unit on its axis, the same scale across the inverses)."""
+    ncol = len(results)
+    n = np.asarray(results[0].trajectory.q).shape[1]
+    fig = plt.figure(figsize=(5.2 * ncol, 4.8 + 1.25 * n), layout="constrained")
+    grid = fig.add_gridspec(1 + n, ncol, height_ratios=[3.6] + [1.0] * n)
+    first_row: list = []
+    for c, res in enumerate(results):
+        inv = res.inverse
+        top = fig.add_subplot(grid[0, c])
+        _draw_path(top, system, res.trajectory, res.goal, LABELS.get(inv, inv), COLORS.get(inv))
+        top.set_title(f"{LABELS.get(inv, inv)}\nerror {res.error:.2e}, {res.iterations} it.")
+        traj = res.trajectory
+        above = None
+        for j in range(n):
+            share = first_row[j] if c > 0 else None
+            ax = fig.add_subplot(grid[1 + j, c], sharex=above, sharey=share)
+            state_panel(ax, system, traj.t, traj.q, j, color=COLORS.get(inv))
+            if c == 0:
+                first_row.append(ax)
+            if j == 0:
+                ax.set_title("states", fontsize=9)
+            if j < n - 1:
+                ax.tick_params(labelbottom=False)
+            above = ax
+        above.set_xlabel("t [s]")
+    if title:
+        fig.suptitle(title)
     return fig
 
 
@@ -230,8 +270,9 @@ def save(fig: Figure, path) -> None:
         plt.close(fig)
 
 
-def write_plan_plots(out_dir, system, result) -> list[str]:
-    """``path.png``, ``controls.png``, ``states.png``, ``error.png`` of one plan."""
+def write_plan_plots(out_dir, system, result, tolerance: float | None = None) -> list[str]:
+    """``path.png``, ``controls.png``, ``states.png``, ``error.png`` of one plan (with the
+    ``tolerance`` it stopped below, when given)."""
     from pathlib import Path
 
     out = Path(out_dir)
@@ -240,7 +281,7 @@ def write_plan_plots(out_dir, system, result) -> list[str]:
         "path.png": plan_path(system, result),
         "controls.png": controls(system, result.trajectory, f"controls u(t) ({inv})"),
         "states.png": states(system, result.trajectory, f"states q(t) ({inv})"),
-        "error.png": error_history([result], f"error per iteration ({inv})"),
+        "error.png": error_history([result], f"error per iteration ({inv})", tolerance),
     }
     for name, fig in files.items():
         save(fig, out / name)
