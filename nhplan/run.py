@@ -359,9 +359,24 @@ def write_animation(path: Path, config: RunConfig, system, outcomes: list[Outcom
         trajectories = getattr(o.result, "trajectories", ())
         if config.task.kind == "immobilize" and len(trajectories) > 1:
             extra = tuple(_floor_path(system, tr.q) for tr in trajectories[:-1])
-        motions.append(Motion(o.inverse, np.asarray(traj.t, dtype=float), qp, extra))
+        t = np.asarray(traj.t, dtype=float)
+        motions.append(Motion(o.inverse, t, qp, extra, *_legend_text(o)))
     title = f"{config.name} ({config.robot.system}, {config.task.kind})"
     return _write(path, system, motions, title=title)
+
+
+def _legend_text(outcome: Outcome) -> tuple[str, str]:
+    """``(name, summary)`` of an inverse for the page's legend, e.g. ``("J#DC (dynamically
+    consistent)", "final error 9.94e-05, converged")``."""
+    from .viz.plots import LABELS
+
+    rec = outcome.record
+    if rec["task"] == "plan":
+        state = "converged" if rec["converged"] else "not converged"
+        summary = f"final error {rec['error']:.3g}, {state} after {rec['iterations']} iterations"
+    else:
+        summary = f"max drift {rec['max_drift']:.3g}" + ("" if outcome.completed else " (stopped)")
+    return LABELS.get(outcome.inverse, outcome.inverse), summary
 
 
 def _floor_path(system, q) -> np.ndarray:

@@ -24,8 +24,14 @@ The base pose over time comes from the system's ``pin_configuration(q)`` for eac
 ``trajectory.q``; Pinocchio's forward kinematics gives every geometry's placement.
 A second motion is drawn translucent in another colour.
 
-The page exposes ``window.nhplan`` with ``meta`` (duration, labels, node paths), ``seek(t)``
-and ``worldPosition(path)`` so that tests and users can drive it.
+On the page, over the scene: a legend (which motion is which inverse, its colours, the run's
+name and how each ended: ``Motion.name`` and ``Motion.summary``), a play/pause button and a
+time slider (driving Meshcat's animator). The floor grid is Meshcat's ``/Grid`` scaled and
+moved under the motion (:func:`floor_grid`).
+
+The page exposes ``window.nhplan`` with ``meta`` (duration, labels, node paths, legend,
+grid), ``seek(t)``, ``time()``, ``playing()`` and ``worldPosition(path)`` so that tests and
+users can drive it.
 """
 
 from __future__ import annotations
@@ -46,6 +52,12 @@ log = logging.getLogger(__name__)
 #: colours (RGBA) of the motions, in order; the first is drawn in the URDF's own colours.
 MOTION_COLORS = ((None, 1.0), ((0.85, 0.35, 0.1, 0.45), 0.45), ((0.1, 0.4, 0.85, 0.45), 0.45))
 TRACE_COLORS = (0x1F77B4, 0xD62728, 0x2CA02C, 0x9467BD)
+#: the same colours in words, for the page's legend
+MOTION_COLOR_NAMES = ("the URDF's colours", "translucent orange", "translucent blue")
+TRACE_COLOR_NAMES = ("blue", "red", "green", "purple")
+#: Meshcat's floor grid: ``THREE.GridHelper(20, 40)``, 20 m wide in 40 cells
+_GRID_SIZE, _GRID_CELLS = 20.0, 40
+_NICE_CELLS = (0.01, 0.02, 0.025, 0.05, 0.1, 0.2, 0.25, 0.5, 1.0, 2.0, 2.5, 5.0, 10.0)
 
 
 @dataclass(frozen=True)
@@ -56,6 +68,8 @@ class Motion:
     t: np.ndarray
     q_pin: np.ndarray
     extra_traces: tuple[np.ndarray, ...] = ()  # more (N, 3) paths to draw thin (e.g. over theta)
+    name: str = ""  # the page's legend: what the label stands for, e.g. "J#DC (dynamically ...)"
+    summary: str = ""  # the page's legend: how it ended, e.g. "final error 9.9e-05 (converged)"
 
 
 class _RecordingWindow:
@@ -96,6 +110,39 @@ def _ball_radius(visual_model) -> float | None:
         if isinstance(g.geometry, coal.Sphere):
             return float(g.geometry.radius)
     return None
+
+
+def floor_grid(centre, extent: float) -> dict:
+    """Meshcat's floor grid under the motion at its scale: 40 cells of a round size [m] (the
+    smallest of :data:`_NICE_CELLS` for a grid 1.5 times the motion's ``extent``), centred on
+    the motion's ``centre`` snapped to the cells, on the floor ``z = 0``.
+
+    Returns:
+        ``{"cell", "size", "scale", "position"}``: the cell and grid size [m], the scale of
+        Meshcat's 20 m ``/Grid`` and its position (set by the page).
+    """
+    want = 1.5 * float(extent) / _GRID_CELLS
+    cell = next((c for c in _NICE_CELLS if c >= want), _NICE_CELLS[-1])
+    size = cell * _GRID_CELLS
+    x, y = (round(float(v) / cell) * cell for v in centre[:2])
+    return {"cell": cell, "size": size, "scale": size / _GRID_SIZE, "position": [x, y, 0.0]}
+
+
+def _legend(k: int, motion: Motion) -> dict:
+    """One entry of the page's legend: label, name, how it ended, and its colours."""
+    body, _ = MOTION_COLORS[min(k, len(MOTION_COLORS) - 1)]
+    trace = TRACE_COLORS[k % len(TRACE_COLORS)]
+    return {
+        "label": motion.label,
+        "name": motion.name or motion.label,
+        "summary": motion.summary,
+        "path_color": f"#{trace:06x}",
+        "path_color_name": TRACE_COLOR_NAMES[k % len(TRACE_COLOR_NAMES)],
+        "body_color": None
+        if body is None
+        else "rgba({:.0f}, {:.0f}, {:.0f}, {:.2f})".format(*(255 * c for c in body[:3]), body[3]),
+        "body_color_name": MOTION_COLOR_NAMES[min(k, len(MOTION_COLOR_NAMES) - 1)],
+    }
 
 
 def build_commands(system, motions: list[Motion]) -> tuple[list[dict], dict]:
@@ -208,6 +255,7 @@ def build_commands(system, motions: list[Motion]) -> tuple[list[dict], dict]:
             )
         all_points.append(base_path)
         meta["labels"].append(label)
+        meta.setdefault("legend", []).append(_legend(k, motion))
         meta["nodes"][label] = {
             "base": f"/meshcat/{root}/base",
             "robot": f"/meshcat/{root}/robot",
@@ -222,6 +270,7 @@ def build_commands(system, motions: list[Motion]) -> tuple[list[dict], dict]:
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     meta["centre"] = (0.5 * (lo + hi)).tolist()
     meta["extent"] = max(float(np.max(hi - lo)), 1.0 if mobile else 1.5)
+    meta["grid"] = floor_grid(meta["centre"], meta["extent"])
     window.commands.append(SetAnimation(anim, play=True, repetitions=1000).lower())
     _rename_deprecated_meshfile(window.commands)
     return window.commands, meta
@@ -244,13 +293,32 @@ _PAGE = """<!DOCTYPE html>
 <style>
 body {{ margin: 0; }}
 #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
-#nhplan-title {{ position: absolute; left: 8px; top: 6px; font: 14px sans-serif;
-  color: #222; background: rgba(255,255,255,0.7); padding: 2px 6px; }}
+#nhplan-title {{ font: bold 14px sans-serif; margin-bottom: 4px; }}
+#nhplan-legend {{ position: absolute; left: 8px; top: 6px; max-width: 46vw;
+  font: 13px sans-serif; color: #222; background: rgba(255,255,255,0.82);
+  padding: 6px 8px; border-radius: 4px; }}
+#nhplan-legend .row {{ margin: 3px 0; }}
+#nhplan-legend .sw {{ display: inline-block; width: 14px; height: 14px; margin-right: 4px;
+  vertical-align: -2px; border: 1px solid #555; }}
+#nhplan-legend .note {{ color: #555; font-size: 11px; }}
+#nhplan-player {{ position: absolute; left: 50%; bottom: 12px; transform: translateX(-50%);
+  width: min(640px, 90vw); display: flex; align-items: center; gap: 8px;
+  font: 13px sans-serif; background: rgba(255,255,255,0.82); padding: 6px 10px;
+  border-radius: 4px; }}
+#nhplan-play {{ min-width: 64px; font: 13px sans-serif; }}
+#nhplan-time {{ flex: 1; }}
+#nhplan-clock {{ min-width: 118px; text-align: right; font-variant-numeric: tabular-nums; }}
 </style>
 </head>
 <body>
 <div id="meshcat-pane"></div>
-<div id="nhplan-title">{title}</div>
+<div id="nhplan-legend"><div id="nhplan-title">{title}</div></div>
+<div id="nhplan-player">
+  <button id="nhplan-play" type="button">Pause</button>
+  <input id="nhplan-time" type="range" min="0" max="1" step="0.001" value="0"
+         aria-label="time [s]">
+  <span id="nhplan-clock">t = 0.00 s</span>
+</div>
 <script>
 {mainjs}
 </script>
@@ -277,6 +345,11 @@ body {{ margin: 0; }}
   viewer.camera.position.copy(eye);
   viewer.controls.target.copy(target);
   viewer.controls.update();
+  // the floor grid under the motion, at its scale (Meshcat's /Grid is 20 m wide)
+  if (meta.grid) {{
+    viewer.set_property(["Grid"], "scale", [meta.grid.scale, meta.grid.scale, meta.grid.scale]);
+    viewer.set_property(["Grid"], "position", meta.grid.position);
+  }}
   viewer.set_dirty();
   function node(path) {{
     var parts = path.split("/").filter(function (s) {{ return s.length > 0; }});
@@ -298,8 +371,64 @@ body {{ margin: 0; }}
       return [v.x, v.y, v.z];
     }},
     childCount: function (path) {{ return node(path).children.length; }},
-    setVisible: function (path, on) {{ node(path).visible = on; viewer.set_dirty(); }}
+    setVisible: function (path, on) {{ node(path).visible = on; viewer.set_dirty(); }},
+    time: currentTime,
+    playing: function () {{ return viewer.animator.playing; }}
   }};
+
+  // the legend: which motion is which inverse, its colours and how it ended
+  var legend = document.getElementById("nhplan-legend");
+  (meta.legend || []).forEach(function (e) {{
+    var row = document.createElement("div");
+    row.className = "row";
+    row.setAttribute("data-label", e.label);
+    var sw = document.createElement("span");
+    sw.className = "sw";
+    sw.style.background = e.path_color;
+    row.appendChild(sw);
+    if (e.body_color) {{
+      var bw = document.createElement("span");
+      bw.className = "sw";
+      bw.style.background = e.body_color;
+      row.appendChild(bw);
+    }}
+    var txt = document.createElement("span");
+    txt.textContent = e.label + ": " + e.name + (e.summary ? ", " + e.summary : "");
+    row.appendChild(txt);
+    var note = document.createElement("div");
+    note.className = "note";
+    note.textContent = "path in " + e.path_color_name + ", robot in " + e.body_color_name;
+    row.appendChild(note);
+    legend.appendChild(row);
+  }});
+
+  // play / pause and a time slider, outside Meshcat's controls menu
+  function currentTime() {{
+    return viewer.animator.actions.reduce(function (m, a) {{ return Math.max(m, a.time); }}, 0);
+  }}
+  var button = document.getElementById("nhplan-play");
+  var slider = document.getElementById("nhplan-time");
+  var clock = document.getElementById("nhplan-clock");
+  var total = viewer.animator.duration || meta.duration || 0;
+  slider.max = String(total);
+  slider.step = String(total > 0 ? total / 1000 : 0.001);
+  var dragging = false;
+  button.addEventListener("click", function () {{
+    if (viewer.animator.playing) viewer.animator.pause(); else viewer.animator.play();
+  }});
+  slider.addEventListener("pointerdown", function () {{ dragging = true; }});
+  slider.addEventListener("pointerup", function () {{ dragging = false; }});
+  slider.addEventListener("input", function () {{
+    window.nhplan.seek(parseFloat(slider.value));
+  }});
+  function refresh() {{
+    var now = currentTime();
+    if (!dragging && document.activeElement !== slider) slider.value = String(now);
+    button.textContent = viewer.animator.playing ? "Pause" : "Play";
+    clock.textContent = "t = " + now.toFixed(2) + " s / " + total.toFixed(2) + " s";
+    requestAnimationFrame(refresh);
+  }}
+  refresh();
 }})();
 </script>
 </body>
