@@ -368,7 +368,7 @@ def write_animation(path: Path, config: RunConfig, system, outcomes: list[Outcom
 def _legend_text(outcome: Outcome) -> tuple[str, str]:
     """``(name, summary)`` of an inverse for the page's legend, e.g. ``("J#DC (dynamically
     consistent)", "final error 9.94e-05, converged")``."""
-    from .viz.plots import LABELS
+    from .viz.names import LABELS
 
     rec = outcome.record
     if rec["task"] == "plan":

@@ -16,7 +16,7 @@ from conftest import CONFIGS, ROOT, absolute_run
 
 from nhplan.cli import main
 from nhplan.viz.meshcat_export import TRACE_COLORS
-from nhplan.viz.plots import LABELS
+from nhplan.viz.names import LABELS
 
 CHROMIUM = "/usr/bin/chromium"
 ARTIFACTS = ROOT / "artifacts"

@@ -17,9 +17,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from ..atomic import write_figure  # noqa: E402
-
-COLORS = {"dc": "tab:blue", "pinv": "tab:red"}
-LABELS = {"dc": "J#DC (dynamically consistent)", "pinv": "J#P (pseudoinverse)"}
+from .names import COLORS, LABELS  # noqa: E402, F401 -- plots.COLORS / plots.LABELS
 
 
 def _names(names, count: int, prefix: str) -> list[str]:
