@@ -112,8 +112,8 @@ def test_legend_names_each_inverse_with_its_final_error(page, ball_run):
 def test_pause_stops_time_and_play_resumes(page):
     page.wait_for_function("nhplan.playing() && nhplan.time() > 0", timeout=30000)
     t1 = page.evaluate("nhplan.time()")
-    page.wait_for_timeout(500)
-    assert page.evaluate("nhplan.time()") > t1  # playing: time advances
+    # playing: time moves (the clip loops; a software-rendered frame can take a while)
+    page.wait_for_function(f"nhplan.time() !== {t1!r}", timeout=15000)
     assert page.inner_text("#nhplan-play") == "Pause"
     page.click("#nhplan-play")
     assert page.evaluate("nhplan.playing()") is False
@@ -121,10 +121,12 @@ def test_pause_stops_time_and_play_resumes(page):
     page.wait_for_timeout(600)
     assert page.evaluate("nhplan.time()") == ta  # paused: time stands still
     assert page.inner_text("#nhplan-play") == "Play"
+    page.evaluate("nhplan.seek(0.5)")  # still paused, at 0.5 s
     page.click("#nhplan-play")
-    page.wait_for_timeout(500)
     assert page.evaluate("nhplan.playing()") is True
-    assert page.evaluate("nhplan.time()") != ta
+    page.wait_for_function("nhplan.time() !== 0.5", timeout=15000)
+    now = page.evaluate("nhplan.time()")
+    assert 0.5 < now < page.evaluate("nhplan.duration()")  # resumed from where it was
 
 
 def test_slider_seeks_the_motion(page, ball_run):
@@ -145,8 +147,18 @@ def test_slider_seeks_the_motion(page, ball_run):
         assert [x, y] == pytest.approx([np.interp(now, t, q[:, 0]), np.interp(now, t, q[:, 1])],
                                        abs=1e-3)  # fmt: skip
         seen.append((x, y))
-        assert f"t = {now:.2f} s" in page.inner_text("#nhplan-clock")
+        clock = f"t = {now:.2f} s"  # shown at the next frame (software rendering: slow)
+        page.wait_for_function(
+            f"document.getElementById('nhplan-clock').textContent.startsWith({clock!r})",
+            timeout=15000,
+        )
     assert np.hypot(seen[1][0] - seen[0][0], seen[1][1] - seen[0][1]) > 0.05  # it moved
+    # playing again, the slider follows the time (also right after it was clicked)
+    page.click("#nhplan-play")
+    start = float(page.input_value("#nhplan-time"))
+    page.wait_for_function(
+        f"parseFloat(document.getElementById('nhplan-time').value) !== {start!r}", timeout=15000
+    )
 
 
 def test_floor_grid_lies_under_the_motion_at_its_scale(page, ball_run):

@@ -417,13 +417,13 @@ body {{ margin: 0; }}
     if (viewer.animator.playing) viewer.animator.pause(); else viewer.animator.play();
   }});
   slider.addEventListener("pointerdown", function () {{ dragging = true; }});
-  slider.addEventListener("pointerup", function () {{ dragging = false; }});
+  window.addEventListener("pointerup", function () {{ dragging = false; }});
   slider.addEventListener("input", function () {{
     window.nhplan.seek(parseFloat(slider.value));
   }});
   function refresh() {{
     var now = currentTime();
-    if (!dragging && document.activeElement !== slider) slider.value = String(now);
+    if (!dragging) slider.value = String(now);
     button.textContent = viewer.animator.playing ? "Pause" : "Play";
     clock.textContent = "t = " + now.toFixed(2) + " s / " + total.toFixed(2) + " s";
     requestAnimationFrame(refresh);
