@@ -98,6 +98,19 @@ def run_keys_doc() -> tuple[KeyDoc, ...]:
         ),
         KeyDoc("robot.heading", "boolean", "", "mobile_manipulator: output also the base heading"),
         KeyDoc(
+            "robot.wheel_radius",
+            "number",
+            "",
+            "kinds with wheels: the radius [m] > 0 of wheels drawn only as meshes",
+        ),
+        KeyDoc(
+            "robot.package_dirs",
+            "list of paths",
+            "",
+            "where `package://NAME/...` is looked up first (relative to the YAML file), then "
+            "ROS_PACKAGE_PATH",
+        ),
+        KeyDoc(
             "q0",
             "list of numbers",
             "",
