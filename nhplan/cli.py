@@ -116,14 +116,19 @@ def _parser() -> argparse.ArgumentParser:
 
 # ---------------------------------------------------------------------------------------------
 def _cmd_run(args, rep: _Reporter) -> int:
+    from .cli_progress import PlanProgress
     from .run import execute_run, load_run
 
     config = load_run(args.config)
     out = Path(args.out) if args.out else Path("out") / config.name
     rep.line(f"nhplan run: {config.name} ({config.robot.system}, {config.task.kind}) -> {out}")
-    outcomes = execute_run(config, out, progress=rep.iteration)
+    total = getattr(config.task.options, "max_iterations", None)
+    bar = PlanProgress(total=total, stream=rep.stream, enabled=None if not rep.quiet else False)
     code = EXIT_OK
-    for o in outcomes:
+
+    def report(o) -> None:  # as soon as an inverse is solved, before its plots
+        nonlocal code
+        bar.close()
         rec = o.record
         if rec["task"] == "plan":
             state = "converged" if rec["converged"] else f"NOT converged ({o.reason})"
@@ -141,9 +146,13 @@ def _cmd_run(args, rep: _Reporter) -> int:
             )
             if not o.completed:
                 code = EXIT_NOT_CONVERGED
-    for o in outcomes:
         for w in o.warnings:
             rep.line(f"[{o.inverse}] warning: {w}")
+
+    try:
+        execute_run(config, out, progress=bar, on_outcome=report)
+    finally:
+        bar.close()
     rep.line(f"wrote {out}")
     return code
 
@@ -244,6 +253,8 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     rep = _Reporter(getattr(args, "quiet", False))
     logging.basicConfig(level=logging.WARNING, format="nhplan: %(message)s")
+    if not getattr(args, "quiet", False):  # "compiling nhplan's kernels, once" (compile_cache)
+        logging.getLogger("nhplan.compile").setLevel(logging.INFO)
     old = None
     try:
         old = signal.signal(signal.SIGTERM, _raise_interrupt)

@@ -262,6 +262,7 @@ def execute_run(
     out_dir: str | Path,
     progress: Progress | None = None,
     system=None,
+    on_outcome: Callable[[Outcome], None] | None = None,
 ) -> list[Outcome]:
     """Solve every inverse of ``config`` and write the files of SPEC sec. 4 under ``out_dir``.
 
@@ -270,6 +271,8 @@ def execute_run(
         out_dir: the output folder (created).
         progress: optional ``progress(inverse, iteration, error)`` for plans.
         system: the loaded system (default: loaded from the config, cached per process).
+        on_outcome: optional ``on_outcome(outcome)``, called as soon as an inverse is solved,
+            before its files and plots are written (the command line prints its result line).
 
     Returns:
         One :class:`Outcome` per inverse, in the order of ``task.inverse``.
@@ -295,6 +298,8 @@ def execute_run(
         q = np.asarray(main_trajectory(result).q, dtype=float)
         warnings = tuple(system.limit_violations(q))
         outcomes.append(Outcome(inverse, result, record, reason, warnings))
+        if on_outcome is not None:
+            on_outcome(outcomes[-1])
         write_outcome(out / inverse, config, system, outcomes[-1])
     write_run_files(out, config, system, outcomes)
     return outcomes

@@ -27,8 +27,9 @@ through every stage,
 fused in one loop over preallocated arrays. ``G P`` is applied through its block structure
 (``u_j = p(t) . lam_j``), so a stage costs ``O(n^2 s)``.
 
-All of them live in this one file because numba's on-disk cache (``cache=True``, under
-``__pycache__``) is keyed on the source file of each compiled function only: a kernel edited
+All of them live in this one file because numba's on-disk cache (``cache=True``, in the
+per-user folder :data:`CACHE_DIR` of :mod:`nhplan.compile_cache`) is keyed on the source file of
+each compiled function only: a kernel edited
 here invalidates the cached rollout that inlines it. Without numba importable,
 :data:`AVAILABLE` is False and the solver uses its NumPy path (see README for why numba).
 """
@@ -47,11 +48,21 @@ except ImportError:  # pragma: no cover
     numba = None
     AVAILABLE = False
 
+# the on-disk cache: a per-user folder, never the package (see nhplan.compile_cache); chosen
+# here, once, from NHPLAN_CACHE_DIR / NUMBA_CACHE_DIR / the user cache folder
+if AVAILABLE:
+    from .. import compile_cache as _cc
+
+    CACHE_DIR, CACHE_DIR_SOURCE = _cc.cache_dir()
+    _cc.watch(__name__)
+else:  # pragma: no cover
+    CACHE_DIR, CACHE_DIR_SOURCE = None, "numba missing"
+
 
 def _jit(fn):
     if not AVAILABLE:
         return None
-    return numba.njit(cache=True, nogil=True)(fn)
+    return _cc.jit(fn, CACHE_DIR, nogil=True)
 
 
 def _base_rows(q, u, f, A, G):
@@ -246,6 +257,31 @@ inertia = _jit(_inertia)
 
 
 # -- the fused RK4 rollout with exact discrete sensitivities, and the metric ------------------
+# Rows are copied element by element: numba's array-to-array setitem (``Q[k] = q``) drags its
+# broadcasting error messages, and with them numba's string library, into the compilation
+# (about half of the cold compile time of the rollout); the copies are the same values.
+def _copy_row(src, dst, k):
+    for a in range(src.shape[0]):
+        dst[k, a] = src[a]
+
+
+def _copy_block(src, dst, k):
+    for a in range(src.shape[0]):
+        for b in range(src.shape[1]):
+            dst[k, a, b] = src[a, b]
+
+
+def _zero_rows(dst, k):
+    for a in range(dst.shape[1]):
+        for b in range(dst.shape[2]):
+            dst[k, a, b] = 0.0
+
+
+_copy_row = _jit(_copy_row)
+_copy_block = _jit(_copy_block)
+_zero_rows = _jit(_zero_rows)
+
+
 # In this module so that numba's on-disk cache, which is keyed on a function's own source
 # file, is invalidated whenever a kernel they inline changes.
 def _rollout(kind, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, Q, S_all):
@@ -268,9 +304,9 @@ def _rollout(kind, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, Q, S_a
     qs = np.empty(n)
     S = np.zeros((n, s))
     q = q0.copy()
-    Q[0] = q
+    _copy_row(q, Q, 0)
     if with_sens:
-        S_all[0] = 0.0
+        _zero_rows(S_all, 0)
     coef = (0.0, 0.5, 0.5, 1.0)
     for k in range(N):
         for st in range(4):
@@ -317,7 +353,7 @@ def _rollout(kind, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, Q, S_a
         h6 = h / 6.0
         for a in range(n):
             q[a] = q[a] + h6 * (kq[0, a] + 2.0 * kq[1, a] + 2.0 * kq[2, a] + kq[3, a])
-        Q[k + 1] = q
+        _copy_row(q, Q, k + 1)
         if with_sens:
             for a in range(n):
                 for b in range(s):
@@ -325,9 +361,9 @@ def _rollout(kind, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, Q, S_a
                         dk[0, a, b] + 2.0 * dk[1, a, b] + 2.0 * dk[2, a, b] + dk[3, a, b]
                     )
             if keep:
-                S_all[k + 1] = S
+                _copy_block(S, S_all, k + 1)
     if with_sens and not keep:
-        S_all[0] = S
+        _copy_block(S, S_all, 0)
 
 
 def _metric(kind, prm, Q, w, p_nodes, m):
