@@ -44,7 +44,6 @@ with ``completed = False`` and the ``reason`` (never a NaN).
 from __future__ import annotations
 
 import numpy as np
-from scipy.integrate import DOP853
 
 from ..exceptions import InputError
 from .endpoint import EndogenousSpace
@@ -64,6 +63,8 @@ def _integrate(rhs, t_end, z0, t_eval, rtol, atol, var):
         ``(ts, zs, reason)``: the samples reached (at least the first) and ``""`` when the
         integration completed, else why and where it stopped.
     """
+    from scipy.integrate import DOP853  # here: importing scipy.integrate costs a plan ~0.3 s
+
     ts, zs = [float(t_eval[0])], [np.array(z0, dtype=float)]
     try:
         solver = DOP853(rhs, 0.0, z0, t_end, rtol=rtol, atol=atol)

@@ -31,6 +31,7 @@ and ``worldPosition(path)`` so that tests and users can drive it.
 from __future__ import annotations
 
 import base64
+import contextlib
 import html
 import json
 import logging
@@ -69,11 +70,45 @@ class _RecordingWindow:
 
 
 def _import_meshcat():
-    """``import meshcat`` without the DeprecationWarning its zmq server module emits."""
-    with warnings.catch_warnings():
+    """``import meshcat`` without the DeprecationWarning its zmq server module emits, and
+    without IPython (see :func:`_without_ipython`)."""
+    with warnings.catch_warnings(), _without_ipython():
         warnings.simplefilter("ignore", DeprecationWarning)
         import meshcat
     return meshcat
+
+
+class _LazyHTML:
+    """``IPython.display.HTML``, imported when first called (meshcat's notebook helpers)."""
+
+    def __new__(cls, *args, **kwargs):
+        from IPython.display import HTML
+
+        return HTML(*args, **kwargs)
+
+
+@contextlib.contextmanager
+def _without_ipython():
+    """meshcat's visualizer module imports ``IPython.display.HTML`` at import time for its
+    notebook helpers, which the page never uses: about 0.4 s of CPU per run. While meshcat is
+    first imported (and IPython is not loaded already), ``IPython.display`` is a stand-in whose
+    ``HTML`` imports the real one when called; the stand-in is removed right after."""
+    import sys
+    import types
+
+    if "meshcat.visualizer" in sys.modules or "IPython" in sys.modules:
+        yield
+        return
+    pkg, disp = types.ModuleType("IPython"), types.ModuleType("IPython.display")
+    disp.HTML = _LazyHTML
+    pkg.display = disp
+    sys.modules["IPython"], sys.modules["IPython.display"] = pkg, disp
+    try:
+        yield
+    finally:
+        for name, mod in (("IPython", pkg), ("IPython.display", disp)):
+            if sys.modules.get(name) is mod:
+                del sys.modules[name]
 
 
 def _viewer():
@@ -256,15 +291,37 @@ body {{ margin: 0; }}
 </script>
 <script type="application/json" id="nhplan-meta">{meta}</script>
 <script type="application/json" id="nhplan-commands">{commands}</script>
+<script type="application/json" id="nhplan-blobs">{blobs}</script>
 <script>
 (function () {{
   var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
   var meta = JSON.parse(document.getElementById("nhplan-meta").textContent);
   var commands = JSON.parse(document.getElementById("nhplan-commands").textContent);
-  for (var i = 0; i < commands.length; i++) {{
-    var bin = atob(commands[i]);
+  // meshes and textures are inlined once (nhplan-blobs) and spliced into each command that
+  // uses them, at the byte offsets of their placeholders (see render_html)
+  var shared = JSON.parse(document.getElementById("nhplan-blobs").textContent);
+  function unb64(txt) {{
+    var bin = atob(txt);
     var bytes = new Uint8Array(bin.length);
     for (var j = 0; j < bin.length; j++) bytes[j] = bin.charCodeAt(j);
+    return bytes;
+  }}
+  var blobs = shared.blobs.map(unb64);
+  for (var i = 0; i < commands.length; i++) {{
+    var bytes = unb64(commands[i]);
+    var refs = shared.refs[String(i)];
+    if (refs) {{
+      var size = bytes.length, at = 0, w = 0;
+      refs.forEach(function (r) {{ size += blobs[r[1]].length - shared.width; }});
+      var full = new Uint8Array(size);
+      refs.forEach(function (r) {{
+        full.set(bytes.subarray(at, r[0]), w); w += r[0] - at;
+        full.set(blobs[r[1]], w); w += blobs[r[1]].length;
+        at = r[0] + shared.width;
+      }});
+      full.set(bytes.subarray(at), w);
+      bytes = full;
+    }}
     viewer.handle_command_bytearray(bytes);
   }}
   // frame the motion: the scene is z-up inside three.js' y-up world (scene rotated about x)
@@ -314,16 +371,81 @@ def _main_js() -> str:
     return path.read_text(encoding="utf-8")
 
 
-def render_html(commands: list[dict], meta: dict, title: str = "nhplan") -> str:
-    """The page: viewer script, metadata and the msgpack+base64 commands, all inline."""
+#: values (mesh files, textures, vertex buffers) at least this long [bytes] are inlined once
+_BLOB_MIN = 1024
+_PLACEHOLDER = "\x00nhplan-blob:{:08d}\x00"  # packs to a fixed width (msgpack fixstr)
+
+
+def encode_commands(commands: list[dict]) -> tuple[list[str], dict]:
+    """msgpack+base64 the commands, with every large value (a mesh file, a texture, a vertex
+    buffer) packed once however many commands use it.
+
+    Each large value is replaced in its command by a fixed-width placeholder string; the page
+    splices the value's msgpack bytes back in at the placeholder's byte offset, so the viewer
+    decodes exactly the bytes of the command packed whole (msgpack is concatenative: a value's
+    encoding does not depend on where it sits). A robot drawn once per motion (``dc``,
+    ``pinv``) carries its meshes once.
+
+    Returns:
+        ``(encoded, shared)``: base64 per command; ``shared`` = ``{"blobs": [base64, ...],
+        "refs": {command index: [[byte offset, blob index], ...]}, "width": placeholder bytes}``.
+    """
+    import hashlib
+
     import umsgpack
 
-    encoded = [base64.b64encode(umsgpack.packb(c)).decode("ascii") for c in commands]
+    index: dict[bytes, int] = {}
+    blobs: list[str] = []
+
+    def swap(value):
+        if isinstance(value, dict):
+            return {k: swap(v) for k, v in value.items()}
+        if isinstance(value, list | tuple):
+            return type(value)(swap(v) for v in value)
+        size = len(value.data) if isinstance(value, umsgpack.Ext) else None
+        if isinstance(value, bytes | str):
+            size = len(value)
+        if size is None or size < _BLOB_MIN:
+            return value
+        packed = umsgpack.packb(value)
+        digest = hashlib.sha256(packed).digest()
+        if digest not in index:
+            index[digest] = len(blobs)
+            blobs.append(base64.b64encode(packed).decode("ascii"))
+        return _PLACEHOLDER.format(index[digest])
+
+    width = len(umsgpack.packb(_PLACEHOLDER.format(0)))  # header byte + 22 characters
+    head = width - len(_PLACEHOLDER.format(0))
+    marker = b"\x00nhplan-blob:"
+    encoded: list[str] = []
+    refs: dict[str, list[list[int]]] = {}
+    for i, cmd in enumerate(commands):
+        packed = umsgpack.packb(swap(cmd))
+        found = []
+        pos = packed.find(marker) if blobs else -1
+        while pos >= 0:
+            digits = packed[pos + len(marker) : pos + len(marker) + 8]
+            found.append([pos - head, int(digits)])
+            pos = packed.find(marker, pos + width - head)
+        if found:
+            refs[str(i)] = found
+        encoded.append(base64.b64encode(packed).decode("ascii"))
+    return encoded, {"blobs": blobs, "refs": refs, "width": width}
+
+
+def render_html(commands: list[dict], meta: dict, title: str = "nhplan") -> str:
+    """The page: viewer script, metadata and the msgpack+base64 commands, all inline (each
+    mesh once, see :func:`encode_commands`)."""
+    encoded, shared = encode_commands(commands)
     # JSON inside <script type=application/json>: escape '<' so no '</script>' can appear.
     meta_txt = json.dumps(meta).replace("<", "\\u003c")
     cmd_txt = json.dumps(encoded)
     return _PAGE.format(
-        title=html.escape(title), mainjs=_main_js(), meta=meta_txt, commands=cmd_txt
+        title=html.escape(title),
+        mainjs=_main_js(),
+        meta=meta_txt,
+        commands=cmd_txt,
+        blobs=json.dumps(shared),
     )
 
 
