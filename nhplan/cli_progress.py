@@ -18,6 +18,20 @@ def stderr_is_terminal(stream=None) -> bool:
         return False
 
 
+def _width(stream) -> dict:
+    """Follow the terminal's width; a terminal that reports none (a bare pty says 0 x 0,
+    on which tqdm draws nothing) gets 100 columns."""
+    import os
+
+    try:
+        size = os.get_terminal_size(stream.fileno())
+    except (AttributeError, OSError, ValueError):
+        size = os.terminal_size((0, 0))
+    if size.columns > 0 and size.lines > 0:
+        return {"dynamic_ncols": True}
+    return {"ncols": 100, "nrows": 20}
+
+
 class PlanProgress:
     """``progress(inverse, iteration, error)`` for :func:`nhplan.run.execute_run`."""
 
@@ -42,8 +56,8 @@ class PlanProgress:
                 unit="it",
                 file=self.stream,
                 leave=False,
-                dynamic_ncols=True,
                 mininterval=0.2,
+                **_width(self.stream),
             )
         bar = self._bar
         bar.set_postfix_str(f"error {error:.3e}", refresh=False)
