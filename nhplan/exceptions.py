@@ -73,3 +73,19 @@ class RolloutError(InputError):
         self.owner = owner
         self.argument = argument
         super().__init__(f"{owner}: {argument}: the rollout from {argument} is not finite")
+
+
+class GeometryError(InputError):
+    """An obstacle, robot footprint or clearance is invalid.
+
+    ``what`` is the offending argument relative to the object (``radius``, ``size[1]``,
+    ``footprint[2][2]``), so that the configuration layer can prefix its key path
+    (``world.obstacles[0].``); ``expected`` and ``found`` say what was wrong.
+    """
+
+    def __init__(self, what: str, expected: str, found: object = None):
+        self.what = what
+        self.expected = expected
+        self.found = found
+        found_txt = "" if found is None else f", found {found!r}"
+        super().__init__(f"{what}: expected {expected}{found_txt}")
