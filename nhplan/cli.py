@@ -117,6 +117,9 @@ def _parser() -> argparse.ArgumentParser:
 # ---------------------------------------------------------------------------------------------
 def _cmd_run(args, rep: _Reporter) -> int:
     from .cli_progress import PlanProgress
+    from .compile_cache import warm_up_in_background
+
+    warm_up_in_background()  # numba loads/compiles the kernels while the robot loads
     from .run import execute_run, load_run
 
     config = load_run(args.config)

@@ -393,3 +393,18 @@ def _metric(kind, prm, Q, w, p_nodes, m):
 
 rollout = _jit(_rollout)
 metric = _jit(_metric)
+
+
+def warm_up() -> None:
+    """Compile (or load from the disk cache) the specialisations a run calls -- the rollout and
+    the metric on float64 C arrays, as :mod:`nhplan.endogenous.endpoint` calls them -- on
+    arrays of one element. The kind is a run-time argument, so this covers every kind.
+    ``nhplan run`` starts it in a background thread while it loads the robot
+    (:func:`nhplan.compile_cache.warm_up_in_background`)."""
+    if not AVAILABLE:  # pragma: no cover
+        return
+    one = np.zeros(1)
+    nodes, mid = np.zeros((2, 1)), np.zeros((1, 1))
+    rollout(IDENTITY, one, one.copy(), 0.1, nodes, mid, nodes, mid, True, np.empty((2, 1)),
+            np.empty((1, 1, 1)))  # fmt: skip
+    metric(CONST_F, one.copy(), np.zeros((2, 1)), np.zeros(2), np.zeros((2, 1)), 1)
