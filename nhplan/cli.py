@@ -131,6 +131,8 @@ def _cmd_run(args, rep: _Reporter) -> int:
                 f"[{o.inverse}] {state}: error {rec['error']:.3e} after {rec['iterations']} "
                 f"iterations, {rec['jacobian_evaluations']} Jacobians, {rec['wall_time_s']:.2f} s"
             )
+            if "constraints" in rec:
+                rep.line(_constraints_line(o.inverse, rec["constraints"]))
             if not rec["converged"]:
                 code = EXIT_NOT_CONVERGED
         else:
@@ -146,6 +148,17 @@ def _cmd_run(args, rep: _Reporter) -> int:
             rep.line(f"[{o.inverse}] warning: {w}")
     rep.line(f"wrote {out}")
     return code
+
+
+def _constraints_line(inverse: str, block: dict) -> str:
+    """SPEC sec. 7 per inverse: the least clearance and the largest limit violation."""
+    state = "hold" if block["satisfied"] else "VIOLATED"
+    clear = block["min_clearance"]
+    clear_txt = "no obstacles" if clear is None else f"least clearance {clear:.4g} m"
+    return (
+        f"[{inverse}] constraints {state}: {clear_txt}, largest limit violation "
+        f"{block['max_limit_violation']:.3g}"
+    )
 
 
 def _cmd_batch(args, rep: _Reporter) -> int:

@@ -129,8 +129,114 @@ def load_run(path: str | Path, check_system: bool = True) -> RunConfig:
     data = read_yaml(path)
     config = parse_run(data, source=str(path), base_dir=Path(path).resolve().parent)
     if check_system:
-        check_dimensions(config, load_system_for(config))
+        system = load_system_for(config)
+        check_dimensions(config, system)
+        check_start(config, system, build_constraints(config, system)[0])
     return config
+
+
+# ---------------------------------------------------------------------------------------------
+# SPEC sec. 7: the constraint objects of a run (the ones the Python API takes) and its start
+# ---------------------------------------------------------------------------------------------
+def build_constraints(config: RunConfig, system) -> tuple[list, tuple[str, ...]]:
+    """The run's :mod:`nhplan.constraints` objects for ``plan_motion(..., constraints=...)``
+    (none for a run without ``world`` and ``task.constraints``) and the warning lines of the
+    layer (limits asked of a URDF that sets none), not yet shown.
+
+    Raises:
+        ConfigError: obstacles for a fixed-base system, or no footprint for them.
+    """
+    if not config.constrained:
+        return [], ()
+    import warnings
+
+    from .constraints import (
+        ConstraintWarning,
+        JointLimits,
+        Obstacles,
+        VelocityLimits,
+        footprint_from_system,
+    )
+    from .exceptions import GeometryError
+
+    c = Checker(config.source)
+    opts = config.constraints
+    out: list = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ConstraintWarning)
+        if opts is not None and opts.limits:
+            out.append(JointLimits(system))
+        if opts is not None and opts.velocity_limits:
+            out.append(VelocityLimits(system))
+    lines = []
+    for w in caught:
+        if issubclass(w.category, ConstraintWarning):
+            lines.append(" ".join(str(w.message).split()))
+        else:  # not ours: pass it on
+            warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
+    if config.obstacles:
+        if system.robot.root == "fixed":
+            raise c.fail("world.obstacles", "a system with a mobile base (the footprint moves "
+                         "with q[0:3])", config.robot.system)  # fmt: skip
+        if config.footprint is not None:
+            footprint = np.asarray(config.footprint, dtype=float)
+        else:
+            try:
+                footprint = footprint_from_system(system)
+            except GeometryError as exc:
+                raise c.fail("robot.footprint", exc.expected, exc.found) from None
+        clearance = opts.clearance if opts is not None else 0.0
+        obstacles = [ob.build() for ob in config.obstacles]
+        out.append(Obstacles(obstacles, footprint, clearance=clearance))
+    return out, tuple(lines)
+
+
+def check_start(config: RunConfig, system, constraints: list, tol: float = 1e-9) -> None:
+    """Refuse a start that already breaks a position constraint: the footprint at ``q0``
+    within the clearance of an obstacle, or ``q0`` outside its joint limits.
+
+    Raises:
+        ConfigError: ``q0``, naming the obstacle (``world.obstacles[i]``) or the joint.
+    """
+    from .constraints import JointLimits, Obstacles
+
+    c = Checker(config.source)
+    q0 = np.asarray(config.q0, dtype=float)[None, :]
+    u0 = np.zeros((1, system.m))
+    for con in constraints:
+        if isinstance(con, Obstacles):
+            d = con.distances(q0)[0][0].min(axis=1)  # per obstacle, least over the discs
+            j = int(np.argmin(d))
+            if d[j] < con.clearance - tol:
+                ob = config.obstacles[j]
+                raise c.fail(
+                    "q0",
+                    f"a start whose footprint keeps the clearance {con.clearance:g} m from "
+                    f"world.obstacles[{j}] ({ob.kind} at {list(ob.center)})",
+                    f"distance {d[j]:.4g} m",
+                )
+        elif isinstance(con, JointLimits) and con.size:
+            g = con.values(q0, u0)[0]
+            i = int(np.argmax(g))
+            if g[i] > tol:
+                raise c.fail(
+                    "q0",
+                    "a start inside the URDF's joint limits (or task.constraints.limits: false)",
+                    f"{con.names[i]} violated by {g[i]:.4g}",
+                )
+
+
+def constraints_record(result) -> dict | None:
+    """The ``constraints`` block of ``result.json`` (SPEC sec. 7), None for a run without."""
+    cons = getattr(result, "constraints", None)
+    if cons is None:
+        return None
+    clearance = cons.min_clearance
+    return {
+        "satisfied": bool(cons.satisfied),
+        "max_limit_violation": _finite(cons.max_limit_violation),
+        "min_clearance": None if clearance is None else _finite(clearance),
+    }
 
 
 def _finite(x) -> float | None:
@@ -163,6 +269,9 @@ def plan_record(config: RunConfig, result, wall_time_s: float) -> dict:
         "y_final": _list(result.y),
         "lambda": _list(result.lam),
     }
+    block = constraints_record(result)
+    if block is not None:
+        fields["constraints"] = block
     return _record(config, result, "plan", fields, wall_time_s)
 
 
@@ -196,7 +305,14 @@ def build_space(config: RunConfig, system):
     )
 
 
-def solve(config: RunConfig, system, inverse: str, progress: Progress | None = None, space=None):
+def solve(
+    config: RunConfig,
+    system,
+    inverse: str,
+    progress: Progress | None = None,
+    space=None,
+    constraints: list | None = None,
+):
     """Run the solver for one inverse; returns ``(result, wall_time_s)``.
 
     Raises:
@@ -205,7 +321,7 @@ def solve(config: RunConfig, system, inverse: str, progress: Progress | None = N
         InputError: any other refusal of the solver, prefixed with the run file.
     """
     try:
-        return _solve(config, system, inverse, progress, space)
+        return _solve(config, system, inverse, progress, space, constraints)
     except RolloutError as exc:
         if exc.argument == "lam0":
             raise ConfigError(
@@ -226,7 +342,8 @@ def _with_source(config: RunConfig, exc: InputError) -> InputError:
     return exc
 
 
-def _solve(config: RunConfig, system, inverse: str, progress: Progress | None, space):
+def _solve(config: RunConfig, system, inverse: str, progress: Progress | None, space,
+           constraints=None):  # fmt: skip
     from .endogenous import immobilize_endogenous, immobilize_holonomic, plan_motion
 
     t = config.task
@@ -247,8 +364,9 @@ def _solve(config: RunConfig, system, inverse: str, progress: Progress | None, s
                     progress(_inv, iteration, error)
 
             options = dataclasses.replace(t.options, inverse=inverse)
+            extra = {"constraints": constraints} if constraints else {}  # SPEC sec. 7
             result = plan_motion(space, lam0, np.asarray(t.goal, dtype=float), options=options,
-                                 callback=callback)  # fmt: skip
+                                 callback=callback, **extra)  # fmt: skip
         else:
             options = dataclasses.replace(t.options, inverse=inverse)
             result = immobilize_endogenous(
@@ -278,14 +396,19 @@ def execute_run(
         NhplanError: bad input found while loading the system or by the solver.
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
     if system is None:
         system = load_system_for(config)
     check_dimensions(config, system)
+    constraints, notes = build_constraints(config, system)
+    check_start(config, system, constraints)  # before anything is written
+    for line in notes:
+        log.warning(line)
+    out.mkdir(parents=True, exist_ok=True)
     space = None if config.holonomic_immobilization else build_space(config, system)
     outcomes: list[Outcome] = []
     for inverse in config.task.inverse:
-        result, wall = solve(config, system, inverse, progress, space=space)
+        result, wall = solve(config, system, inverse, progress, space=space,
+                             constraints=constraints)  # fmt: skip
         if config.task.kind == "plan":
             record = plan_record(config, result, wall)
             reason = str(result.reason)

@@ -29,6 +29,8 @@ Schema (keys marked * are nhplan extensions where SPEC is silent)::
       wheels: [left, right]        # differential_drive, mobile_manipulator: the driven pair
                                    # when the URDF has several
       heading: bool                # mobile_manipulator: output also the base heading
+      footprint: {discs: [[x, y, r], ...]}   # plans with obstacles: covering discs [m] in the
+                                   # base frame; default from the base's collision geometry
     q0: [number] * n               # numbers may also be written "pi/2", "-pi", "2*pi/3", "1e-4"
     horizon: number > 0            # T [s]; not for a holonomic immobilization
     basis: {kind: trigonometric, harmonics: int >= 0}     # default harmonics 3
@@ -45,10 +47,18 @@ Schema (keys marked * are nhplan extensions where SPEC is silent)::
       max_iterations: int >= 1     # default 5000
       time_limit_s*: number > 0    # wall-clock limit per plan, default none
       damping*: number >= 0        # damped step allowed near singularities, default 0 (none)
+      constraints:                 # SPEC sec. 7 (plans only)
+        limits: bool               # the URDF's joint position limits, default true
+        velocity_limits: bool      # the URDF's joint velocity limits, default false
+        clearance: number >= 0     # least footprint-obstacle distance [m], default 0
       # immobilize:
       f0: [number] * s             # (length n for a holonomic system)
       theta_end*: number > 0       # non-holonomic: end of the continuation, default 2.0
       duration*: number > 0        # holonomic (manipulator): time span [s], default 10.0
+    world:                         # SPEC sec. 7 (plans only): obstacles in the base's plane
+      obstacles:
+        - {kind: disc, center: [x, y], radius: number >= 0}
+        - {kind: box, center: [x, y], size: [number > 0] * 2, yaw: number}   # yaw default 0
     output:
       animation*: bool             # write animation.html, default true
       plots*: bool                 # write the PNG plots, default true
@@ -75,12 +85,14 @@ HOLONOMIC_KINDS = ("manipulator",)
 TASK_KINDS = ("plan", "immobilize")
 BASIS_KINDS = ("trigonometric",)
 
-ROBOT_KEYS = {"urdf", "system", "frame", "joints", "fixed", "wheels", "heading"}
+ROBOT_KEYS = {"urdf", "system", "frame", "joints", "fixed", "wheels", "heading", "footprint"}
 RUN_KEYS = {"name", "robot", "q0", "horizon", "basis", "lambda0", "steps", "task", "output"}
+RUN_KEYS |= {"world"}  # SPEC sec. 7
 BASIS_KEYS = {"kind", "harmonics"}
 OUTPUT_KEYS = {"animation", "plots"}
 TASK_COMMON = {"kind", "inverse"}
 TASK_PLAN = {"goal", "mode", "gamma", "tolerance", "max_iterations", "time_limit_s", "damping"}
+TASK_PLAN |= {"constraints"}  # SPEC sec. 7
 TASK_IMM = {"f0", "theta_end", "duration"}
 #: YAML key of ``task`` -> field of the solver's options, where the two differ (SPEC sec. 2, 3)
 OPTION_FIELD = {"tolerance": "tol"}
@@ -194,6 +206,144 @@ class OutputConfig:
     plots: bool = True
 
 
+# ---------------------------------------------------------------------------------------------
+# SPEC sec. 7: world.obstacles, task.constraints, robot.footprint
+# ---------------------------------------------------------------------------------------------
+OBSTACLE_KINDS = ("disc", "box")
+OBSTACLE_KEYS = {"disc": {"kind", "center", "radius"}, "box": {"kind", "center", "size", "yaw"}}
+WORLD_KEYS = {"obstacles"}
+CONSTRAINT_KEYS = {"limits", "velocity_limits", "clearance"}
+FOOTPRINT_KEYS = {"discs"}
+
+
+@dataclass(frozen=True)
+class ObstacleConfig:
+    """One entry of ``world.obstacles``: a disc (``radius``) or a box (``size``, ``yaw``)."""
+
+    kind: str
+    center: tuple[float, float]
+    radius: float | None = None
+    size: tuple[float, float] | None = None
+    yaw: float = 0.0
+
+    def build(self):
+        """The constraint layer's :class:`~nhplan.constraints.Disc` or ``Box``."""
+        from ..constraints import Box, Disc
+
+        if self.kind == "disc":
+            return Disc(self.center, self.radius)
+        return Box(self.center, self.size, self.yaw)
+
+    def to_dict(self) -> dict:
+        out: dict[str, Any] = {"kind": self.kind, "center": list(self.center)}
+        if self.kind == "disc":
+            out["radius"] = self.radius
+        else:
+            out.update(size=list(self.size or ()), yaw=self.yaw)
+        return out
+
+
+@dataclass(frozen=True)
+class ConstraintsConfig:
+    """``task.constraints``: which URDF limits to enforce and the obstacle margin [m]."""
+
+    limits: bool = True
+    velocity_limits: bool = False
+    clearance: float = 0.0
+
+
+def _geometry(check: Checker, path: str, build):
+    """``build()``, a :class:`~nhplan.exceptions.GeometryError` named under ``path``."""
+    from ..exceptions import GeometryError
+
+    try:
+        return build()
+    except GeometryError as exc:
+        where = exc.what if exc.what.startswith("[") else f".{exc.what}"
+        raise check.fail(f"{path}{where}", exc.expected, exc.found) from None
+
+
+def _obstacle(check: Checker, value: Any, path: str) -> ObstacleConfig:
+    d = check.mapping(value, path)
+    if "kind" not in d:
+        raise check.fail(f"{path}.kind", f"one of {list(OBSTACLE_KINDS)}", "nothing")
+    kind = check.choice(d["kind"], f"{path}.kind", OBSTACLE_KINDS)
+    check.keys(d, path, OBSTACLE_KEYS[kind], f" for kind {kind}")
+    need = ("center", "radius") if kind == "disc" else ("center", "size")
+    for key in need:
+        if key not in d:
+            raise check.fail(f"{path}.{key}", "a value", "nothing")
+    center = check.vector(d["center"], f"{path}.center")
+    if kind == "disc":
+        ob = ObstacleConfig(kind, center, radius=check.number(d["radius"], f"{path}.radius"))
+    else:
+        size = check.vector(d["size"], f"{path}.size")
+        yaw = check.number(d.get("yaw", 0.0), f"{path}.yaw")
+        ob = ObstacleConfig(kind, center, size=size, yaw=yaw)
+    _geometry(check, path, ob.build)  # ranges and lengths, as the Python API checks them
+    return ob
+
+
+def parse_world(check: Checker, data: dict, kind: str) -> dict:
+    """``world``, ``task.constraints`` and ``robot.footprint`` of a run (SPEC sec. 7) as
+    :class:`RunConfig` fields; an empty dict when the run has none of them."""
+    out: dict[str, Any] = {}
+    task_d = data.get("task") or {}
+    robot_d = data.get("robot") or {}
+    if kind != "plan" and "world" in data:  # (task.constraints: an unknown key there)
+        raise check.fail("world", "no world for task kind immobilize (SPEC sec. 7: plans)",
+                         "key 'world'")  # fmt: skip
+    if "world" in data:
+        w = check.mapping(data["world"], "world")
+        check.keys(w, "world", WORLD_KEYS)
+        obs = w.get("obstacles", [])
+        if not isinstance(obs, list):
+            raise check.fail("world.obstacles", "a list of obstacles (disc, box)", obs)
+        out["obstacles"] = tuple(
+            _obstacle(check, v, f"world.obstacles[{i}]") for i, v in enumerate(obs)
+        )
+    if "constraints" in task_d:
+        t = check.mapping(task_d["constraints"], "task.constraints")
+        check.keys(t, "task.constraints", CONSTRAINT_KEYS)
+        p = "task.constraints"
+        clearance = check.number(t.get("clearance", 0.0), f"{p}.clearance")
+        if clearance < 0:
+            raise check.fail(f"{p}.clearance", "a number >= 0 [m]", t["clearance"])
+        out["constraints"] = ConstraintsConfig(
+            limits=check.boolean(t.get("limits", True), f"{p}.limits"),
+            velocity_limits=check.boolean(t.get("velocity_limits", False), f"{p}.velocity_limits"),
+            clearance=clearance,
+        )
+    if "footprint" in robot_d:
+        f = check.mapping(robot_d["footprint"], "robot.footprint")
+        check.keys(f, "robot.footprint", FOOTPRINT_KEYS)
+        if "discs" not in f:
+            raise check.fail("robot.footprint.discs", "a list of discs [x, y, r] [m]", "nothing")
+        discs = f["discs"]
+        if not isinstance(discs, list) or not discs:
+            raise check.fail("robot.footprint.discs", "a non-empty list of [x, y, r] [m]", discs)
+        rows = []
+        for i, disc in enumerate(discs):
+            v = check.vector(disc, f"robot.footprint.discs[{i}]")
+            if len(v) != 3:
+                raise check.fail(f"robot.footprint.discs[{i}]", "three numbers [x, y, r] [m]", disc)
+            if v[2] < 0:
+                raise check.fail(f"robot.footprint.discs[{i}][2]", "a radius >= 0 [m]", disc[2])
+            rows.append(v)
+        out["footprint"] = tuple(rows)
+    return out
+
+
+def _world_to_dict(config: RunConfig, out: dict) -> None:
+    """Add the SPEC sec. 7 keys a run has to its resolved mapping (nothing when it has none)."""
+    if config.footprint is not None:
+        out["robot"]["footprint"] = {"discs": [list(d) for d in config.footprint]}
+    if config.constraints is not None:
+        out["task"]["constraints"] = asdict(config.constraints)
+    if config.obstacles:
+        out["world"] = {"obstacles": [ob.to_dict() for ob in config.obstacles]}
+
+
 @dataclass(frozen=True)
 class RunConfig:
     """A validated run (SPEC sec. 3). Sequences are tuples; paths are absolute."""
@@ -208,6 +358,15 @@ class RunConfig:
     steps: int = 200
     output: OutputConfig = field(default_factory=OutputConfig)
     source: str | None = None
+    # SPEC sec. 7: world.obstacles, task.constraints, robot.footprint (none: an unconstrained run)
+    obstacles: tuple[ObstacleConfig, ...] = ()
+    constraints: ConstraintsConfig | None = None
+    footprint: tuple[tuple[float, float, float], ...] | None = None
+
+    @property
+    def constrained(self) -> bool:
+        """The run has obstacles or ``task.constraints`` (SPEC sec. 7)."""
+        return bool(self.obstacles) or self.constraints is not None
 
     @property
     def holonomic_immobilization(self) -> bool:
@@ -245,6 +404,7 @@ class RunConfig:
             out["steps"] = self.steps
         out["task"] = task
         out["output"] = asdict(self.output)
+        _world_to_dict(self, out)
         return out
 
 
@@ -418,4 +578,5 @@ def parse_run(
             animation=c.boolean(o.get("animation", True), "output.animation"),
             plots=c.boolean(o.get("plots", True), "output.plots"),
         )
+    kw.update(parse_world(c, data, kind))
     return RunConfig(name=name, robot=robot, q0=q0, task=task, source=source, **kw)
