@@ -48,6 +48,8 @@ class Outcome:
     reason: str  # why it stopped: "converged", "max_iterations (5000)", "completed", ...
     #: where the motion leaves the URDF's joint limits (not enforced by the method), in words
     warnings: tuple[str, ...] = ()
+    #: the run's constraint objects (SPEC sec. 7), empty for an unconstrained run
+    constraints: tuple = ()
 
     @property
     def converged(self) -> bool | None:
@@ -417,7 +419,7 @@ def execute_run(
             reason = str(getattr(result, "reason", "completed"))
         q = np.asarray(main_trajectory(result).q, dtype=float)
         warnings = tuple(system.limit_violations(q))
-        outcomes.append(Outcome(inverse, result, record, reason, warnings))
+        outcomes.append(Outcome(inverse, result, record, reason, warnings, tuple(constraints)))
         write_outcome(out / inverse, config, system, outcomes[-1])
     write_run_files(out, config, system, outcomes)
     return outcomes
@@ -438,7 +440,8 @@ def write_outcome(folder: Path, config: RunConfig, system, outcome: Outcome) -> 
         from .viz import plots
 
         if config.task.kind == "plan":
-            plots.write_plan_plots(folder, system, outcome.result)
+            extra = {"constraints": outcome.constraints} if outcome.constraints else {}
+            plots.write_plan_plots(folder, system, outcome.result, **extra)
         else:
             plots.write_immobilization_plots(folder, system, outcome.result)
 
@@ -450,7 +453,8 @@ def write_run_files(out: Path, config: RunConfig, system, outcomes: list[Outcome
     if config.output.plots and len(results) > 1:
         from .viz import plots
 
-        fig = plots.compare(system, results, config.task.kind, title=config.name)
+        extra = {"constraints": outcomes[0].constraints} if outcomes[0].constraints else {}
+        fig = plots.compare(system, results, config.task.kind, title=config.name, **extra)
         plots.save(fig, out / "comparison.png")
     if config.output.animation:
         write_animation(out / "animation.html", config, system, outcomes)
@@ -471,7 +475,9 @@ def write_animation(path: Path, config: RunConfig, system, outcomes: list[Outcom
             extra = tuple(_floor_path(system, tr.q) for tr in trajectories[:-1])
         motions.append(Motion(o.inverse, np.asarray(traj.t, dtype=float), qp, extra))
     title = f"{config.name} ({config.robot.system}, {config.task.kind})"
-    return _write(path, system, motions, title=title)
+    obstacles = [ob.build() for ob in config.obstacles]  # SPEC sec. 7: flat on the floor
+    extra = {"obstacles": obstacles} if obstacles else {}
+    return _write(path, system, motions, title=title, **extra)
 
 
 def _floor_path(system, q) -> np.ndarray:

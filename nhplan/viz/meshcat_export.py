@@ -20,6 +20,10 @@ Scene layout (paths under ``/meshcat/nhplan/<label>/``, one ``<label>`` per moti
   its surface that roll with it;
 * ``trace`` -- the tracked frame's path (on the floor for a mobile robot).
 
+With obstacles (SPEC sec. 7), ``/meshcat/nhplan/world/obstacleNNN`` holds one flat shape per
+``world.obstacles`` entry lying on the floor: a thin cylinder for a disc, a thin box for a box
+(:func:`add_obstacles`); ``meta["nodes"]["world"]`` lists them.
+
 The base pose over time comes from the system's ``pin_configuration(q)`` for each sample of
 ``trajectory.q``; Pinocchio's forward kinematics gives every geometry's placement.
 A second motion is drawn translucent in another colour.
@@ -98,13 +102,58 @@ def _ball_radius(visual_model) -> float | None:
     return None
 
 
-def build_commands(system, motions: list[Motion]) -> tuple[list[dict], dict]:
+#: thickness [m] and colour of the obstacles drawn on the floor
+OBSTACLE_HEIGHT = 0.02
+OBSTACLE_COLOR = 0x8C8C8C
+
+
+def add_obstacles(vis, obstacles) -> tuple[list[str], np.ndarray]:
+    """Flat shapes on the floor for :class:`~nhplan.constraints.Disc` / ``Box`` obstacles: a
+    cylinder of height :data:`OBSTACLE_HEIGHT` (meshcat's cylinders stand along their ``y``
+    axis, turned up to ``z``) or a box of that height turned by its yaw.
+
+    Returns:
+        The node paths (``/meshcat/nhplan/world/obstacleNNN``) and the ``(k, 3)`` points the
+        camera should frame.
+    """
+    import meshcat.geometry as mg
+
+    nodes, points = [], []
+    h = OBSTACLE_HEIGHT
+    for i, ob in enumerate(obstacles):
+        node = f"nhplan/world/obstacle{i:03d}"
+        T = np.eye(4)
+        T[:2, 3] = ob.center
+        T[2, 3] = 0.5 * h
+        material = mg.MeshLambertMaterial(color=OBSTACLE_COLOR, opacity=0.85)
+        if ob.kind == "disc":
+            geometry = mg.Cylinder(h, ob.radius)
+            T[:3, :3] = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])  # y up -> z up
+            r = ob.radius
+            points.extend([[*(ob.center + [dx, dy]), 0.0] for dx in (-r, r) for dy in (-r, r)])
+        else:
+            geometry = mg.Box([float(ob.size[0]), float(ob.size[1]), h])
+            c, s = np.cos(ob.yaw), np.sin(ob.yaw)
+            T[:2, :2] = [[c, -s], [s, c]]
+            half = 0.5 * np.asarray(ob.size, dtype=float)
+            for sx in (-1, 1):
+                for sy in (-1, 1):
+                    p = T[:2, :2] @ (half * [sx, sy]) + ob.center
+                    points.append([p[0], p[1], 0.0])
+        vis[node].set_object(geometry, material)
+        vis[node].set_transform(T)
+        nodes.append(f"/meshcat/{node}")
+    return nodes, np.array(points, dtype=float).reshape(-1, 3)
+
+
+def build_commands(system, motions: list[Motion], obstacles=()) -> tuple[list[dict], dict]:
     """Build the meshcat commands (lowered dicts) and the page metadata for ``motions``.
 
     Args:
         system: a :class:`~nhplan.systems.System` (its ``robot``, ``display_frame()`` and
             ``rolling_markers``).
         motions: the motions to play (same robot), the first in the URDF's colours.
+        obstacles: :class:`~nhplan.constraints.Disc` / ``Box`` obstacles drawn on the floor.
 
     Returns:
         ``(commands, meta)``; ``meta`` holds ``duration`` [s], ``labels`` and node paths.
@@ -217,6 +266,9 @@ def build_commands(system, motions: list[Motion]) -> tuple[list[dict], dict]:
         }
         meta["duration"] = max(meta["duration"], float(t[-1] - t[0]) if len(t) else 0.0)
 
+    if obstacles:
+        meta["nodes"]["world"], corners = add_obstacles(vis, obstacles)
+        all_points.append(corners)
     # camera framing is done by the page (it knows three.js' frames): centre and extent
     pts = np.vstack([np.atleast_2d(p) for p in all_points]) if all_points else np.zeros((1, 3))
     lo, hi = pts.min(axis=0), pts.max(axis=0)
@@ -337,10 +389,12 @@ def motions_from_trajectories(system, trajectories: dict) -> list[Motion]:
     return out
 
 
-def write_animation(path: str | os.PathLike, system, motions: list[Motion], title: str) -> dict:
+def write_animation(
+    path: str | os.PathLike, system, motions: list[Motion], title: str, obstacles=()
+) -> dict:
     """Write ``animation.html`` atomically; returns the page metadata."""
     from ..atomic import write_text
 
-    commands, meta = build_commands(system, motions)
+    commands, meta = build_commands(system, motions, obstacles=obstacles)
     write_text(path, render_html(commands, meta, title=title))
     return meta

@@ -62,11 +62,13 @@ def _draw_path(ax, system, traj, goal, label, color, start=True):
     ax.grid(True, alpha=0.3)
 
 
-def plan_path(system, result, title: str = "") -> Figure:
-    """XY path of a plan, with its start and goal."""
+def plan_path(system, result, title: str = "", constraints=None) -> Figure:
+    """XY path of a plan, with its start and goal (and the obstacles of ``constraints``)."""
     fig, ax = plt.subplots(figsize=(6, 5))
     inv = result.inverse
     _draw_path(ax, system, result.trajectory, result.goal, LABELS.get(inv, inv), COLORS.get(inv))
+    if constraints:
+        draw_world(ax, constraints, result.trajectory.q, COLORS.get(inv))
     ax.set_title(title or f"path ({inv})")
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
@@ -84,8 +86,9 @@ def controls(system, traj, title: str = "controls") -> Figure:
     return _finish(fig, ax, "t [s]", "u", title)
 
 
-def states(system, traj, title: str = "states") -> Figure:
-    """States ``q(t)``, one panel per state."""
+def states(system, traj, title: str = "states", limits=None) -> Figure:
+    """States ``q(t)``, one panel per state; ``limits`` ``(lower, upper)`` per state (``+-inf``
+    where none) are drawn as shaded bands (:func:`draw_limit_bands`)."""
     q = np.asarray(traj.q, dtype=float)
     n = q.shape[1]
     names = _names(system.state_names, n, "q")
@@ -99,6 +102,8 @@ def states(system, traj, title: str = "states") -> Figure:
             continue
         ok = np.isfinite(q[:, j])
         ax.plot(traj.t[ok], q[ok, j])
+        if limits is not None:
+            draw_limit_bands(ax, limits[0][j], limits[1][j])
         ax.set_ylabel(names[j], fontsize=8)
         ax.grid(True, alpha=0.3)
     for c in range(cols):
@@ -182,7 +187,7 @@ def _draw_immobilization_paths(ax, system, result):
     ax.legend(fontsize=7)
 
 
-def compare(system, results, task: str, title: str = "") -> Figure:
+def compare(system, results, task: str, title: str = "", constraints=None) -> Figure:
     """Side by side, as in the paper: one column per inverse.
 
     For plans: XY paths (top) and the states (bottom; for the ball the angle ``q4`` whose zero
@@ -196,6 +201,8 @@ def compare(system, results, task: str, title: str = "") -> Figure:
         top, bottom = axes[0][c], axes[1][c]
         if task == "plan":
             _draw_path(top, system, res.trajectory, res.goal, LABELS.get(inv, inv), COLORS.get(inv))
+            if constraints:
+                draw_world(top, constraints, res.trajectory.q, COLORS.get(inv))
             top.set_title(f"{LABELS.get(inv, inv)}\nerror {res.error:.2e}, {res.iterations} it.")
             traj = res.trajectory
             q = np.asarray(traj.q, dtype=float)
@@ -222,6 +229,146 @@ def compare(system, results, task: str, title: str = "") -> Figure:
     return fig
 
 
+# -- constraints (SPEC sec. 7): obstacles in the plane, limits as bands ----------------------
+OBSTACLE_STYLE = {"facecolor": "0.55", "edgecolor": "0.15", "alpha": 0.65, "lw": 1.0, "zorder": 1}
+BAND_STYLE = {"color": "tab:red", "alpha": 0.12, "lw": 0, "zorder": 0}
+
+
+def box_corners(box) -> np.ndarray:
+    """The four corners ``(4, 2)`` [m] of a :class:`~nhplan.constraints.Box`, counter-clockwise."""
+    half = 0.5 * np.asarray(box.size, dtype=float)
+    local = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float) * half
+    c, s = np.cos(box.yaw), np.sin(box.yaw)
+    return local @ np.array([[c, s], [-s, c]]) + np.asarray(box.center, dtype=float)
+
+
+def draw_obstacles(ax, obstacles) -> list:
+    """Filled patches of :class:`~nhplan.constraints.Disc` / ``Box`` obstacles on ``ax``; each
+    patch has the gid ``obstacle<i>`` (its index in ``world.obstacles``). Returns the patches."""
+    from matplotlib.patches import Circle, Polygon
+
+    patches = []
+    for i, ob in enumerate(obstacles):
+        label = "obstacle" if i == 0 else None
+        if ob.kind == "disc":
+            patch = Circle(tuple(ob.center), ob.radius, label=label, **OBSTACLE_STYLE)
+        else:
+            patch = Polygon(box_corners(ob), closed=True, label=label, **OBSTACLE_STYLE)
+        patch.set_gid(f"obstacle{i}")
+        ax.add_patch(patch)
+        patches.append(patch)
+    return patches
+
+
+def draw_footprints(ax, obstacles, Q, color=None, count: int = 5) -> list:
+    """The footprint discs of an :class:`~nhplan.constraints.Obstacles` at ``count`` poses
+    evenly spread along the states ``Q`` (outlines, gid ``footprint``)."""
+    from matplotlib.patches import Circle
+
+    Q = _finite_rows(np.atleast_2d(np.asarray(Q, dtype=float)))
+    if not len(Q):
+        return []
+    idx = np.unique(np.linspace(0, len(Q) - 1, count).round().astype(int))
+    centres = obstacles.centres(Q[idx])
+    patches = []
+    for k, row in enumerate(centres):
+        for j, (x, y) in enumerate(row):
+            label = "footprint" if k == 0 and j == 0 else None
+            patch = Circle((x, y), obstacles.footprint[j, 2], fill=False, ec=color or "0.3",
+                           lw=0.7, alpha=0.7, label=label, zorder=2)  # fmt: skip
+            patch.set_gid("footprint")
+            ax.add_patch(patch)
+            patches.append(patch)
+    return patches
+
+
+def draw_world(ax, constraints, Q, color=None) -> None:
+    """The obstacles of every :class:`~nhplan.constraints.Obstacles` in ``constraints`` and the
+    footprint at a few poses of ``Q``."""
+    for con in constraints:
+        if con.kind == "obstacle" and hasattr(con, "obstacles"):
+            draw_obstacles(ax, con.obstacles)
+            draw_footprints(ax, con, Q, color)
+    ax.autoscale_view()
+
+
+def draw_limit_bands(ax, lower: float, upper: float) -> list:
+    """Shade what lies outside ``[lower, upper]`` on ``ax`` (one state's panel) and mark the
+    limits with dashed lines; an infinite bound draws nothing. The y range is widened to show
+    both limits. Returns the band patches (gid ``limit``)."""
+    finite = [b for b in (lower, upper) if np.isfinite(b)]
+    if not finite:
+        return []
+    ax.relim()
+    ax.autoscale_view()
+    y0, y1 = ax.get_ylim()
+    lo, hi = min([y0, *finite]), max([y1, *finite])
+    pad = 0.08 * max(hi - lo, 1e-3)
+    lo, hi = lo - pad, hi + pad
+    bands = []
+    if np.isfinite(upper):
+        bands.append(ax.axhspan(upper, hi, **BAND_STYLE))
+        ax.axhline(upper, color="tab:red", ls="--", lw=0.8)
+    if np.isfinite(lower):
+        bands.append(ax.axhspan(lo, lower, **BAND_STYLE))
+        ax.axhline(lower, color="tab:red", ls="--", lw=0.8)
+    for band in bands:
+        band.set_gid("limit")
+    ax.set_ylim(lo, hi)
+    return bands
+
+
+def state_limit_bands(system, constraints) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(lower, upper)`` per state of the position limits in force (a
+    :class:`~nhplan.constraints.JointLimits` among ``constraints``), None without one.
+
+    The URDF's state limits where it sets them; a state the limits bound only indirectly (the
+    car's virtual steering angle through the front wheels' Ackermann angles) gets the interval
+    around 0 where every joint limit holds, found on a grid and refined by bisection.
+    """
+    lims = [c for c in constraints or () if type(c).__name__ == "JointLimits" and c.size]
+    if not lims:
+        return None
+    lo, hi = (np.array(a, dtype=float) for a in system.state_limits())
+    n, m = system.n, system.m
+    for i in range(n):
+        if np.isfinite(lo[i]) or np.isfinite(hi[i]):
+            continue
+        lo[i], hi[i] = _feasible_interval(lims, n, m, i)
+    return lo, hi
+
+
+def _feasible_interval(lims, n: int, m: int, i: int) -> tuple[float, float]:
+    """The interval of ``q_i`` around 0 (other states 0) where every limit holds, within
+    ``(-pi/2, pi/2)``; ``(-inf, inf)`` when the limits do not depend on ``q_i``."""
+
+    def worst(x):
+        Q = np.zeros((np.size(x), n))
+        Q[:, i] = x
+        U = np.zeros((len(Q), m))
+        return np.max(np.concatenate([c.values(Q, U) for c in lims], axis=1), axis=1)
+
+    grid = np.linspace(-np.pi / 2 + 1e-6, np.pi / 2 - 1e-6, 2001)
+    g = worst(grid)
+    if np.ptp(g) < 1e-12 or worst(np.zeros(1))[0] > 0.0:
+        return -np.inf, np.inf
+    mid = len(grid) // 2
+    out = []
+    for step in (1, -1):  # upper, then lower
+        k = mid
+        while 0 <= k + step < len(grid) and g[k + step] <= 0.0:
+            k += step
+        if not 0 <= k + step < len(grid):
+            out.append(np.inf * step)
+            continue
+        a, b = grid[k], grid[k + step]  # feasible, infeasible
+        for _ in range(60):
+            c = 0.5 * (a + b)
+            a, b = (c, b) if worst(np.array([c]))[0] <= 0.0 else (a, c)
+        out.append(a)
+    return out[1], out[0]
+
+
 def save(fig: Figure, path) -> None:
     """Write ``fig`` as PNG atomically and close it."""
     try:
@@ -230,16 +377,18 @@ def save(fig: Figure, path) -> None:
         plt.close(fig)
 
 
-def write_plan_plots(out_dir, system, result) -> list[str]:
-    """``path.png``, ``controls.png``, ``states.png``, ``error.png`` of one plan."""
+def write_plan_plots(out_dir, system, result, constraints=None) -> list[str]:
+    """``path.png``, ``controls.png``, ``states.png``, ``error.png`` of one plan (with
+    ``constraints``: the obstacles in the path, the limits as bands in the states)."""
     from pathlib import Path
 
     out = Path(out_dir)
     inv = result.inverse
+    limits = state_limit_bands(system, constraints) if constraints else None
     files = {
-        "path.png": plan_path(system, result),
+        "path.png": plan_path(system, result, constraints=constraints),
         "controls.png": controls(system, result.trajectory, f"controls u(t) ({inv})"),
-        "states.png": states(system, result.trajectory, f"states q(t) ({inv})"),
+        "states.png": states(system, result.trajectory, f"states q(t) ({inv})", limits=limits),
         "error.png": error_history([result], f"error per iteration ({inv})"),
     }
     for name, fig in files.items():
