@@ -21,5 +21,6 @@ task:
   tolerance: 1.0e-4
   max_iterations: 500
   constraints:
+    limits: false                     # the Pioneer's URDF has no joint position limits
     clearance: 0.05
 output: {animation: true, plots: true}

@@ -51,6 +51,8 @@ Schema (keys marked * are nhplan extensions where SPEC is silent)::
         limits: bool               # the URDF's joint position limits, default true
         velocity_limits: bool      # the URDF's joint velocity limits, default false
         clearance: number >= 0     # least footprint-obstacle distance [m], default 0
+        margin*: number >= 0       # the solver's constraint_margin (penalised: g + margin <= 0)
+        form*: egalitarian | prioritarian   # the solver's constraint_form
       # immobilize:
       f0: [number] * s             # (length n for a holonomic system)
       theta_end*: number > 0       # non-holonomic: end of the continuation, default 2.0
@@ -96,6 +98,7 @@ TASK_PLAN |= {"constraints"}  # SPEC sec. 7
 TASK_IMM = {"f0", "theta_end", "duration"}
 #: YAML key of ``task`` -> field of the solver's options, where the two differ (SPEC sec. 2, 3)
 OPTION_FIELD = {"tolerance": "tol"}
+OPTION_FIELD |= {"constraints.margin": "constraint_margin", "constraints.form": "constraint_form"}
 _YAML_KEY = {v: k for k, v in OPTION_FIELD.items()}
 
 
@@ -212,7 +215,7 @@ class OutputConfig:
 OBSTACLE_KINDS = ("disc", "box")
 OBSTACLE_KEYS = {"disc": {"kind", "center", "radius"}, "box": {"kind", "center", "size", "yaw"}}
 WORLD_KEYS = {"obstacles"}
-CONSTRAINT_KEYS = {"limits", "velocity_limits", "clearance"}
+CONSTRAINT_KEYS = {"limits", "velocity_limits", "clearance", "margin", "form"}
 FOOTPRINT_KEYS = {"discs"}
 
 
@@ -284,6 +287,19 @@ def _obstacle(check: Checker, value: Any, path: str) -> ObstacleConfig:
     return ob
 
 
+def constraint_options(check: Checker, task: dict) -> dict:
+    """The solver's options that ``task.constraints`` sets (``margin``, ``form``), by field."""
+    t = task.get("constraints")
+    if not isinstance(t, dict):
+        return {}
+    out: dict[str, Any] = {}
+    if "margin" in t:
+        out["constraint_margin"] = check.number(t["margin"], "task.constraints.margin")
+    if "form" in t:
+        out["constraint_form"] = check.string(t["form"], "task.constraints.form")
+    return out
+
+
 def parse_world(check: Checker, data: dict, kind: str) -> dict:
     """``world``, ``task.constraints`` and ``robot.footprint`` of a run (SPEC sec. 7) as
     :class:`RunConfig` fields; an empty dict when the run has none of them."""
@@ -339,7 +355,12 @@ def _world_to_dict(config: RunConfig, out: dict) -> None:
     if config.footprint is not None:
         out["robot"]["footprint"] = {"discs": [list(d) for d in config.footprint]}
     if config.constraints is not None:
-        out["task"]["constraints"] = asdict(config.constraints)
+        opts = config.task.options
+        out["task"]["constraints"] = {
+            **asdict(config.constraints),
+            "margin": opts.constraint_margin,
+            "form": opts.constraint_form,
+        }
     if config.obstacles:
         out["world"] = {"obstacles": [ob.to_dict() for ob in config.obstacles]}
 
@@ -530,6 +551,7 @@ def parse_run(
             okw["time_limit_s"] = c.number(task_d["time_limit_s"], "task.time_limit_s")
         if "damping" in task_d:
             okw["damping"] = c.number(task_d["damping"], "task.damping")
+        okw.update(constraint_options(c, task_d))  # SPEC sec. 7
         tkw["options"] = solver_options(c, PlanOptions, okw, task_d)
     else:
         if "f0" not in task_d:
