@@ -121,7 +121,7 @@ def _cmd_run(args, rep: _Reporter) -> int:
     config = load_run(args.config)
     out = Path(args.out) if args.out else Path("out") / config.name
     rep.line(f"nhplan run: {config.name} ({config.robot.system}, {config.task.kind}) -> {out}")
-    outcomes = execute_run(config, out, progress=rep.iteration)
+    outcomes = execute_run(config, out, progress=rep.iteration, notify=_warning_line)
     code = EXIT_OK
     for o in outcomes:
         rec = o.record
@@ -148,6 +148,11 @@ def _cmd_run(args, rep: _Reporter) -> int:
             rep.line(f"[{o.inverse}] warning: {w}")
     rep.line(f"wrote {out}")
     return code
+
+
+def _warning_line(text: str) -> None:
+    """A warning of the run (shown even with ``--quiet``): one line on stderr."""
+    print(f"nhplan run: warning: {text}", file=sys.stderr, flush=True)
 
 
 def _constraints_line(inverse: str, block: dict) -> str:

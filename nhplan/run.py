@@ -272,6 +272,9 @@ def plan_record(config: RunConfig, result, wall_time_s: float) -> dict:
         "lambda": _list(result.lam),
     }
     block = constraints_record(result)
+    if block is None and config.constrained:  # every constraint asked for was empty (no limits
+        # in the URDF): the solver planned without any, and none can be violated
+        block = {"satisfied": True, "max_limit_violation": 0.0, "min_clearance": None}
     if block is not None:
         fields["constraints"] = block
     return _record(config, result, "plan", fields, wall_time_s)
@@ -382,6 +385,7 @@ def execute_run(
     out_dir: str | Path,
     progress: Progress | None = None,
     system=None,
+    notify: Callable[[str], None] | None = None,
 ) -> list[Outcome]:
     """Solve every inverse of ``config`` and write the files of SPEC sec. 4 under ``out_dir``.
 
@@ -390,6 +394,8 @@ def execute_run(
         out_dir: the output folder (created).
         progress: optional ``progress(inverse, iteration, error)`` for plans.
         system: the loaded system (default: loaded from the config, cached per process).
+        notify: where the constraint layer's warning lines go (limits asked of a URDF that
+            sets none), once per run; default the module's logger.
 
     Returns:
         One :class:`Outcome` per inverse, in the order of ``task.inverse``.
@@ -404,7 +410,7 @@ def execute_run(
     constraints, notes = build_constraints(config, system)
     check_start(config, system, constraints)  # before anything is written
     for line in notes:
-        log.warning(line)
+        (notify or log.warning)(line)
     out.mkdir(parents=True, exist_ok=True)
     space = None if config.holonomic_immobilization else build_space(config, system)
     outcomes: list[Outcome] = []
