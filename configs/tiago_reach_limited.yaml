@@ -1,6 +1,8 @@
-# TIAGo's reach (tiago_reach.yaml) with the URDF's joint limits in force (issue 12): the torso
-# lift and the four arm joints stay inside their ranges on the whole trajectory while the tool
-# frame reaches (1.5, 0.3, 0.8); DC and pseudoinverse side by side.
+# TIAGo's reach (tiago_reach.yaml) with the URDF's joint limits in force (issue 12): the tool
+# frame reaches (1.5, 0.3, 1.15), high enough that without limits the pseudoinverse lifts the
+# torso to 0.53 m (URDF range [0, 0.35]); with them the torso and the four arm joints stay inside
+# their ranges on the whole trajectory. The start is inside the ranges (tiago_reach.yaml starts
+# on the torso's and arm_1's lower limits). DC and pseudoinverse side by side.
 name: tiago_reach_limited
 robot:
   urdf: erd:tiago_description/robots/tiago_no_hand.urdf
@@ -15,7 +17,7 @@ lambda0: [0.3, 0, 0,  0.1, 0, 0,  0.05, 0, 0,  0.05, 0, 0,  0.05, 0, 0,  0.05, 0
 steps: 100
 task:
   kind: plan
-  goal: [1.5, 0.3, 0.8]
+  goal: [1.5, 0.3, 1.15]
   inverse: [dc, pinv]
   mode: adaptive
   tolerance: 1.0e-4
