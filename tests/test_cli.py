@@ -27,10 +27,32 @@ IMM_KEYS = {"name", "system", "inverse", "task", "theta", "y", "max_drift", "wal
 RUNS = sorted(p.stem for p in CONFIGS.glob("*.yaml") if "base" not in yaml.safe_load(p.read_text()))
 
 
+def api_constraints(cfg, system) -> dict:
+    """SPEC sec. 7: the run's constraints built with the public API (no faces code)."""
+    from nhplan.constraints import footprint_from_system
+
+    if not cfg.constrained:
+        return {}
+    cons, opts = [], cfg.constraints
+    if opts is not None and opts.limits:
+        cons.append(nhplan.JointLimits(system))
+    if opts is not None and opts.velocity_limits:
+        cons.append(nhplan.VelocityLimits(system))
+    if cfg.obstacles:
+        obs = [nhplan.Disc(o.center, o.radius) if o.kind == "disc"
+               else nhplan.Box(o.center, o.size, yaw=o.yaw) for o in cfg.obstacles]  # fmt: skip
+        foot = cfg.footprint or footprint_from_system(system)
+        cons.append(nhplan.Obstacles(obs, foot, clearance=opts.clearance if opts else 0.0))
+    o = cfg.task.options
+    return {"constraints": cons, "constraint_margin": o.constraint_margin,
+            "constraint_form": o.constraint_form}  # fmt: skip
+
+
 def api_results(cfg):
     """The same run through the Python API of SPEC sec. 2 (no faces code)."""
     system = nhplan.load_system(cfg.robot.urdf, kind=cfg.robot.system, **cfg.robot.options())
     t = cfg.task
+    extra = api_constraints(cfg, system)
     out = {}
     for inv in t.inverse:
         if cfg.holonomic_immobilization:
@@ -43,7 +65,7 @@ def api_results(cfg):
         if t.kind == "plan":
             out[inv] = nhplan.plan_motion(
                 space, cfg.lambda0, t.goal, inverse=inv, gamma=t.gamma, tol=t.tolerance,
-                mode=t.mode, max_iterations=t.max_iterations,
+                mode=t.mode, max_iterations=t.max_iterations, **extra,
             )  # fmt: skip
         else:
             out[inv] = nhplan.immobilize(
@@ -74,7 +96,12 @@ def test_config_runs_and_writes_spec_files(stem, short_run, tmp_path, capsys):
         rec = json.loads((out / inv / "result.json").read_text())
         res = api[inv]
         if cfg.task.kind == "plan":
-            assert set(rec) == PLAN_KEYS
+            assert set(rec) == PLAN_KEYS | ({"constraints"} if cfg.constrained else set())
+            if res.constraints is not None:  # SPEC sec. 7
+                block = rec["constraints"]
+                assert block["satisfied"] == res.constraints.satisfied
+                assert block["max_limit_violation"] == res.constraints.max_limit_violation
+                assert block["min_clearance"] == res.constraints.min_clearance
             assert rec["converged"] == res.converged and rec["iterations"] == res.iterations
             assert rec["jacobian_evaluations"] == res.jacobian_evaluations
             assert rec["error"] == pytest.approx(res.error, rel=1e-12, abs=1e-15)
