@@ -44,8 +44,12 @@ def api_constraints(cfg, system) -> dict:
         foot = cfg.footprint or footprint_from_system(system)
         cons.append(nhplan.Obstacles(obs, foot, clearance=opts.clearance if opts else 0.0))
     o = cfg.task.options
-    return {"constraints": cons, "constraint_margin": o.constraint_margin,
-            "constraint_form": o.constraint_form}  # fmt: skip
+    return {
+        "constraints": cons,
+        "constraint_margin": o.constraint_margin,
+        "constraint_form": o.constraint_form,
+        "constraint_windows": o.constraint_windows,
+    }
 
 
 def api_results(cfg):

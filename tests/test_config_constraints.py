@@ -92,6 +92,8 @@ BAD = [
      ["task.constraints.margin", ">= 0"]),
     ("unknown form", pioneer({"obstacles": [DISC]}, {"form": "both"}),
      ["task.constraints.form", "prioritarian"]),
+    ("windows zero", pioneer({"obstacles": [DISC]}, {"windows": 0}),
+     ["task.constraints.windows", ">= 1"]),
     ("unknown constraints key", pioneer(constraints={"margins": 1}),
      ["task.constraints.margins"]),
     ("start inside a disc", pioneer({"obstacles": [BOX, {**DISC, "center": [0.1, 0.0]}]}),
@@ -188,15 +190,17 @@ def test_explicit_footprint_is_used(write_run):
 def test_resolved_config_round_trip(write_run, tmp_path):
     robot = {"urdf": PIONEER, "system": "differential_drive",
              "footprint": {"discs": [[0.0, 0.0, 0.3]]}}  # fmt: skip
-    data = pioneer({"obstacles": [DISC, BOX]}, {"clearance": 0.05, "velocity_limits": True,
-                   "margin": 0.03, "form": "prioritarian"}, robot=robot)  # fmt: skip
+    opts = {"clearance": 0.05, "velocity_limits": True, "margin": 0.03, "form": "egalitarian",
+            "windows": None}  # fmt: skip
+    data = pioneer({"obstacles": [DISC, BOX]}, opts, robot=robot)
     cfg = load_run(write_run(data))
     d = cfg.to_dict()
     assert d["world"] == {"obstacles": [DISC, BOX]}
     assert d["task"]["constraints"]["clearance"] == 0.05
     assert d["task"]["constraints"]["velocity_limits"] is True
     assert cfg.task.options.constraint_margin == d["task"]["constraints"]["margin"] == 0.03
-    assert cfg.task.options.constraint_form == d["task"]["constraints"]["form"] == "prioritarian"
+    assert cfg.task.options.constraint_form == d["task"]["constraints"]["form"] == "egalitarian"
+    assert cfg.task.options.constraint_windows is d["task"]["constraints"]["windows"] is None
     assert d["robot"]["footprint"] == {"discs": [[0.0, 0.0, 0.3]]}
     again = parse_run(yaml.safe_load(yaml.safe_dump(d)), source="x.yaml", base_dir=tmp_path)
     assert again.to_dict() == d

@@ -53,6 +53,7 @@ Schema (keys marked * are nhplan extensions where SPEC is silent)::
         clearance: number >= 0     # least footprint-obstacle distance [m], default 0
         margin*: number >= 0       # the solver's constraint_margin (penalised: g + margin <= 0)
         form*: egalitarian | prioritarian   # the solver's constraint_form
+        windows*: int >= 1 | null  # the solver's constraint_windows (null: one per RK4 step)
       # immobilize:
       f0: [number] * s             # (length n for a holonomic system)
       theta_end*: number > 0       # non-holonomic: end of the continuation, default 2.0
@@ -98,7 +99,8 @@ TASK_PLAN |= {"constraints"}  # SPEC sec. 7
 TASK_IMM = {"f0", "theta_end", "duration"}
 #: YAML key of ``task`` -> field of the solver's options, where the two differ (SPEC sec. 2, 3)
 OPTION_FIELD = {"tolerance": "tol"}
-OPTION_FIELD |= {"constraints.margin": "constraint_margin", "constraints.form": "constraint_form"}
+OPTION_FIELD |= {"constraints.margin": "constraint_margin", "constraints.form": "constraint_form",
+                 "constraints.windows": "constraint_windows"}  # fmt: skip
 _YAML_KEY = {v: k for k, v in OPTION_FIELD.items()}
 
 
@@ -215,7 +217,7 @@ class OutputConfig:
 OBSTACLE_KINDS = ("disc", "box")
 OBSTACLE_KEYS = {"disc": {"kind", "center", "radius"}, "box": {"kind", "center", "size", "yaw"}}
 WORLD_KEYS = {"obstacles"}
-CONSTRAINT_KEYS = {"limits", "velocity_limits", "clearance", "margin", "form"}
+CONSTRAINT_KEYS = {"limits", "velocity_limits", "clearance", "margin", "form", "windows"}
 FOOTPRINT_KEYS = {"discs"}
 
 
@@ -297,6 +299,11 @@ def constraint_options(check: Checker, task: dict) -> dict:
         out["constraint_margin"] = check.number(t["margin"], "task.constraints.margin")
     if "form" in t:
         out["constraint_form"] = check.string(t["form"], "task.constraints.form")
+    if "windows" in t:
+        w = t["windows"]
+        out["constraint_windows"] = (
+            None if w is None else check.integer(w, "task.constraints.windows", 1)
+        )
     return out
 
 
@@ -360,6 +367,7 @@ def _world_to_dict(config: RunConfig, out: dict) -> None:
             **asdict(config.constraints),
             "margin": opts.constraint_margin,
             "form": opts.constraint_form,
+            "windows": opts.constraint_windows,
         }
     if config.obstacles:
         out["world"] = {"obstacles": [ob.to_dict() for ob in config.obstacles]}
