@@ -39,7 +39,7 @@ def browser():
 
 
 def test_obstacles_in_the_animation(browser, short_run, tmp_path):
-    from test_browser import changed_pixels, open_page
+    from test_animation_browser import changed_pixels, open_page
 
     box = {"kind": "box", "center": [2.2, 0.9], "size": [0.8, 0.3], "yaw": 0.4}
     disc = {"kind": "disc", "center": [1.5, 0.0], "radius": 0.4}
