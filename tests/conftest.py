@@ -26,6 +26,8 @@ SHORT = {
     "pioneer_around_obstacle": {"steps": 60},
     "car_parallel_park_limited": {"steps": 60, "task.max_iterations": 20},
     "tiago_reach_limited": {"steps": 40},
+    "turtlebot3_plan": {"steps": 50},
+    "mit_racecar_plan": {"steps": 50},
 }
 
 
