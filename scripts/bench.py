@@ -506,13 +506,13 @@ def main(argv=None):
     ap.add_argument("--no-casadi", action="store_true")
     ap.add_argument("--no-batch", action="store_true")
     ap.add_argument("--no-scaling", action="store_true")
+    ap.add_argument("--no-cluster", action="store_true", help="skip the Dask cluster batches")
+    ap.add_argument("--only-cluster", action="store_true", help="only the Dask cluster batches")
     ap.add_argument(
         "--constraints",
         action="store_true",
         help="only the constrained scenes against IPOPT (scripts/bench_constraints.py)",
     )
-    ap.add_argument("--no-cluster", action="store_true", help="skip the Dask cluster batches")
-    ap.add_argument("--only-cluster", action="store_true", help="only the Dask cluster batches")
     args = ap.parse_args(argv)
     if args.constraints:  # issue 12: its own module, its own output
         import bench_constraints
