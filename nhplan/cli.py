@@ -229,6 +229,8 @@ def _cmd_run(args, rep: _Reporter) -> int:
                 f"[{o.inverse}] {state}: error {rec['error']:.3e} after {rec['iterations']} "
                 f"iterations, {rec['jacobian_evaluations']} Jacobians, {rec['wall_time_s']:.2f} s"
             )
+            if "constraints" in rec:
+                rep.line(_constraints_line(o.inverse, rec["constraints"]))
             if not rec["converged"]:
                 code = EXIT_NOT_CONVERGED
         else:
@@ -243,11 +245,26 @@ def _cmd_run(args, rep: _Reporter) -> int:
             rep.line(f"[{o.inverse}] warning: {w}")
 
     try:
-        execute_run(config, out, progress=bar, on_outcome=report)
+        execute_run(config, out, progress=bar, on_outcome=report, notify=_warning_line)
     finally:
         bar.close()
     rep.line(f"wrote {out}")
     return code
+
+
+def _warning_line(text: str) -> None:
+    """A warning of the run (shown even with ``--quiet``): one line on stderr."""
+    print(f"nhplan run: warning: {text}", file=sys.stderr, flush=True)
+
+
+def _constraints_line(inverse: str, block: dict) -> str:
+    """SPEC sec. 7 per inverse: the least clearance and the largest limit violation."""
+    state = "hold" if block["satisfied"] else "VIOLATED"
+    clear = block["min_clearance"]
+    clear_txt = "no obstacles" if clear is None else f"least clearance {clear:.4g} m"
+    viol = block["max_limit_violation"]
+    viol_txt = "not finite" if viol is None else f"{viol:.3g}"
+    return f"[{inverse}] constraints {state}: {clear_txt}, largest limit violation {viol_txt}"
 
 
 def _cmd_batch(args, rep: _Reporter) -> int:
