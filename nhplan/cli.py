@@ -220,14 +220,22 @@ def _out_folder(option: str | None, default: Path) -> Path:
 
 
 def _cmd_run(args, rep: _Reporter) -> int:
+    from .cli_progress import PlanProgress
+    from .compile_cache import warm_up_in_background
+
+    warm_up_in_background()  # numba loads/compiles the kernels while the robot loads
     from .run import execute_run, load_run
 
     config = load_run(args.config)
     out = _out_folder(args.out, Path("out") / config.name)
     rep.line(f"nhplan run: {config.name} ({config.robot.system}, {config.task.kind}) -> {out}")
-    outcomes = execute_run(config, out, progress=rep.iteration)
+    total = getattr(config.task.options, "max_iterations", None)
+    bar = PlanProgress(total=total, stream=rep.stream, enabled=None if not rep.quiet else False)
     code = EXIT_OK
-    for o in outcomes:
+
+    def report(o) -> None:  # as soon as an inverse is solved, before its plots
+        nonlocal code
+        bar.close()
         rec = o.record
         if rec["task"] == "plan":
             state = "converged" if rec["converged"] else f"NOT converged ({o.reason})"
@@ -235,6 +243,8 @@ def _cmd_run(args, rep: _Reporter) -> int:
                 f"[{o.inverse}] {state}: error {rec['error']:.3e} after {rec['iterations']} "
                 f"iterations, {rec['jacobian_evaluations']} Jacobians, {rec['wall_time_s']:.2f} s"
             )
+            if "constraints" in rec:
+                rep.line(_constraints_line(o.inverse, rec["constraints"]))
             if not rec["converged"]:
                 code = EXIT_NOT_CONVERGED
         else:
@@ -245,11 +255,30 @@ def _cmd_run(args, rep: _Reporter) -> int:
             )
             if not o.completed:
                 code = EXIT_NOT_CONVERGED
-    for o in outcomes:
         for w in o.warnings:
             rep.line(f"[{o.inverse}] warning: {w}")
+
+    try:
+        execute_run(config, out, progress=bar, on_outcome=report, notify=_warning_line)
+    finally:
+        bar.close()
     rep.line(f"wrote {out}")
     return code
+
+
+def _warning_line(text: str) -> None:
+    """A warning of the run (shown even with ``--quiet``): one line on stderr."""
+    print(f"nhplan run: warning: {text}", file=sys.stderr, flush=True)
+
+
+def _constraints_line(inverse: str, block: dict) -> str:
+    """SPEC sec. 7 per inverse: the least clearance and the largest limit violation."""
+    state = "hold" if block["satisfied"] else "VIOLATED"
+    clear = block["min_clearance"]
+    clear_txt = "no obstacles" if clear is None else f"least clearance {clear:.4g} m"
+    viol = block["max_limit_violation"]
+    viol_txt = "not finite" if viol is None else f"{viol:.3g}"
+    return f"[{inverse}] constraints {state}: {clear_txt}, largest limit violation {viol_txt}"
 
 
 def _cmd_batch(args, rep: _Reporter) -> int:
@@ -348,6 +377,8 @@ def main(argv: list[str] | None = None) -> int:
     rep = _Reporter(getattr(args, "quiet", False))
     logging.basicConfig(level=logging.WARNING, format="nhplan: %(message)s")
     _warnings_as_lines(rep)
+    if not getattr(args, "quiet", False):  # "compiling nhplan's kernels, once" (compile_cache)
+        logging.getLogger("nhplan.compile").setLevel(logging.INFO)
     old = None
     try:
         old = signal.signal(signal.SIGTERM, _raise_interrupt)

@@ -23,6 +23,8 @@ from ..endogenous.options import DEFAULT_DURATION, MODES, ImmobilizeOptions, Pla
 from .schema import (
     BASIS_KEYS,
     BASIS_KINDS,
+    CONSTRAINT_KEYS,
+    FOOTPRINT_KEYS,
     OPTION_FIELD,
     OUTPUT_KEYS,
     ROBOT_KEYS,
@@ -32,6 +34,7 @@ from .schema import (
     TASK_IMM,
     TASK_KINDS,
     TASK_PLAN,
+    WORLD_KEYS,
     BasisConfig,
     OutputConfig,
     RunConfig,
@@ -111,6 +114,18 @@ def run_keys_doc() -> tuple[KeyDoc, ...]:
             "ROS_PACKAGE_PATH",
         ),
         KeyDoc(
+            "robot.footprint",
+            "mapping",
+            "from the base's collision geometry",
+            "plans with obstacles: the robot's footprint in the base frame",
+        ),
+        KeyDoc(
+            "robot.footprint.discs",
+            "list of [x, y, r]",
+            "",
+            "covering discs [m] in the base frame",
+        ),
+        KeyDoc(
             "q0",
             "list of numbers",
             "",
@@ -184,6 +199,43 @@ def run_keys_doc() -> tuple[KeyDoc, ...]:
             _option_default(plan, "damping"),
             "plan (nhplan extension): damped step allowed near singularities, >= 0 (0: none)",
         ),
+        KeyDoc("task.constraints", "mapping", "", "plan: constraints on the motion (SPEC sec. 7)"),
+        KeyDoc(
+            "task.constraints.limits",
+            "boolean",
+            "true",
+            "the URDF's joint position limits",
+        ),
+        KeyDoc(
+            "task.constraints.velocity_limits",
+            "boolean",
+            "false",
+            "the URDF's joint velocity limits",
+        ),
+        KeyDoc(
+            "task.constraints.clearance",
+            "number",
+            "0",
+            "least footprint-obstacle distance [m], >= 0",
+        ),
+        KeyDoc(
+            "task.constraints.margin",
+            "number",
+            _field_default(PlanOptions, "constraint_margin"),
+            "nhplan extension: the solver's constraint_margin (penalised: g + margin <= 0), >= 0",
+        ),
+        KeyDoc(
+            "task.constraints.form",
+            "choice",
+            _field_default(PlanOptions, "constraint_form"),
+            "nhplan extension: the solver's constraint_form, one of `egalitarian`, `prioritarian`",
+        ),
+        KeyDoc(
+            "task.constraints.windows",
+            "integer or null",
+            _field_default(PlanOptions, "constraint_windows"),
+            "nhplan extension: the solver's constraint_windows, >= 1 (null: one per RK4 step)",
+        ),
         KeyDoc(
             "task.f0",
             "list of numbers",
@@ -201,6 +253,14 @@ def run_keys_doc() -> tuple[KeyDoc, ...]:
             "number",
             repr(DEFAULT_DURATION),
             "immobilize, holonomic (manipulator; nhplan extension): time span [s], > 0",
+        ),
+        KeyDoc("world", "mapping", "", "plans (SPEC sec. 7): obstacles in the base's plane"),
+        KeyDoc(
+            "world.obstacles",
+            "list of mappings",
+            "",
+            "`{kind: disc, center: [x, y], radius: r >= 0}` or `{kind: box, center: [x, y], "
+            "size: [a, b] > 0, yaw: number}` (yaw default 0) [m, rad]",
         ),
         KeyDoc("output", "mapping", "", "which files to write"),
         KeyDoc(
@@ -222,6 +282,9 @@ def key_paths() -> set[str]:
     """Every key path the run schema accepts (from the key sets of :mod:`.schema`)."""
     sections = {"robot": ROBOT_KEYS, "basis": BASIS_KEYS, "output": OUTPUT_KEYS}
     sections["task"] = TASK_COMMON | TASK_PLAN | TASK_IMM
+    sections["task.constraints"] = CONSTRAINT_KEYS
+    sections["world"] = WORLD_KEYS
+    sections["robot.footprint"] = FOOTPRINT_KEYS
     paths = set(RUN_KEYS)
     for section, keys in sections.items():
         paths |= {f"{section}.{k}" for k in keys}
