@@ -3,8 +3,9 @@ r"""How much memory a run needs, estimated before anything is allocated.
 A run's arrays grow with the number of RK4 steps ``N``: the endogenous space keeps the basis
 on the ``N + 1`` nodes and the midpoints, and ``p_k p_k^T`` for the metric; every evaluation
 rolls out the states and controls, and the reference (NumPy) rollout keeps the RK4 stage
-values (states ``4 N n``, ``G`` at the stages ``4 N n m``); a run that keeps the
-sensitivities on every node holds ``(N + 1) n s`` of them; the metric evaluates ``F`` on
+values (states ``4 N n``, ``G`` at the stages ``4 N n m``, controls and basis); a run that
+keeps the sensitivities holds ``(N + 1) n s`` of them on the nodes and, for constraints, ``4 N n
+s`` at the stage points; the metric evaluates ``F`` on
 every node (``(N + 1) m^2``); and the result keeps the motion of each inverse, the page its
 Pinocchio configurations. :func:`run_bytes` adds these up (8 bytes a float, every term an
 upper bound of what the code allocates at once), :func:`check_run_memory` refuses a run whose
@@ -40,8 +41,8 @@ def run_bytes(n: int, m: int, s: int, steps: int, nq: int | None = None, inverse
     nq = n if nq is None else nq
     space = K + N + K * sp + N * sp + K + K * sp + K * sp * sp  # t, t_mid, p, p_mid, w, wp, pp
     rollout = K * n + K * m + N * m  # Q, u on nodes and midpoints
-    stages = 4 * N * n + 4 * N * n * m + 4 * N * m  # reference RK4 stages (states, G, u)
-    sensitivities = K * n * s  # S on every node
+    stages = 4 * N * n + 4 * N * n * m + 4 * N * m + 4 * N * sp  # RK4 stages: q, G, u, p
+    sensitivities = K * n * s + 4 * N * n * s  # S on every node and every stage point
     metric = 2 * K * m * m  # F on every node, and its weighted copy
     kept = inverses * (K * (1 + n + m) + K * nq)  # the motions and the page's configurations
     return _FLOAT * (space + rollout + stages + sensitivities + metric + kept)

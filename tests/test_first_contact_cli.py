@@ -113,7 +113,7 @@ def test_memory_estimate_bounds_what_an_evaluation_allocates():
         tracemalloc.stop()
     assert ev.S.shape == (steps + 1, 5, 14)
     est = run_bytes(system.n, system.m, space.s, steps, system.robot.model.nq)
-    assert peak <= est <= 3 * peak
+    assert peak <= est <= 4 * peak  # the stage sensitivities of a constrained plan included
 
 
 def test_check_run_memory_against_a_given_cap():
