@@ -243,14 +243,16 @@ def _compare_plans(system, results, title: str = "", constraints=None) -> Figure
     n = np.asarray(results[0].trajectory.q).shape[1]
     fig = plt.figure(figsize=(5.2 * ncol, 4.8 + 1.25 * n), layout="constrained")
     grid = fig.add_gridspec(1 + n, ncol, height_ratios=[3.6] + [1.0] * n)
-    first_row: list = []
-    for c, res in enumerate(results):
+    for c, res in enumerate(results):  # the paths first: fig.axes[:ncol] are the paths
         inv = res.inverse
         top = fig.add_subplot(grid[0, c])
         _draw_path(top, system, res.trajectory, res.goal, LABELS.get(inv, inv), COLORS.get(inv))
         if constraints:
             draw_world(top, constraints, res.trajectory.q, COLORS.get(inv))
         top.set_title(f"{LABELS.get(inv, inv)}\nerror {res.error:.2e}, {res.iterations} it.")
+    first_row: list = []
+    for c, res in enumerate(results):
+        inv = res.inverse
         traj = res.trajectory
         above = None
         for j in range(n):
