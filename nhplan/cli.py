@@ -84,11 +84,11 @@ def _parser() -> argparse.ArgumentParser:
         return sp
 
     r = add("run", "run one YAML run and write its result files")
-    r.add_argument("config", help="the run file (YAML, SPEC sec. 3)")
+    r.add_argument("config", help="the run file (YAML; every key in docs/schema.md)")
     r.add_argument("--out", "-o", help="output folder (default: out/<name>)")
 
     b = add("batch", "run the cases of a batch file, in processes or on a Dask cluster")
-    b.add_argument("config", help="the batch file (base + sweep or cases)")
+    b.add_argument("config", help="the batch file (base + sweep or cases; docs/schema.md)")
     b.add_argument("--out", "-o", help="output folder (default: out/<name>)")
     b.add_argument("--workers", "-j", type=int, default=None, help="processes (default: cores)")
     b.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://127.0.0.1:8786")
@@ -205,15 +205,37 @@ def _warnings_as_lines(rep) -> None:
 
 
 # ---------------------------------------------------------------------------------------------
+def _out_folder(option: str | None, default: Path) -> Path:
+    """``--out`` (or ``default``) as a folder that can be created: refuse, as bad input, a path
+    that is, or lies under, an existing file."""
+    out = Path(option) if option else default
+    for p in (out, *out.parents):
+        if p.exists() and not p.is_dir():
+            what = "an existing file" if p == out else f"under the existing file {str(p)!r}"
+            raise NhplanError(
+                f"--out: expected a folder (new or existing), found {what}: {str(out)!r}; "
+                "choose another --out"
+            )
+    return out
+
+
 def _cmd_run(args, rep: _Reporter) -> int:
+    from .cli_progress import PlanProgress
+    from .compile_cache import warm_up_in_background
+
+    warm_up_in_background()  # numba loads/compiles the kernels while the robot loads
     from .run import execute_run, load_run
 
     config = load_run(args.config)
-    out = Path(args.out) if args.out else Path("out") / config.name
+    out = _out_folder(args.out, Path("out") / config.name)
     rep.line(f"nhplan run: {config.name} ({config.robot.system}, {config.task.kind}) -> {out}")
-    outcomes = execute_run(config, out, progress=rep.iteration)
+    total = getattr(config.task.options, "max_iterations", None)
+    bar = PlanProgress(total=total, stream=rep.stream, enabled=None if not rep.quiet else False)
     code = EXIT_OK
-    for o in outcomes:
+
+    def report(o) -> None:  # as soon as an inverse is solved, before its plots
+        nonlocal code
+        bar.close()
         rec = o.record
         if rec["task"] == "plan":
             state = "converged" if rec["converged"] else f"NOT converged ({o.reason})"
@@ -221,6 +243,8 @@ def _cmd_run(args, rep: _Reporter) -> int:
                 f"[{o.inverse}] {state}: error {rec['error']:.3e} after {rec['iterations']} "
                 f"iterations, {rec['jacobian_evaluations']} Jacobians, {rec['wall_time_s']:.2f} s"
             )
+            if "constraints" in rec:
+                rep.line(_constraints_line(o.inverse, rec["constraints"]))
             if not rec["converged"]:
                 code = EXIT_NOT_CONVERGED
         else:
@@ -231,11 +255,30 @@ def _cmd_run(args, rep: _Reporter) -> int:
             )
             if not o.completed:
                 code = EXIT_NOT_CONVERGED
-    for o in outcomes:
         for w in o.warnings:
             rep.line(f"[{o.inverse}] warning: {w}")
+
+    try:
+        execute_run(config, out, progress=bar, on_outcome=report, notify=_warning_line)
+    finally:
+        bar.close()
     rep.line(f"wrote {out}")
     return code
+
+
+def _warning_line(text: str) -> None:
+    """A warning of the run (shown even with ``--quiet``): one line on stderr."""
+    print(f"nhplan run: warning: {text}", file=sys.stderr, flush=True)
+
+
+def _constraints_line(inverse: str, block: dict) -> str:
+    """SPEC sec. 7 per inverse: the least clearance and the largest limit violation."""
+    state = "hold" if block["satisfied"] else "VIOLATED"
+    clear = block["min_clearance"]
+    clear_txt = "no obstacles" if clear is None else f"least clearance {clear:.4g} m"
+    viol = block["max_limit_violation"]
+    viol_txt = "not finite" if viol is None else f"{viol:.3g}"
+    return f"[{inverse}] constraints {state}: {clear_txt}, largest limit violation {viol_txt}"
 
 
 def _cmd_batch(args, rep: _Reporter) -> int:
@@ -249,7 +292,7 @@ def _cmd_batch(args, rep: _Reporter) -> int:
             f"--case-time-limit: expected a time > 0 [s], found {args.case_time_limit}"
         )
     batch = load_batch(args.config)
-    out = Path(args.out) if args.out else Path("out") / batch.name
+    out = _out_folder(args.out, Path("out") / batch.name)
     rep.line(f"nhplan batch: {batch.name}, {len(batch.cases)} cases -> {out}")
     summary = run_batch(
         batch,
@@ -334,6 +377,8 @@ def main(argv: list[str] | None = None) -> int:
     rep = _Reporter(getattr(args, "quiet", False))
     logging.basicConfig(level=logging.WARNING, format="nhplan: %(message)s")
     _warnings_as_lines(rep)
+    if not getattr(args, "quiet", False):  # "compiling nhplan's kernels, once" (compile_cache)
+        logging.getLogger("nhplan.compile").setLevel(logging.INFO)
     old = None
     try:
         old = signal.signal(signal.SIGTERM, _raise_interrupt)

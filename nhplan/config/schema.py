@@ -1,4 +1,4 @@
-r"""The run schema of SPEC sec. 3 (the batch file's is in :mod:`nhplan.config.batch`).
+r"""The run schema, ``docs/schema.md`` (the batch file's is in :mod:`nhplan.config.batch`).
 
 A run file is read with :func:`yaml.safe_load`-equivalent parsing (a safe loader that also
 refuses duplicate keys), then checked in two phases:
@@ -15,51 +15,12 @@ refuses duplicate keys), then checked in two phases:
 Every refusal is a :class:`~nhplan.exceptions.ConfigError` carrying the key path
 (``task.goal``), what was expected, what was found and the file.
 
-Schema (keys marked * are nhplan extensions where SPEC is silent)::
-
-    name: str                      # default: the file's stem
-    robot:
-      urdf: PATH                   # relative to the YAML file, absolute, or
-                                   # "erd:<path>" inside example-robot-data's robots/ folder,
-                                   # e.g. erd:tiago_description/robots/tiago_no_hand.urdf
-      system: differential_drive | rolling_ball | manipulator | mobile_manipulator | car
-      frame: str                   # manipulator, mobile_manipulator: output frame
-      joints: [str, ...]           # mobile_manipulator: arm joints that move
-      fixed: {joint: number}       # mobile_manipulator: values of joints held still
-      wheels: [left, right]        # differential_drive, mobile_manipulator: the driven pair
-                                   # when the URDF has several
-      heading: bool                # mobile_manipulator: output also the base heading
-      wheel_radius: number > 0     # kinds with wheels: radius [m] of mesh-only wheels
-      package_dirs: [PATH, ...]    # where package://NAME/... is looked up first (relative to
-                                   # the YAML file); then ROS_PACKAGE_PATH (SPEC sec. 6)
-    q0: [number] * n               # numbers may also be written "pi/2", "-pi", "2*pi/3", "1e-4"
-    horizon: number > 0            # T [s]; not for a holonomic immobilization
-    basis: {kind: trigonometric, harmonics: int >= 0}     # default harmonics 3
-    lambda0: [number] * s          # not for a holonomic immobilization
-    steps: int >= 1                # RK4 steps, default 200
-    task:
-      kind: plan | immobilize
-      inverse: dc | pinv | [dc, pinv]                     # default dc
-      # plan:
-      goal: [number] * r
-      mode: fixed | adaptive       # default fixed
-      gamma: number                # (0, 1] in fixed mode, > 0 in adaptive; default 0.02
-      tolerance: number > 0        # default 1e-4
-      max_iterations: int >= 1     # default 5000
-      time_limit_s*: number > 0    # wall-clock limit per plan, default none
-      damping*: number >= 0        # damped step allowed near singularities, default 0 (none)
-      # immobilize:
-      f0: [number] * s             # (length n for a holonomic system)
-      theta_end*: number > 0       # non-holonomic: end of the continuation, default 2.0
-      duration*: number > 0        # holonomic (manipulator): time span [s], default 10.0
-    output:
-      animation*: bool             # write animation.html, default true
-      plots*: bool                 # write the PNG plots, default true
-
-The defaults and ranges of ``task``'s solver keys are the fields of
-:class:`~nhplan.endogenous.options.PlanOptions` and ``ImmobilizeOptions`` (``tolerance`` is the
-field ``tol``); the YAML-only defaults are ``duration`` (``DEFAULT_DURATION``) and
-``max_iterations >= 1`` (the API also allows 0).
+Every key, its type, default and meaning is on the page ``docs/schema.md``, generated from
+:mod:`nhplan.config.schema_doc` (which reads the key sets below and the solver's options), so
+a key added here must be documented there (a test fails otherwise). The defaults and ranges of
+``task``'s solver keys are the fields of :class:`~nhplan.endogenous.options.PlanOptions` and
+``ImmobilizeOptions`` (``tolerance`` is the field ``tol``); the YAML-only defaults are
+``duration`` (``DEFAULT_DURATION``) and ``max_iterations >= 1`` (the API also allows 0).
 """
 
 from __future__ import annotations
@@ -80,14 +41,19 @@ BASIS_KINDS = ("trigonometric",)
 
 ROBOT_KEYS = {"urdf", "system", "frame", "joints", "fixed", "wheels", "heading"}
 ROBOT_KEYS |= {"wheel_radius", "package_dirs"}  # published URDFs (SPEC sec. 6)
+ROBOT_KEYS |= {"footprint"}  # SPEC sec. 7
 RUN_KEYS = {"name", "robot", "q0", "horizon", "basis", "lambda0", "steps", "task", "output"}
+RUN_KEYS |= {"world"}  # SPEC sec. 7
 BASIS_KEYS = {"kind", "harmonics"}
 OUTPUT_KEYS = {"animation", "plots"}
 TASK_COMMON = {"kind", "inverse"}
 TASK_PLAN = {"goal", "mode", "gamma", "tolerance", "max_iterations", "time_limit_s", "damping"}
+TASK_PLAN |= {"constraints"}  # SPEC sec. 7
 TASK_IMM = {"f0", "theta_end", "duration"}
 #: YAML key of ``task`` -> field of the solver's options, where the two differ (SPEC sec. 2, 3)
 OPTION_FIELD = {"tolerance": "tol"}
+OPTION_FIELD |= {"constraints.margin": "constraint_margin", "constraints.form": "constraint_form",
+                 "constraints.windows": "constraint_windows"}  # fmt: skip
 _YAML_KEY = {v: k for k, v in OPTION_FIELD.items()}
 
 
@@ -204,6 +170,168 @@ class OutputConfig:
     plots: bool = True
 
 
+# ---------------------------------------------------------------------------------------------
+# SPEC sec. 7: world.obstacles, task.constraints, robot.footprint
+# ---------------------------------------------------------------------------------------------
+OBSTACLE_KINDS = ("disc", "box")
+OBSTACLE_KEYS = {"disc": {"kind", "center", "radius"}, "box": {"kind", "center", "size", "yaw"}}
+WORLD_KEYS = {"obstacles"}
+CONSTRAINT_KEYS = {"limits", "velocity_limits", "clearance", "margin", "form", "windows"}
+FOOTPRINT_KEYS = {"discs"}
+
+
+@dataclass(frozen=True)
+class ObstacleConfig:
+    """One entry of ``world.obstacles``: a disc (``radius``) or a box (``size``, ``yaw``)."""
+
+    kind: str
+    center: tuple[float, float]
+    radius: float | None = None
+    size: tuple[float, float] | None = None
+    yaw: float = 0.0
+
+    def build(self):
+        """The constraint layer's :class:`~nhplan.constraints.Disc` or ``Box``."""
+        from ..constraints import Box, Disc
+
+        if self.kind == "disc":
+            return Disc(self.center, self.radius)
+        return Box(self.center, self.size, self.yaw)
+
+    def to_dict(self) -> dict:
+        out: dict[str, Any] = {"kind": self.kind, "center": list(self.center)}
+        if self.kind == "disc":
+            out["radius"] = self.radius
+        else:
+            out.update(size=list(self.size or ()), yaw=self.yaw)
+        return out
+
+
+@dataclass(frozen=True)
+class ConstraintsConfig:
+    """``task.constraints``: which URDF limits to enforce and the obstacle margin [m]."""
+
+    limits: bool = True
+    velocity_limits: bool = False
+    clearance: float = 0.0
+
+
+def _geometry(check: Checker, path: str, build):
+    """``build()``, a :class:`~nhplan.exceptions.GeometryError` named under ``path``."""
+    from ..exceptions import GeometryError
+
+    try:
+        return build()
+    except GeometryError as exc:
+        where = exc.what if exc.what.startswith("[") else f".{exc.what}"
+        raise check.fail(f"{path}{where}", exc.expected, exc.found) from None
+
+
+def _obstacle(check: Checker, value: Any, path: str) -> ObstacleConfig:
+    d = check.mapping(value, path)
+    if "kind" not in d:
+        raise check.fail(f"{path}.kind", f"one of {list(OBSTACLE_KINDS)}", "nothing")
+    kind = check.choice(d["kind"], f"{path}.kind", OBSTACLE_KINDS)
+    check.keys(d, path, OBSTACLE_KEYS[kind], f" for kind {kind}")
+    need = ("center", "radius") if kind == "disc" else ("center", "size")
+    for key in need:
+        if key not in d:
+            raise check.fail(f"{path}.{key}", "a value", "nothing")
+    center = check.vector(d["center"], f"{path}.center")
+    if kind == "disc":
+        ob = ObstacleConfig(kind, center, radius=check.number(d["radius"], f"{path}.radius"))
+    else:
+        size = check.vector(d["size"], f"{path}.size")
+        yaw = check.number(d.get("yaw", 0.0), f"{path}.yaw")
+        ob = ObstacleConfig(kind, center, size=size, yaw=yaw)
+    _geometry(check, path, ob.build)  # ranges and lengths, as the Python API checks them
+    return ob
+
+
+def constraint_options(check: Checker, task: dict) -> dict:
+    """The solver's options that ``task.constraints`` sets (``margin``, ``form``), by field."""
+    t = task.get("constraints")
+    if not isinstance(t, dict):
+        return {}
+    out: dict[str, Any] = {}
+    if "margin" in t:
+        out["constraint_margin"] = check.number(t["margin"], "task.constraints.margin")
+    if "form" in t:
+        out["constraint_form"] = check.string(t["form"], "task.constraints.form")
+    if "windows" in t:
+        w = t["windows"]
+        out["constraint_windows"] = (
+            None if w is None else check.integer(w, "task.constraints.windows", 1)
+        )
+    return out
+
+
+def parse_world(check: Checker, data: dict, kind: str) -> dict:
+    """``world``, ``task.constraints`` and ``robot.footprint`` of a run (SPEC sec. 7) as
+    :class:`RunConfig` fields; an empty dict when the run has none of them."""
+    out: dict[str, Any] = {}
+    task_d = data.get("task") or {}
+    robot_d = data.get("robot") or {}
+    if kind != "plan" and "world" in data:  # (task.constraints: an unknown key there)
+        raise check.fail("world", "no world for task kind immobilize (SPEC sec. 7: plans)",
+                         "key 'world'")  # fmt: skip
+    if "world" in data:
+        w = check.mapping(data["world"], "world")
+        check.keys(w, "world", WORLD_KEYS)
+        obs = w.get("obstacles", [])
+        if not isinstance(obs, list):
+            raise check.fail("world.obstacles", "a list of obstacles (disc, box)", obs)
+        out["obstacles"] = tuple(
+            _obstacle(check, v, f"world.obstacles[{i}]") for i, v in enumerate(obs)
+        )
+    if "constraints" in task_d:
+        t = check.mapping(task_d["constraints"], "task.constraints")
+        check.keys(t, "task.constraints", CONSTRAINT_KEYS)
+        p = "task.constraints"
+        clearance = check.number(t.get("clearance", 0.0), f"{p}.clearance")
+        if clearance < 0:
+            raise check.fail(f"{p}.clearance", "a number >= 0 [m]", t["clearance"])
+        out["constraints"] = ConstraintsConfig(
+            limits=check.boolean(t.get("limits", True), f"{p}.limits"),
+            velocity_limits=check.boolean(t.get("velocity_limits", False), f"{p}.velocity_limits"),
+            clearance=clearance,
+        )
+    if "footprint" in robot_d:
+        f = check.mapping(robot_d["footprint"], "robot.footprint")
+        check.keys(f, "robot.footprint", FOOTPRINT_KEYS)
+        if "discs" not in f:
+            raise check.fail("robot.footprint.discs", "a list of discs [x, y, r] [m]", "nothing")
+        discs = f["discs"]
+        if not isinstance(discs, list) or not discs:
+            raise check.fail("robot.footprint.discs", "a non-empty list of [x, y, r] [m]", discs)
+        rows = []
+        for i, disc in enumerate(discs):
+            v = check.vector(disc, f"robot.footprint.discs[{i}]")
+            if len(v) != 3:
+                raise check.fail(f"robot.footprint.discs[{i}]", "three numbers [x, y, r] [m]", disc)
+            if v[2] < 0:
+                raise check.fail(f"robot.footprint.discs[{i}][2]", "a radius >= 0 [m]", disc[2])
+            rows.append(v)
+        out["footprint"] = tuple(rows)
+    return out
+
+
+def _world_to_dict(config: RunConfig, out: dict) -> None:
+    """Add the SPEC sec. 7 keys a run has to its resolved mapping (nothing when it has none)."""
+    if config.footprint is not None:
+        out["robot"]["footprint"] = {"discs": [list(d) for d in config.footprint]}
+    if config.constraints is not None:
+        opts = config.task.options
+        out["task"]["constraints"] = {
+            **asdict(config.constraints),
+            "margin": opts.constraint_margin,
+            "form": opts.constraint_form,
+            "windows": opts.constraint_windows,
+        }
+    if config.obstacles:
+        out["world"] = {"obstacles": [ob.to_dict() for ob in config.obstacles]}
+
+
 @dataclass(frozen=True)
 class RunConfig:
     """A validated run (SPEC sec. 3). Sequences are tuples; paths are absolute."""
@@ -218,6 +346,15 @@ class RunConfig:
     steps: int = 200
     output: OutputConfig = field(default_factory=OutputConfig)
     source: str | None = None
+    # SPEC sec. 7: world.obstacles, task.constraints, robot.footprint (none: an unconstrained run)
+    obstacles: tuple[ObstacleConfig, ...] = ()
+    constraints: ConstraintsConfig | None = None
+    footprint: tuple[tuple[float, float, float], ...] | None = None
+
+    @property
+    def constrained(self) -> bool:
+        """The run has obstacles or ``task.constraints`` (SPEC sec. 7)."""
+        return bool(self.obstacles) or self.constraints is not None
 
     @property
     def holonomic_immobilization(self) -> bool:
@@ -255,6 +392,7 @@ class RunConfig:
             out["steps"] = self.steps
         out["task"] = task
         out["output"] = asdict(self.output)
+        _world_to_dict(self, out)
         return out
 
 
@@ -400,6 +538,7 @@ def parse_run(
             okw["time_limit_s"] = c.number(task_d["time_limit_s"], "task.time_limit_s")
         if "damping" in task_d:
             okw["damping"] = c.number(task_d["damping"], "task.damping")
+        okw.update(constraint_options(c, task_d))  # SPEC sec. 7
         tkw["options"] = solver_options(c, PlanOptions, okw, task_d)
     else:
         if "f0" not in task_d:
@@ -448,4 +587,5 @@ def parse_run(
             animation=c.boolean(o.get("animation", True), "output.animation"),
             plots=c.boolean(o.get("plots", True), "output.plots"),
         )
+    kw.update(parse_world(c, data, kind))
     return RunConfig(name=name, robot=robot, q0=q0, task=task, source=source, **kw)
