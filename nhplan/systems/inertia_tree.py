@@ -52,7 +52,12 @@ def _joint_axis(jmodel) -> tuple[int, np.ndarray] | None:
         "JointModelPrismaticUnaligned": 2,
     }
     if name in unaligned:
-        axis = np.asarray(jmodel.extract().axis, dtype=float)
+        # not every unaligned joint exposes its axis to Python (RevoluteUnboundedUnaligned):
+        # then no compiled tree, the crba path
+        axis = getattr(jmodel.extract(), "axis", None)
+        if axis is None:
+            return None
+        axis = np.asarray(axis, dtype=float)
         return unaligned[name], axis / np.linalg.norm(axis)
     return None
 
