@@ -4,6 +4,7 @@ endogenous spaces of the solver unit tests."""
 from __future__ import annotations
 
 import copy
+import os
 from pathlib import Path
 
 import pytest
@@ -11,6 +12,10 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIGS = ROOT / "configs"
+#: the screenshots of the browser tests
+ARTIFACTS = ROOT / "artifacts"
+#: Debian's Chromium, driven by Playwright (no browser download)
+CHROMIUM = "/usr/bin/chromium"
 
 #: per config: overrides that keep a test run short (same schema, fewer steps/iterations)
 SHORT = {
@@ -95,3 +100,21 @@ def pioneer_space():
     from nhplan.endogenous import EndogenousSpace, TrigonometricBasis
 
     return EndogenousSpace(Unicycle(), PIONEER_Q0, 5.0, TrigonometricBasis(4), steps=200)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    """Headless Chromium (software WebGL) for the browser tests of a module. Without
+    ``/usr/bin/chromium`` the tests skip, or fail when ``NHPLAN_REQUIRE_BROWSER`` is set."""
+    if not Path(CHROMIUM).exists():
+        if os.environ.get("NHPLAN_REQUIRE_BROWSER"):
+            pytest.fail(f"{CHROMIUM} is missing but NHPLAN_REQUIRE_BROWSER is set")
+        pytest.skip(f"{CHROMIUM} not installed (apt-get install chromium)")
+    sync_api = pytest.importorskip("playwright.sync_api")
+    with sync_api.sync_playwright() as p:
+        b = p.chromium.launch(
+            executable_path=CHROMIUM,
+            args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"],
+        )
+        yield b
+        b.close()

@@ -3,6 +3,7 @@ the system tests, short run mappings, small edits of URDF/run data, finiteness c
 
 from __future__ import annotations
 
+import io
 import math
 import pathlib
 
@@ -144,3 +145,44 @@ def all_finite(result) -> bool:
     arrays = [result.lam, result.y, result.error_history, result.condition_history]
     arrays += [result.trajectory.q, result.trajectory.u, [result.error]]
     return all(np.all(np.isfinite(np.asarray(a, dtype=float))) for a in arrays)
+
+
+# -- the animation page in Chromium (the ``browser`` fixture of conftest.py) -----------------
+def open_page(browser, html: pathlib.Path, viewport=(900, 650)):
+    """``html`` opened from disk, every non-file request aborted and recorded, once the page
+    has loaded its scene: ``(page, left, errors)``, the requests that left it and its errors."""
+    page = browser.new_page(viewport={"width": viewport[0], "height": viewport[1]})
+    left: list[str] = []
+    errors: list[str] = []
+
+    def route(r):
+        if r.request.url.startswith("file:"):
+            r.continue_()
+        else:
+            left.append(r.request.url)
+            r.abort()
+
+    page.route("**/*", route)
+    page.on("request", lambda r: None if r.url.startswith("file:") else left.append(r.url))
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(html.as_uri())
+    page.wait_for_function("window.nhplan !== undefined && window.nhplan.loaded > 0", timeout=90000)
+    return page, left, errors
+
+
+def changed_pixels(a: bytes, b: bytes) -> int:
+    from PIL import Image
+
+    x = np.asarray(Image.open(io.BytesIO(a)).convert("RGB"), dtype=int)
+    y = np.asarray(Image.open(io.BytesIO(b)).convert("RGB"), dtype=int)
+    return int(np.count_nonzero(np.abs(x - y).sum(axis=2) > 30))
+
+
+def screenshots_hiding(page, nodes) -> tuple[bytes, bytes]:
+    """Screenshots of the page before and after hiding the scene ``nodes``."""
+    page.wait_for_timeout(300)
+    shot = page.screenshot()
+    for node in nodes:
+        page.evaluate(f"nhplan.setVisible({node!r}, false)")
+    page.wait_for_timeout(300)
+    return shot, page.screenshot()

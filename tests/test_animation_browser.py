@@ -6,69 +6,18 @@ configs (shortened)."""
 
 from __future__ import annotations
 
-import io
-import os
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT
+from conftest import ARTIFACTS
+from helpers import changed_pixels, open_page, screenshots_hiding
 
 from nhplan.cli import main
 from nhplan.config import load_run
 from nhplan.run import load_system_for
 
-CHROMIUM = "/usr/bin/chromium"
-ARTIFACTS = ROOT / "artifacts"
-
 pytestmark = pytest.mark.browser
-
-if not Path(CHROMIUM).exists():
-    if os.environ.get("NHPLAN_REQUIRE_BROWSER"):
-        raise RuntimeError(f"{CHROMIUM} is missing but NHPLAN_REQUIRE_BROWSER is set")
-    pytest.skip(f"{CHROMIUM} not installed (apt-get install chromium)", allow_module_level=True)
-
-sync_api = pytest.importorskip("playwright.sync_api")
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with sync_api.sync_playwright() as p:
-        b = p.chromium.launch(
-            executable_path=CHROMIUM,
-            args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"],
-        )
-        yield b
-        b.close()
-
-
-def open_page(browser, html: Path):
-    page = browser.new_page(viewport={"width": 900, "height": 650})
-    left: list[str] = []
-    errors: list[str] = []
-
-    def route(r):
-        if r.request.url.startswith("file:"):
-            r.continue_()
-        else:
-            left.append(r.request.url)
-            r.abort()
-
-    page.route("**/*", route)
-    page.on("request", lambda r: None if r.url.startswith("file:") else left.append(r.url))
-    page.on("pageerror", lambda e: errors.append(str(e)))
-    page.goto(html.as_uri())
-    page.wait_for_function("window.nhplan !== undefined && window.nhplan.loaded > 0", timeout=90000)
-    return page, left, errors
-
-
-def changed_pixels(a: bytes, b: bytes) -> int:
-    from PIL import Image
-
-    x = np.asarray(Image.open(io.BytesIO(a)).convert("RGB"), dtype=int)
-    y = np.asarray(Image.open(io.BytesIO(b)).convert("RGB"), dtype=int)
-    return int(np.count_nonzero(np.abs(x - y).sum(axis=2) > 30))
 
 
 CASES = {
@@ -96,12 +45,8 @@ def test_animation_in_chromium(stem, browser, short_run, tmp_path):
             " return !!(c.getContext('webgl2') || c.getContext('webgl')); })()"
         )
         page.evaluate("nhplan.seek(0)")
-        page.wait_for_timeout(300)
-        shot = page.screenshot()
-        for label in meta["labels"]:
-            page.evaluate(f"nhplan.setVisible({meta['nodes'][label]['robot']!r}, false)")
-        page.wait_for_timeout(300)
-        hidden = page.screenshot()
+        robots = [meta["nodes"][label]["robot"] for label in meta["labels"]]
+        shot, hidden = screenshots_hiding(page, robots)
         assert changed_pixels(shot, hidden) > 300
         for label in meta["labels"]:
             page.evaluate(f"nhplan.setVisible({meta['nodes'][label]['robot']!r}, true)")

@@ -9,6 +9,7 @@ the workers indeed cannot read the batch file before running it.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -196,21 +197,29 @@ class Cluster:
         )
 
 
-@pytest.fixture
-def cluster(tmp_path):
+@contextlib.contextmanager
+def running_cluster(tmp_path, names=("wa",), **options):
+    """A scheduler and the workers ``names`` (``add_worker`` ``options``) for the client
+    folder ``tmp_path/client``, once every worker has joined; stopped on leaving."""
     client_dir = tmp_path / "client"
     client_dir.mkdir()
     logs = Path(tempfile.mkdtemp(prefix="nhplan-cluster-logs-"))
     c = Cluster(client_dir, logs)
     try:
-        c.add_worker("wa")
-        c.add_worker("wb")
+        for name in names:
+            c.add_worker(name, **options)
         with c.client() as client:
-            client.wait_for_workers(2, timeout=STARTUP_S)
+            client.wait_for_workers(len(names), timeout=STARTUP_S)
         yield c
     finally:
         c.close()
         shutil.rmtree(logs, ignore_errors=True)
+
+
+@pytest.fixture
+def cluster(tmp_path):
+    with running_cluster(tmp_path, ("wa", "wb")) as c:
+        yield c
 
 
 def _workers_cannot_read(cluster: Cluster, path: Path) -> None:
@@ -399,38 +408,30 @@ def test_every_status_is_what_happened_on_the_cluster(cluster):
 
 
 def test_scheduler_gone_stops_the_batch_and_keeps_finished_cases(tmp_path):
-    client_dir = tmp_path / "client"
-    client_dir.mkdir()
-    logs = Path(tempfile.mkdtemp(prefix="nhplan-cluster-logs-"))
-    c = Cluster(client_dir, logs)
-    try:
-        c.add_worker("wa")
-        with c.client() as client:
-            client.wait_for_workers(1, timeout=STARTUP_S)
-        cases = [{"task.goal": GOALS[0]}, {**SLOW, "task.goal": GOALS[1]}]
-        cases += [{"task.goal": g} for g in GOALS[2:4]]
-        path = _cases_batch(client_dir, cases)
-        out = client_dir / "out"
-        batch = subprocess.Popen(
-            [sys.executable, "-m", "nhplan.cli", "batch", str(path), "--out", str(out)]
-            + ["--scheduler", c.address],
-            cwd=client_dir, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-        )  # fmt: skip
+    with running_cluster(tmp_path) as c:
         try:
-            deadline = time.monotonic() + STARTUP_S
-            while not list(out.glob("0000_*/case.json")) and time.monotonic() < deadline:
-                time.sleep(0.05)
-            _wait_started(c.address, "0001_")  # case 1 (endless) runs on the only worker
-            c.procs[0].kill()  # the scheduler
-            _, err = batch.communicate(timeout=120)
+            cases = [{"task.goal": GOALS[0]}, {**SLOW, "task.goal": GOALS[1]}]
+            cases += [{"task.goal": g} for g in GOALS[2:4]]
+            path = _cases_batch(c.client_dir, cases)
+            out = c.client_dir / "out"
+            batch = subprocess.Popen(
+                [sys.executable, "-m", "nhplan.cli", "batch", str(path), "--out", str(out)]
+                + ["--scheduler", c.address],
+                cwd=c.client_dir, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+            )  # fmt: skip
+            try:
+                deadline = time.monotonic() + STARTUP_S
+                while not list(out.glob("0000_*/case.json")) and time.monotonic() < deadline:
+                    time.sleep(0.05)
+                _wait_started(c.address, "0001_")  # case 1 (endless) runs on the only worker
+                c.procs[0].kill()  # the scheduler
+                _, err = batch.communicate(timeout=120)
+            finally:
+                if batch.poll() is None:
+                    batch.kill()
+                    batch.wait(timeout=15)
         finally:
-            if batch.poll() is None:
-                batch.kill()
-                batch.wait(timeout=15)
-    finally:
-        c.workers["wa"].kill()
-        c.close()
-        shutil.rmtree(logs, ignore_errors=True)
+            c.workers["wa"].kill()
     assert batch.returncode == 2, err
     assert "the scheduler" in err and "went away" in err and "Traceback" not in err
     rows = json.loads((out / "summary.json").read_text())["rows"]
@@ -479,22 +480,12 @@ def test_ctrl_c_cancels_the_cases_on_the_cluster_and_the_batch_resumes(cluster):
 
 
 def test_a_case_that_kills_its_worker_is_tried_three_times_then_crashed(tmp_path):
-    client_dir = tmp_path / "client"
-    client_dir.mkdir()
-    logs = Path(tempfile.mkdtemp(prefix="nhplan-cluster-logs-"))
-    c = Cluster(client_dir, logs)
-    try:
-        c.add_worker("wa", nanny=True, preload="_cluster_crash_preload")
-        with c.client() as client:
-            client.wait_for_workers(1, timeout=STARTUP_S)
+    with running_cluster(tmp_path, nanny=True, preload="_cluster_crash_preload") as c:
         cases = [{"task.goal": GOALS[0]}, {"steps": 77}, {"task.goal": GOALS[2]}]
-        path = _cases_batch(client_dir, cases)
-        summary = run_batch(load_batch(path), client_dir / "out", scheduler=c.address)
+        path = _cases_batch(c.client_dir, cases)
+        summary = run_batch(load_batch(path), c.client_dir / "out", scheduler=c.address)
         with c.client() as client:  # the nanny brought the worker back each time
             assert len(client.scheduler_info()["workers"]) == 1
-    finally:
-        c.close()
-        shutil.rmtree(logs, ignore_errors=True)
     assert [r["status"] for r in summary.rows] == ["converged", "crashed", "converged"], [
         r["message"] for r in summary.rows
     ]

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import yaml
 from conftest import ROOT
+from helpers import pioneer_run
 
 import nhplan
 from nhplan.cli import main
@@ -27,17 +28,7 @@ CAR = str(ROOT / "urdf" / "car.urdf")
 
 def pioneer(world=None, constraints=None, **top) -> dict:
     """A small Pioneer plan (no files but result.json/trajectory.npz)."""
-    data = {
-        "name": "p",
-        "robot": {"urdf": PIONEER, "system": "differential_drive"},
-        "q0": [0, 0, 0],
-        "horizon": 5.0,
-        "basis": {"kind": "trigonometric", "harmonics": 1},
-        "lambda0": [0.2, 0, 0, 0, 0.1, 0],
-        "steps": 20,
-        "task": {"kind": "plan", "goal": [0.5, 0.2, 0.3], "inverse": "dc", "max_iterations": 3},
-        "output": {"animation": False, "plots": False},
-    }
+    data = pioneer_run(PIONEER)
     if world is not None:
         data["world"] = world
     if constraints is not None:

@@ -5,42 +5,18 @@ them, render (hiding them changes pixels), and the page still plays the motions 
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 import numpy as np
 import pytest
+from helpers import changed_pixels, open_page, screenshots_hiding
 
 from nhplan.cli import main
 from nhplan.config import load_run
 from nhplan.viz.meshcat_export import OBSTACLE_HEIGHT
 
-CHROMIUM = "/usr/bin/chromium"
-
 pytestmark = pytest.mark.browser
-
-if not Path(CHROMIUM).exists():
-    if os.environ.get("NHPLAN_REQUIRE_BROWSER"):
-        raise RuntimeError(f"{CHROMIUM} is missing but NHPLAN_REQUIRE_BROWSER is set")
-    pytest.skip(f"{CHROMIUM} not installed (apt-get install chromium)", allow_module_level=True)
-
-sync_api = pytest.importorskip("playwright.sync_api")
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with sync_api.sync_playwright() as p:
-        b = p.chromium.launch(
-            executable_path=CHROMIUM,
-            args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"],
-        )
-        yield b
-        b.close()
 
 
 def test_obstacles_in_the_animation(browser, short_run, tmp_path):
-    from test_animation_browser import changed_pixels, open_page
-
     box = {"kind": "box", "center": [2.2, 0.9], "size": [0.8, 0.3], "yaw": 0.4}
     disc = {"kind": "disc", "center": [1.5, 0.0], "radius": 0.4}
     run = short_run(
@@ -69,12 +45,8 @@ def test_obstacles_in_the_animation(browser, short_run, tmp_path):
         assert [x, y] == pytest.approx([np.interp(ti, t, q[:, 0]), np.interp(ti, t, q[:, 1])],
                                        abs=1e-3)  # fmt: skip
         # the obstacles are drawn: hiding them changes pixels of the screenshot
-        page.wait_for_timeout(300)
-        shot = page.screenshot()
-        for node in nodes:
-            page.evaluate(f"nhplan.setVisible({node!r}, false)")
-        page.wait_for_timeout(300)
-        assert changed_pixels(shot, page.screenshot()) > 300
+        shot, hidden = screenshots_hiding(page, nodes)
+        assert changed_pixels(shot, hidden) > 300
         assert errors == []
         assert left == [], f"requests left the page: {left[:5]}"
     finally:

@@ -6,40 +6,19 @@ recorded, as in tests/test_browser.py."""
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
-from conftest import CONFIGS, ROOT, absolute_run
+from conftest import ARTIFACTS, CONFIGS, absolute_run
+from helpers import open_page
 
 from nhplan.cli import main
 from nhplan.viz.meshcat_export import TRACE_COLORS
 from nhplan.viz.names import LABELS
 
-CHROMIUM = "/usr/bin/chromium"
-ARTIFACTS = ROOT / "artifacts"
-
 pytestmark = pytest.mark.browser
-
-if not Path(CHROMIUM).exists():
-    if os.environ.get("NHPLAN_REQUIRE_BROWSER"):
-        raise RuntimeError(f"{CHROMIUM} is missing but NHPLAN_REQUIRE_BROWSER is set")
-    pytest.skip(f"{CHROMIUM} not installed (apt-get install chromium)", allow_module_level=True)
-
-sync_api = pytest.importorskip("playwright.sync_api")
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with sync_api.sync_playwright() as p:
-        b = p.chromium.launch(
-            executable_path=CHROMIUM,
-            args=["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader"],
-        )
-        yield b
-        b.close()
 
 
 @pytest.fixture(scope="module")
@@ -60,22 +39,7 @@ def ball_run(tmp_path_factory):
 @pytest.fixture
 def page(browser, ball_run):
     """The ball's page; yields ``(page, left, errors)`` and checks nothing left the page."""
-    pg = browser.new_page(viewport={"width": 1000, "height": 700})
-    left: list[str] = []
-    errors: list[str] = []
-
-    def route(r):
-        if r.request.url.startswith("file:"):
-            r.continue_()
-        else:
-            left.append(r.request.url)
-            r.abort()
-
-    pg.route("**/*", route)
-    pg.on("request", lambda r: None if r.url.startswith("file:") else left.append(r.url))
-    pg.on("pageerror", lambda e: errors.append(str(e)))
-    pg.goto((ball_run / "animation.html").as_uri())
-    pg.wait_for_function("window.nhplan !== undefined && window.nhplan.loaded > 0", timeout=90000)
+    pg, left, errors = open_page(browser, ball_run / "animation.html", viewport=(1000, 700))
     try:
         yield pg
         assert errors == []

@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import test_animation_browser as tb  # skips this module too when Chromium or Playwright is missing
+from conftest import ARTIFACTS
+from helpers import changed_pixels, open_page, screenshots_hiding
 
 from nhplan.cli import main
 from nhplan.config import load_run
@@ -15,8 +16,6 @@ from nhplan.run import load_system_for
 from nhplan.viz.meshcat_export import _visual_model
 
 pytestmark = pytest.mark.browser
-
-browser = tb.browser  # the module-scoped Chromium fixture
 
 CASES = {"turtlebot3_plan": {"steps": 50}, "mit_racecar_plan": {"steps": 50}}
 
@@ -30,20 +29,17 @@ def test_published_robot_animation_in_chromium(stem, browser, short_run, tmp_pat
     system = load_system_for(cfg)
     assert system.robot.missing_meshes  # the point: no mesh at hand
     vmodel, substituted = _visual_model(system.robot)
-    page, left, errors = tb.open_page(browser, out / "animation.html")
+    page, left, errors = open_page(browser, out / "animation.html")
     try:
         meta = page.evaluate("nhplan.meta")
         assert meta["labels"] == list(cfg.task.inverse)
         assert meta["substituted"] == substituted and substituted
         page.evaluate("nhplan.seek(0)")
-        page.wait_for_timeout(300)
-        shot = page.screenshot()
-        for label in meta["labels"]:
-            page.evaluate(f"nhplan.setVisible({meta['nodes'][label]['robot']!r}, false)")
-        page.wait_for_timeout(300)
-        assert tb.changed_pixels(shot, page.screenshot()) > 100
-        (tb.ARTIFACTS).mkdir(exist_ok=True)
-        (tb.ARTIFACTS / f"browser_{stem}.png").write_bytes(shot)
+        robots = [meta["nodes"][label]["robot"] for label in meta["labels"]]
+        shot, hidden = screenshots_hiding(page, robots)
+        assert changed_pixels(shot, hidden) > 100
+        ARTIFACTS.mkdir(exist_ok=True)
+        (ARTIFACTS / f"browser_{stem}.png").write_bytes(shot)
         for label in meta["labels"]:
             nodes = meta["nodes"][label]["geometries"]
             assert len(nodes) == len(vmodel.geometryObjects) > 0
