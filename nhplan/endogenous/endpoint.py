@@ -391,17 +391,14 @@ class EndogenousSpace:
             margin: the tightening ``>= 0`` [units of g] of the penalised constraints.
             windows: number of consecutive time windows, one augmented state each.
         """
-        if constraints:
-            return self._evaluate_constrained(
-                lam, jacobian, metric, sensitivities, constraints, margin, windows
-            )
+        constrained = bool(constraints)
         lam = self.check_lam(lam)
         m = self.m
         u_nodes = self.basis.controls(self._p_nodes, lam, m)
         u_mid = self.basis.controls(self._p_mid, lam, m)
         with_sens = jacobian or sensitivities
-        rollout = self._rollout
-        Q, S_T, S_all = rollout(
+        # the unconstrained call passes no ``stages`` so the compiled rollout stays the same
+        out = self._rollout(
             self._rollout_arg,
             self.q0,
             self.h,
@@ -411,37 +408,27 @@ class EndogenousSpace:
             self._p_mid,
             with_sens,
             sensitivities,
+            **({"stages": True} if constrained else {}),
         )
+        aug = {}
+        if constrained:
+            Q, S_T, S_all, (Q_stage, S_stage) = out
+            aug = self._augmented(
+                constraints, margin, windows, Q_stage, S_stage, u_nodes, u_mid, with_sens
+            )
+        else:
+            Q, S_T, S_all = out
         qT = Q[-1]
         y = np.asarray(self.system.k(qT), dtype=float)
         J = np.asarray(self.system.C(qT), dtype=float) @ S_T if with_sens else None
         R = self.metric_from_states(Q) if metric else None
-        return Evaluation(lam=lam, y=y, J=J, R=R, q=Q, u=u_nodes, S=S_all)
+        return Evaluation(lam=lam, y=y, J=J, R=R, q=Q, u=u_nodes, S=S_all, **aug)
 
-    def _evaluate_constrained(
-        self, lam, jacobian, metric, sensitivities, constraints, margin, windows
-    ):
-        """:meth:`evaluate` with the augmented states (same rollout, stage arrays kept)."""
+    def _augmented(self, constraints, margin, windows, Q_stage, S_stage, u_nodes, u_mid, with_sens):
+        """The augmented states ``z`` (one per window) and ``dz/dlam`` from the stage arrays."""
         from ..constraints.augment import augmented_windows, tightened
 
-        lam = self.check_lam(lam)
-        m = self.m
-        u_nodes = self.basis.controls(self._p_nodes, lam, m)
-        u_mid = self.basis.controls(self._p_mid, lam, m)
-        with_sens = jacobian or sensitivities
-        Q, S_T, S_all, (Q_stage, S_stage) = self._rollout(
-            self._rollout_arg,
-            self.q0,
-            self.h,
-            u_nodes,
-            u_mid,
-            self._p_nodes,
-            self._p_mid,
-            with_sens,
-            sensitivities,
-            stages=True,
-        )
-        N = self.steps
+        N, m = self.steps, self.m
         U_stage = np.empty((N, 4, m))
         U_stage[:, 0] = u_nodes[:-1]
         U_stage[:, 1] = U_stage[:, 2] = u_mid
@@ -454,23 +441,7 @@ class EndogenousSpace:
             P_stage[:, 3] = self._p_nodes[1:]
         cons = tightened(constraints, margin, self.q0, m)
         z, dz = augmented_windows(cons, Q_stage, U_stage, self.h, P_stage, S_stage, windows)
-        qT = Q[-1]
-        y = np.asarray(self.system.k(qT), dtype=float)
-        J = np.asarray(self.system.C(qT), dtype=float) @ S_T if with_sens else None
-        R = self.metric_from_states(Q) if metric else None
-        return Evaluation(
-            lam=lam,
-            y=y,
-            J=J,
-            R=R,
-            q=Q,
-            u=u_nodes,
-            S=S_all,
-            z=z,
-            dz=dz,
-            Q_stage=Q_stage,
-            U_stage=U_stage,
-        )
+        return {"z": z, "dz": dz, "Q_stage": Q_stage, "U_stage": U_stage}
 
     def metric_from_states(self, Q: np.ndarray) -> np.ndarray:
         r""":math:`\mathscr R = \sum_k w_k P_k^T F(q_k) P_k` (trapezoid) for node states ``Q``."""
