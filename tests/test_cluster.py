@@ -197,6 +197,16 @@ class Cluster:
         )
 
 
+def _batch_cli(cluster: Cluster, path: Path, out: Path) -> subprocess.Popen:
+    """``nhplan batch path --out out --scheduler <cluster>`` started from the client folder,
+    its stdout and stderr piped."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "nhplan.cli", "batch", str(path), "--out", str(out)]
+        + ["--scheduler", cluster.address],
+        cwd=cluster.client_dir, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )  # fmt: skip
+
+
 @contextlib.contextmanager
 def running_cluster(tmp_path, names=("wa",), **options):
     """A scheduler and the workers ``names`` (``add_worker`` ``options``) for the client
@@ -291,11 +301,7 @@ def test_a_worker_killed_mid_batch_loses_nothing(cluster, tmp_path):
     assert [r["status"] for r in reference.rows] == ["converged"] * len(GOALS)
 
     out = cluster.client_dir / "out"
-    batch = subprocess.Popen(
-        [sys.executable, "-m", "nhplan.cli", "batch", str(path), "--out", str(out)]
-        + ["--scheduler", cluster.address],
-        cwd=cluster.client_dir, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-    )  # fmt: skip
+    batch = _batch_cli(cluster, path, out)
     killed = False
     try:
         with cluster.client() as client:
@@ -414,11 +420,7 @@ def test_scheduler_gone_stops_the_batch_and_keeps_finished_cases(tmp_path):
             cases += [{"task.goal": g} for g in GOALS[2:4]]
             path = _cases_batch(c.client_dir, cases)
             out = c.client_dir / "out"
-            batch = subprocess.Popen(
-                [sys.executable, "-m", "nhplan.cli", "batch", str(path), "--out", str(out)]
-                + ["--scheduler", c.address],
-                cwd=c.client_dir, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-            )  # fmt: skip
+            batch = _batch_cli(c, path, out)
             try:
                 deadline = time.monotonic() + STARTUP_S
                 while not list(out.glob("0000_*/case.json")) and time.monotonic() < deadline:
