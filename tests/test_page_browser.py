@@ -98,6 +98,9 @@ def test_slider_seeks_the_motion(page, ball_run):
     base = meta["nodes"]["dc"]["base"]
     t, q = _trajectory(ball_run, "dc")
     page.click("#nhplan-play")  # pause, so that the time read is the slider's
+    if page.evaluate("nhplan.playing()"):  # the clip had not started yet: the click started it
+        page.click("#nhplan-play")
+    page.wait_for_function("!nhplan.playing()", timeout=15000)
     box = page.locator("#nhplan-time").bounding_box()
     seen = []
     for frac in (0.2, 0.75):
@@ -105,7 +108,8 @@ def test_slider_seeks_the_motion(page, ball_run):
         page.wait_for_timeout(200)
         value = float(page.input_value("#nhplan-time"))
         now = page.evaluate("nhplan.time()")
-        assert now == pytest.approx(value, abs=1e-9)  # the motion is where the slider says
+        step = float(page.get_attribute("#nhplan-time", "step"))  # the slider shows multiples
+        assert now == pytest.approx(value, abs=step)  # the motion is where the slider says
         assert value == pytest.approx(frac * t[-1], abs=0.06 * t[-1])  # near the click
         x, y, _ = page.evaluate(f"nhplan.worldPosition({base!r})")
         assert [x, y] == pytest.approx([np.interp(now, t, q[:, 0]), np.interp(now, t, q[:, 1])],
