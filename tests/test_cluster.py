@@ -1,10 +1,10 @@
 """Issue 13: batches on a real Dask cluster whose workers share no files with the client.
 
 A ``dask scheduler`` and two ``dask worker`` subprocesses on 127.0.0.1. Each worker runs in its
-own mount namespace with a private ``/tmp`` (``unshare -m``, a tmpfs over ``/tmp``), so the batch
-folder (under the client's ``/tmp``) does not exist for it; where ``unshare`` is not allowed, a
-preloaded audit hook refuses every ``open`` under the batch folder instead. The tests check that
-the workers indeed cannot read the batch file before running it.
+own mount namespace (``unshare -m``) with an empty tmpfs over the client's folder, so the batch
+and its URDFs do not exist for it, and its own working and temporary folder; where ``unshare``
+is not allowed, a preloaded audit hook refuses every ``open`` under the batch folder instead.
+The tests check that the workers indeed cannot read the batch file before running it.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
+import shlex
 import shutil
 import signal
 import socket
@@ -165,14 +166,17 @@ class Cluster:
             worker += ["--preload", preload]
             tests = str(Path(__file__).resolve().parent)
             env = dict(env, PYTHONPATH=f"{env['PYTHONPATH']}{os.pathsep}{tests}")
-        if self.isolated:  # a private /tmp: the client's /tmp (and the batch) is not there
-            home = f"/tmp/{name}"
+        if self.isolated:  # an empty tmpfs over the client's folder: the batch is not there
+            # (only that folder is hidden: the interpreter, a venv or the checkout may live in
+            # /tmp too, as in CI's fresh clone)
+            home = Path(tempfile.mkdtemp(prefix=f"nhplan-{name}-"))
             script = (
-                f"mount -t tmpfs nhplan-{name} /tmp && mkdir -p {home} && cd {home} && "
-                f"exec {' '.join(worker)} --local-directory {home}/dask"
+                f"mount -t tmpfs nhplan-{name} {shlex.quote(str(self.client_dir))} && "
+                f"cd {shlex.quote(str(home))} && "
+                f"exec {shlex.join(worker)} --local-directory {shlex.quote(str(home / 'dask'))}"
             )
             cmd = ["unshare", "-m", "--propagation", "private", "sh", "-c", script]
-            env = dict(env, TMPDIR="/tmp")
+            env = dict(env, TMPDIR=str(home))
             cwd = "/"
         else:  # an audit hook refuses reads under the client's folder
             home = Path(tempfile.mkdtemp(prefix=f"nhplan-{name}-"))
