@@ -51,6 +51,7 @@ log = logging.getLogger(__name__)
 #: tries of a case whose worker dies (the first run included)
 MAX_TRIES = 3
 #: seconds without a scheduler before the batch stops
+RESUBMITS = 3  # a case the scheduler forgot while still connected is sent again this often
 SCHEDULER_GRACE_S = 10.0
 #: seconds past ``case_time_limit`` before the client gives up on a case that does not stop
 HARD_LIMIT_GRACE_S = 10.0
@@ -263,17 +264,24 @@ def run_on_cluster(
                 "--nthreads 1 (and --nworkers N) to use every core"
             )
         client.subscribe_topic(topic, on_event)
-        for job, wire in ready:
+        wires: dict[str, tuple[dict, int]] = {}  # case -> (its message, resubmissions)
+
+        def submit(job: dict, wire: dict, again: int = 0) -> None:
+            suffix = f"-again{again}" if again else ""
             fut = client.submit(
                 run_remote,
                 wire,
                 plugin,
                 topic,
                 case_time_limit,
-                key=f"nhplan-{token}-{job['name']}",
+                key=f"nhplan-{token}-{job['name']}{suffix}",
                 pure=False,
             )
             pending[fut] = job
+            wires[job["name"]] = (wire, again)
+
+        for job, wire in ready:
+            submit(job, wire)
         away_since = None
         while pending:
             if stop_flag():
@@ -292,7 +300,14 @@ def run_on_cluster(
             for fut in finished:
                 job = pending.pop(fut)
                 rows = _collect(fut, job, out, address)
-                if rows is None:  # the future was lost with the scheduler
+                if rows is None:  # the scheduler forgot the case
+                    wire, again = wires[job["name"]]
+                    if client.status == "running" and again < RESUBMITS:
+                        # it is still there (a connection that dropped and came back, as on a
+                        # loaded machine): send the case again rather than stop the batch
+                        log.warning("case %s was lost by the scheduler: sent again", job["name"])
+                        submit(job, wire, again + 1)
+                        continue
                     pending[fut] = job
                     raise _lost(address, out, pending, started, on_rows)
                 on_rows(job, rows)
