@@ -193,27 +193,8 @@ def run(n_pioneer=30, n_car=10, log=print):
         cons = [nhplan.Obstacles(sc["discs"], footprint=fp, clearance=0.05)]
         if i == 0:  # compile the kernels outside the timing
             nhplan.plan_motion(space, lam0, sc["goal"], max_iterations=1, constraints=cons)
-        t0 = time.perf_counter()
-        res = nhplan.plan_motion(
-            space, lam0, sc["goal"], inverse="dc", mode="adaptive", max_iterations=300,
-            constraints=cons,
-        )  # fmt: skip
-        t_nh = time.perf_counter() - t0
-        ok_nh = _dense_ok(space, res.lam, sc["goal"], cons)[0]
         solve = ipopt_problem(space, robot, "pioneer", fp, sc["discs"], 0.05)
-        t_ip, lam_ip, nodes_ok, status = solve(sc["goal"], lam0)
-        dense_ip, err_ip, viol_ip = _dense_ok(space, lam_ip, sc["goal"], cons)
-        ok_ip = bool(err_ip < TOL and nodes_ok)
-        rows.append(
-            dict(
-                nhplan_ok=ok_nh, nhplan_converged=res.converged, nhplan_s=t_nh,
-                nhplan_reason=res.reason,
-                nhplan_iterations=res.iterations, ipopt_ok=ok_ip, ipopt_dense_ok=dense_ip,
-                ipopt_dense_violation=viol_ip, ipopt_status=status, ipopt_s=t_ip,
-                ipopt_error=err_ip,
-            )
-        )  # fmt: skip
-        log(f"pioneer {i}: nhplan {ok_nh} {t_nh:.3f}s | ipopt {ok_ip} ({status}) {t_ip:.3f}s")
+        rows.append(_compare(space, lam0, sc["goal"], cons, solve, log, f"pioneer {i}"))
     out["pioneer"] = summarise(rows)
     # -- car, parking with steering limits
     car = _load("urdf/car.urdf", "car")
@@ -223,28 +204,31 @@ def run(n_pioneer=30, n_car=10, log=print):
     solve = ipopt_problem(space, car, "car")
     rows = []
     for i, sc in enumerate(car_scenes(n_car)):
-        t0 = time.perf_counter()
-        res = nhplan.plan_motion(
-            space, lam0, sc["goal"], inverse="dc", mode="adaptive", max_iterations=300,
-            constraints=cons,
-        )  # fmt: skip
-        t_nh = time.perf_counter() - t0
-        ok_nh = _dense_ok(space, res.lam, sc["goal"], cons)[0]
-        t_ip, lam_ip, nodes_ok, status = solve(sc["goal"], lam0)
-        dense_ip, err_ip, viol_ip = _dense_ok(space, lam_ip, sc["goal"], cons)
-        ok_ip = bool(err_ip < TOL and nodes_ok)
-        rows.append(
-            dict(
-                nhplan_ok=ok_nh, nhplan_converged=res.converged, nhplan_s=t_nh,
-                nhplan_reason=res.reason,
-                nhplan_iterations=res.iterations, ipopt_ok=ok_ip, ipopt_dense_ok=dense_ip,
-                ipopt_dense_violation=viol_ip, ipopt_status=status, ipopt_s=t_ip,
-                ipopt_error=err_ip,
-            )
-        )  # fmt: skip
-        log(f"car {i}: nhplan {ok_nh} {t_nh:.3f}s | ipopt {ok_ip} ({status}) {t_ip:.3f}s")
+        rows.append(_compare(space, lam0, sc["goal"], cons, solve, log, f"car {i}"))
     out["car"] = summarise(rows)
     return out
+
+
+def _compare(space, lam0, goal, cons, solve, log, label):
+    """One scene: nhplan (DC, adaptive) and IPOPT from the same ``lam0``, both judged by
+    the dense check; the summary row."""
+    t0 = time.perf_counter()
+    res = nhplan.plan_motion(
+        space, lam0, goal, inverse="dc", mode="adaptive", max_iterations=300, constraints=cons
+    )
+    t_nh = time.perf_counter() - t0
+    ok_nh = _dense_ok(space, res.lam, goal, cons)[0]
+    t_ip, lam_ip, nodes_ok, status = solve(goal, lam0)
+    dense_ip, err_ip, viol_ip = _dense_ok(space, lam_ip, goal, cons)
+    ok_ip = bool(err_ip < TOL and nodes_ok)
+    log(f"{label}: nhplan {ok_nh} {t_nh:.3f}s | ipopt {ok_ip} ({status}) {t_ip:.3f}s")
+    return dict(
+        nhplan_ok=ok_nh, nhplan_converged=res.converged, nhplan_s=t_nh,
+        nhplan_reason=res.reason,
+        nhplan_iterations=res.iterations, ipopt_ok=ok_ip, ipopt_dense_ok=dense_ip,
+        ipopt_dense_violation=viol_ip, ipopt_status=status, ipopt_s=t_ip,
+        ipopt_error=err_ip,
+    )  # fmt: skip
 
 
 def summarise(rows):
