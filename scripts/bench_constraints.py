@@ -195,7 +195,8 @@ def run(n_pioneer=30, n_car=10, log=print):
             nhplan.plan_motion(space, lam0, sc["goal"], max_iterations=1, constraints=cons)
         solve = ipopt_problem(space, robot, "pioneer", fp, sc["discs"], 0.05)
         rows.append(_compare(space, lam0, sc["goal"], cons, solve, log, f"pioneer {i}"))
-    out["pioneer"] = summarise(rows)
+    if rows:
+        out["pioneer"] = summarise(rows)
     # -- car, parking with steering limits
     car = _load("urdf/car.urdf", "car")
     space = nhplan.EndogenousSpace(car, np.zeros(4), 8.0, nhplan.TrigonometricBasis(3), 100)
@@ -205,7 +206,8 @@ def run(n_pioneer=30, n_car=10, log=print):
     rows = []
     for i, sc in enumerate(car_scenes(n_car)):
         rows.append(_compare(space, lam0, sc["goal"], cons, solve, log, f"car {i}"))
-    out["car"] = summarise(rows)
+    if rows:
+        out["car"] = summarise(rows)
     return out
 
 

@@ -115,6 +115,10 @@ class PlanOptions:
     #: constraints: number of time windows, one augmented state (one row of sigma) each;
     #: None: one per RK4 step (fewer when the grid has fewer steps)
     constraint_windows: int | None = 10
+    #: constraints: at most this many detour restarts after a walk stalls against an obstacle
+    #: (a waypoint beside it on each side, :mod:`nhplan.constraints.escape`); 0: none, and no
+    #: stall test either (the walk runs to its other stops, as before)
+    constraint_escapes: int = 4
 
     def __post_init__(self):
         own = "plan_motion"
@@ -126,6 +130,11 @@ class PlanOptions:
         if self.constraint_windows is not None:
             windows = _integer(own, "constraint_windows", self.constraint_windows, 1)
             _set(self, "constraint_windows", windows)
+        _set(
+            self,
+            "constraint_escapes",
+            _integer(own, "constraint_escapes", self.constraint_escapes, 0),
+        )
         _choice(own, "inverse", self.inverse, INVERSES)
         _choice(own, "mode", self.mode, MODES)
         if self.mode == "fixed":

@@ -42,9 +42,11 @@ collapsed trust region. Progress is reported only through
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 
 import numpy as np
 
+from ..constraints.escape import detour_targets, via_point
 from ..exceptions import InputError, RolloutError
 from .endpoint import EndogenousSpace
 from .fixed_compiled import plan_fixed_compiled
@@ -172,54 +174,87 @@ def plan_motion(
     if not ev.finite:
         raise RolloutError("plan_motion", "lam0")
     err = err0 = float(np.linalg.norm(_residual(ev, goal)))
-    errors = [_task_error(ev, goal) if cons else err]
-    conds: list[float] = []
-    damps: list[float] = []
-    lams = [lam.copy()] if record_lam else None
-    reason = ""
-    converged = done(ev, err)
-    iterations = 0
-    # adaptive mode: trust radius on ||dlam|| (see the module docstring)
-    radius = opts.trust_radius * max(1.0, float(np.linalg.norm(lam)))
-    inv = None  # the inverse at the current point, when a trial already built it
+    run = _Walk(lam, ev, err, 0, [_task_error(ev, goal) if cons else err], [], [],
+                [lam.copy()] if record_lam else None)  # fmt: skip
+    run.converged = done(ev, err)
+    # with obstacles and escapes: a walk making no progress stops early (module constants)
+    watch_stall = opts.constraint_escapes > 0 and any(c.kind == "obstacle" for c in cons or ())
 
-    while not converged:
-        if iterations >= opts.max_iterations:
-            reason = f"max_iterations ({opts.max_iterations})"
-            break
-        if opts.time_limit_s is not None and time.perf_counter() - start > opts.time_limit_s:
-            reason = f"time limit ({opts.time_limit_s:g} s)"
-            break
-        direction, cond, used_damping, reason = _direction(ev, goal, inv, opts)
-        if reason:
-            break
-        conds.append(cond)
-        damps.append(used_damping)
-        if opts.mode == "fixed":
-            new_lam, new_ev, new_err, reason = _fixed_step(evaluate, lam, direction, goal, opts)
-            inv = None
-        else:
-            new_lam, new_ev, new_err, inv, radius, reason = _adaptive_step(
-                evaluate, lam, err, direction, goal, radius, opts
-            )
-        if reason:
-            break
+    def walk(w: _Walk) -> None:
+        """Continuation steps from ``w``'s iterate until it converges or stops (in place)."""
+        lam, ev, err, iterations = w.lam, w.ev, w.err, w.iterations
+        errors, conds, damps, lams = w.errors, w.conds, w.damps, w.lams
+        reason = ""
+        converged = w.converged
+        merits = [err] if watch_stall else None
+        # adaptive mode: trust radius on ||dlam|| (see the module docstring)
+        radius = opts.trust_radius * max(1.0, float(np.linalg.norm(lam)))
+        inv = None  # the inverse at the current point, when a trial already built it
 
-        lam, ev, err = new_lam, new_ev, new_err
-        iterations += 1
-        errors.append(_task_error(ev, goal) if cons else err)
-        if lams is not None:
-            lams.append(lam.copy())
-        if callback is not None:
-            callback(iterations, errors[-1])
-        if done(ev, err):
-            converged = True
-            break
-        if err > opts.divergence_factor * max(err0, opts.tol):
-            reason = (
-                f"diverged (||e|| = {err:.3g} > {opts.divergence_factor:g} x initial {err0:.3g})"
-            )
-            break
+        while not converged:
+            if iterations >= opts.max_iterations:
+                reason = f"max_iterations ({opts.max_iterations})"
+                break
+            if opts.time_limit_s is not None and time.perf_counter() - start > opts.time_limit_s:
+                reason = f"time limit ({opts.time_limit_s:g} s)"
+                break
+            direction, cond, used_damping, reason = _direction(ev, goal, inv, opts)
+            if reason:
+                break
+            conds.append(cond)
+            damps.append(used_damping)
+            if opts.mode == "fixed":
+                new_lam, new_ev, new_err, reason = _fixed_step(evaluate, lam, direction, goal, opts)
+                inv = None
+            else:
+                new_lam, new_ev, new_err, inv, radius, reason = _adaptive_step(
+                    evaluate, lam, err, direction, goal, radius, opts
+                )
+            if reason:
+                break
+
+            lam, ev, err = new_lam, new_ev, new_err
+            iterations += 1
+            errors.append(_task_error(ev, goal) if cons else err)
+            if lams is not None:
+                lams.append(lam.copy())
+            if callback is not None:
+                callback(iterations, errors[-1])
+            if done(ev, err):
+                converged = True
+                break
+            if err > opts.divergence_factor * max(err0, opts.tol):
+                reason = (
+                    f"diverged (||e|| = {err:.3g} > {opts.divergence_factor:g} x initial "
+                    f"{err0:.3g})"
+                )
+                break
+            if merits is not None:
+                merits.append(err)
+                if _stalled(merits, ev):
+                    # stop only where a detour exists; else walk on without the test
+                    w.detours = detour_targets(cons, ev, opts.constraint_margin)
+                    if w.detours:
+                        reason = (
+                            f"stalled (||(e, sigma)|| = {err:.3g}, down by less than "
+                            f"{STALL_DECREASE:.0%} in {STALL_STEPS} steps)"
+                        )
+                        break
+                    merits, w.detours = None, None
+        w.lam, w.ev, w.err, w.iterations = lam, ev, err, iterations
+        w.reason, w.converged = reason, converged
+
+    walk(run)
+    if watch_stall and not run.converged:
+
+        def count():
+            nonlocal n_eval
+            n_eval += 1
+
+        run = _escape(run, walk, done, evaluate, count, space, cons, goal, opts, callback, start)
+    lam, ev, err, iterations = run.lam, run.ev, run.err, run.iterations
+    errors, conds, damps, lams = run.errors, run.conds, run.damps, run.lams
+    reason, converged = run.reason, run.converged
 
     report = None
     if cons:
@@ -252,6 +287,96 @@ def plan_motion(
 # -- constraints (issue 12; README "Constraints", docs/constraints.md) -------------------------
 #: tolerance of the dense constraint check [m or rad] (SPEC sec. 7)
 CHECK_TOL = 1e-6
+#: a constrained walk whose ||(e, sigma)|| went down by less than STALL_DECREASE (relative)
+#: over the last STALL_STEPS steps while sigma > 0 has stalled (then the detour escape)
+STALL_STEPS = 10
+STALL_DECREASE = 0.01
+
+
+@dataclass
+class _Walk:
+    """One continuation walk's state and history (a restart copies its parent's history)."""
+
+    lam: np.ndarray
+    ev: object
+    err: float
+    iterations: int
+    errors: list
+    conds: list
+    damps: list
+    lams: list | None
+    reason: str = ""
+    converged: bool = False
+    escapes: int = 0
+    #: the detour waypoints at the iterate, when the stall test computed them
+    detours: list | None = None
+
+    def branch(self, lam, ev, err, task_err, cond) -> _Walk:
+        """A walk from ``lam`` continuing this one's history by one step (the escape)."""
+        return _Walk(
+            lam, ev, err, self.iterations + 1, [*self.errors, task_err], [*self.conds, cond],
+            [*self.damps, 0.0], None if self.lams is None else [*self.lams, lam.copy()],
+            escapes=self.escapes + 1,
+        )  # fmt: skip
+
+
+def _stalled(merits, ev) -> bool:
+    """No progress: ``sigma > 0`` and ``||(e, sigma)||`` down by less than
+    :data:`STALL_DECREASE` over the last :data:`STALL_STEPS` steps."""
+    if len(merits) <= STALL_STEPS or ev.z is None or not ev.z.any():
+        return False
+    return merits[-1] > (1.0 - STALL_DECREASE) * merits[-1 - STALL_STEPS]
+
+
+def _escape(run, walk, done, evaluate, count, space, cons, goal, opts, callback, start):
+    r"""Detour restarts after a stalled constrained walk (:mod:`nhplan.constraints.escape`):
+    for each waypoint beside the deepest obstacle violation (both sides, the shorter detour
+    first; then those of each failed restart, breadth first), at most
+    ``opts.constraint_escapes`` of them: solve the task extended by the waypoint from the
+    stalled coefficients, and walk again from there. Returns the first walk that converges,
+    else the one with the least ``||(e, sigma)||`` (the stalled one when no restart is better).
+
+    The returned walk's history is its own chain: the walks it continues, one step per escape
+    (the jump to the detour start, its condition that of the extended dexterity matrix), then
+    its own steps; restarts that led elsewhere count only in ``jacobian_evaluations``.
+    """
+    margin = opts.constraint_margin
+
+    def targets(w):
+        return w.detours if w.detours is not None else detour_targets(cons, w.ev, margin)
+
+    best = run
+    pending = [(run, d) for d in targets(run)]
+    tried = 0
+    while pending and tried < opts.constraint_escapes:
+        if opts.time_limit_s is not None and time.perf_counter() - start > opts.time_limit_s:
+            break
+        parent, detour = pending.pop(0)
+        if parent.iterations >= opts.max_iterations:
+            continue
+        tried += 1
+        lam, cond = via_point(
+            space, parent.lam, goal, detour, opts.inverse, opts.tol, opts.min_alpha, count
+        )
+        if lam is None:
+            continue
+        ev = evaluate(lam)
+        if not ev.finite:
+            continue
+        err = float(np.linalg.norm(_residual(ev, goal)))
+        child = parent.branch(lam, ev, err, _task_error(ev, goal), cond)
+        if callback is not None:
+            callback(child.iterations, child.errors[-1])
+        child.converged = done(ev, err)
+        walk(child)
+        if child.converged:
+            return child
+        if child.err < best.err:
+            best = child
+        pending += [(child, d) for d in targets(child)]
+    if tried:
+        best.reason = f"{best.reason} (after {tried} detour restarts)"
+    return best
 
 
 def _check_constraints(constraints):
