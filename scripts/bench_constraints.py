@@ -181,10 +181,10 @@ def ipopt_problem(space, system, kind, fp=None, discs=(), clearance=0.0):
     return solve
 
 
-def run(n_pioneer=30, n_car=10, log=print):
+def run(n_pioneer=30, n_car=10, log=print, pioneer_seed=12):
     out = {}
     # -- Pioneer, random discs
-    robot, fp, scenes = pioneer_scenes(n_pioneer)
+    robot, fp, scenes = pioneer_scenes(n_pioneer, pioneer_seed)
     space = nhplan.EndogenousSpace(robot, np.zeros(3), 8.0, nhplan.TrigonometricBasis(2), 100)
     rows = []
     for i, sc in enumerate(scenes):
@@ -268,9 +268,10 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--pioneer", type=int, default=30)
     ap.add_argument("--car", type=int, default=10)
+    ap.add_argument("--seed", type=int, default=12, help="seed of the Pioneer scenes")
     ap.add_argument("--out", default="bench_constraints.json")
     args = ap.parse_args(argv)
-    res = run(args.pioneer, args.car, log=lambda m: print(m, file=sys.stderr, flush=True))
+    res = run(args.pioneer, args.car, lambda m: print(m, file=sys.stderr, flush=True), args.seed)
     print_summary(res)
     Path(args.out).write_text(json.dumps(res, indent=2))
 

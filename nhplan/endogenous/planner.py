@@ -307,16 +307,16 @@ class _Walk:
     lams: list | None
     reason: str = ""
     converged: bool = False
-    escapes: int = 0
     #: the detour waypoints at the iterate, when the stall test computed them
     detours: list | None = None
 
     def branch(self, lam, ev, err, task_err, cond) -> _Walk:
-        """A walk from ``lam`` continuing this one's history by one step (the escape)."""
+        """A walk from ``lam`` continuing this one's history by one step (the escape); the
+        condition of a step this walk tried last and did not take is dropped."""
+        k = self.iterations
         return _Walk(
-            lam, ev, err, self.iterations + 1, [*self.errors, task_err], [*self.conds, cond],
-            [*self.damps, 0.0], None if self.lams is None else [*self.lams, lam.copy()],
-            escapes=self.escapes + 1,
+            lam, ev, err, k + 1, [*self.errors, task_err], [*self.conds[:k], cond],
+            [*self.damps[:k], 0.0], None if self.lams is None else [*self.lams, lam.copy()],
         )  # fmt: skip
 
 
