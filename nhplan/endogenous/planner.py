@@ -35,7 +35,9 @@ evaluation -- the last finite iterate is returned), a singular Jacobian or metri
 (detected by the Cholesky factorizations or ``cond(D) > cond_limit``) unless ``damping > 0``,
 in which case the damped (singularity-robust) step is taken and its damping recorded, and,
 in adaptive mode, a failed line search (the reason counts the rejected trials by cause) or a
-collapsed trust region. Progress is reported only through
+collapsed trust region. With obstacle constraints, a walk that stalls (no progress on
+``||(K - y_d, sigma)||``) restarts from detours around the obstacle (:func:`_escape`,
+:mod:`nhplan.constraints.escape`). Progress is reported only through
 ``callback(iteration, error)``.
 """
 
@@ -96,7 +98,8 @@ def plan_motion(
               to ``max(1, ||lam0||)``;
             * ``min_alpha``: adaptive mode: the line search gives up below this fraction of
               the Newton step.
-            * ``constraint_margin``, ``constraint_form``: with constraints, see below.
+            * ``constraint_margin``, ``constraint_form``, ``constraint_windows``,
+              ``constraint_escapes``: with constraints, see below.
         callback: ``callback(iteration, error)`` after each step.
         record_lam: keep ``lam`` of every iterate in ``lam_history``.
         constraints: a list of :class:`~nhplan.constraints.Constraint`
@@ -109,7 +112,12 @@ def plan_motion(
             ``||(K - y_d, sigma)||``, and the run converges when ``||K - y_d|| < tol`` and
             every (untightened) constraint holds to 1e-6 on every RK4 stage point and the
             final node. ``result.constraints`` is then a
-            :class:`~nhplan.endogenous.results.ConstraintReport`.
+            :class:`~nhplan.endogenous.results.ConstraintReport`. With obstacles and
+            ``constraint_escapes > 0`` a walk whose ``||(K - y_d, sigma)||`` goes down by
+            less than 1 % in 10 steps while ``sigma > 0``, or that stops unconverged, restarts
+            from a path through a clear waypoint beside the deepest obstacle violation (each
+            side, at most ``constraint_escapes`` restarts; :func:`_escape`); the result is
+            then the chain of walks that led to it (one step per escape).
         fixed_compiled: ``mode="fixed"`` runs as one compiled loop
             (:mod:`~nhplan.endogenous.fixed_compiled`) when the space has the compiled forms,
             there is no damping and no constraint; False: always the Python loop (the
