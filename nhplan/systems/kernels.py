@@ -786,7 +786,9 @@ cho_solve = _jit(_cho_solve)
 sym_eig_range = _jit(_sym_eig_range)
 
 
-def _fixed_evaluate(kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w, lam, m, Q, S1, y, J):
+def _fixed_evaluate(
+    kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w, lam, m, Q, S1, y, J, with_sens
+):  # fmt: skip
     # one evaluation: fills Q, S1 (1, n, s), y, J; returns (R or an empty array, finite)
     sp = p_nodes.shape[1]
     K = p_nodes.shape[0]
@@ -804,7 +806,9 @@ def _fixed_evaluate(kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w, l
             for i in range(sp):
                 acc += p_mid[k, i] * lam[j * sp + i]
             u_mid[k, j] = acc
-    rollout(kind, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, True, Q, S1)
+    # ``with_sens`` from the caller's (non-literal) flag: a literal True would be a second
+    # specialisation of the rollout, compiled apart from the one the endpoint map calls
+    rollout(kind, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, Q, S1)
     r = sel.shape[0]
     for a in range(r):
         y[a] = Q[K - 1, sel[a]]
@@ -851,6 +855,7 @@ def _fixed_plan(
     D = np.empty((r, r))
     e = np.empty((r, 1))
     trial = lam.copy()
+    with_sens = s > 0  # always: a computed flag, not the literal True (see fixed_evaluate)
     n_eval = 0
     it = it_start
     first = True
@@ -858,7 +863,7 @@ def _fixed_plan(
         if not (first and restart):
             n_eval += 1  # a restarted chunk re-evaluates its start point: not counted
         R, finite = fixed_evaluate(kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w,
-                                   trial, m, Q, S1, y, J)  # fmt: skip
+                                   trial, m, Q, S1, y, J, with_sens)  # fmt: skip
         if not finite:  # lam stays the last finite iterate
             return (FIXED_NONFINITE_START if first else FIXED_NONFINITE), it, n_eval
         err = 0.0
@@ -871,15 +876,16 @@ def _fixed_plan(
                 errs[0] = err
                 err0 = err
                 if keep:
-                    lam_hist[0] = lam
+                    _copy_row(lam, lam_hist, 0)
             if err < tol:
                 return FIXED_CONVERGED, it, n_eval
         else:
-            lam[:] = trial
+            for b in range(s):
+                lam[b] = trial[b]
             it += 1
             errs[it] = err
             if keep:
-                lam_hist[it] = lam
+                _copy_row(lam, lam_hist, it)
             if err < tol:
                 return FIXED_CONVERGED, it, n_eval
             if err > divergence_factor * max(err0, tol):
@@ -953,3 +959,4 @@ def warm_up() -> None:
     rollout(IDENTITY, one, one.copy(), 0.1, nodes, mid, nodes, mid, True, np.empty((2, 1)),
             np.empty((1, 1, 1)))  # fmt: skip
     metric(CONST_F, one.copy(), np.zeros((2, 1)), np.zeros(2), np.zeros((2, 1)), 1)
+
