@@ -1,4 +1,5 @@
-r"""Where numba's compiled kernels are cached, and the notice that they are being compiled.
+r"""Where numba's compiled kernels are cached, the kernels compiled when nhplan is built, and
+the notice that they are being compiled.
 
 numba's own default (``cache=True``) writes next to the source file, in
 ``nhplan/systems/__pycache__``: inside ``site-packages`` after ``pip install .``. pip's
@@ -12,9 +13,22 @@ once, when :mod:`nhplan.systems.kernels` is imported (:func:`cache_dir`):
 3. else ``platformdirs.user_cache_dir("nhplan")`` + ``/numba`` (``~/.cache/nhplan/numba`` on
    Linux, the platform's cache folder elsewhere).
 
-Inside it numba keeps one sub-folder per source location (its own naming), and invalidates
-entries when the source file changes. When the folder cannot be created or written, the kernels
-are compiled without a disk cache (every process compiles; never a write into the package).
+Inside it a source file's kernels live in ``<its folder's name>-<digest of its bytes>``
+(:func:`cache_subfolder`, through the locator :func:`jit` installs): keyed on what the source
+says rather than where it lives, so an installed copy and a checkout with the same source share
+them, and an edited source gets a new folder. numba itself keys each entry on the function's
+bytecode, its argument types and the CPU. When the folder cannot be created or written, the
+kernels are compiled without a disk cache (every process compiles; never a write into the
+package).
+
+**Compiled at build time.** ``pip install .`` builds nhplan with ``scripts/build_kernels.py``,
+which compiles every entry point (:func:`nhplan.systems.kernels.precompile`) into the package's
+``_compiled`` folder, with ``build.json`` saying for which numba, NumPy, Python and machine.
+That folder is read-only data of the installed package (pip's uninstall removes it). When
+:mod:`~nhplan.systems.kernels` is imported, :func:`seed` copies the functions it lacks into the
+per-user folder, on an exact ``build.json`` match; so the first run after an install loads its
+kernels instead of compiling them. Editable installs skip the build step and compile on first
+use.
 
 The first call of a kernel with no cached code compiles it (seconds). :func:`watch` reports
 that moment once per process: a log record ``compiling nhplan's kernels, once, ...`` at INFO on
@@ -24,8 +38,11 @@ library never prints; the command line shows the record on stderr.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import logging
 import os
+import shutil
 import tempfile
 import threading
 from collections.abc import Callable
@@ -79,20 +96,159 @@ def _writable(folder: Path) -> bool:
 def jit(fn, folder: Path | None, **options):
     """``numba.njit(cache=True, **options)(fn)`` with its cache in ``folder`` (None: no cache).
 
-    numba fixes a function's cache location when it is decorated, from ``numba.config.CACHE_DIR``;
-    it is set for that moment only, so other numba users in the process keep theirs.
+    The cache of a function goes to ``folder/<package folder>-<digest of its source file>``
+    (:class:`ContentLocator`): keyed on what the source says, not where it lives, so that the
+    kernels compiled when pip built nhplan (:func:`seed`) serve the installed copy, and an
+    editable checkout with the same source shares them. numba fixes a function's cache location
+    when it is decorated; the locator (and, where numba's internals differ, ``CACHE_DIR``) is set
+    for that moment only, so other numba users in the process keep theirs.
     """
     import numba
     from numba.core import config
 
     if folder is None:
         return numba.njit(cache=False, **options)(fn)
-    saved = config.CACHE_DIR
+    locator, impl = _content_locator()
+    saved = config.CACHE_DIR, getattr(impl, "_locator_classes", None)
     config.CACHE_DIR = str(folder)
+    if locator is not None:
+        locator.folder = str(folder)
+        impl._locator_classes = [locator, *saved[1]]
     try:
         return numba.njit(cache=True, **options)(fn)
     finally:
-        config.CACHE_DIR = saved
+        config.CACHE_DIR = saved[0]
+        if locator is not None:
+            impl._locator_classes = saved[1]
+            locator.folder = None
+
+
+def source_digest(py_file) -> str:
+    """The first 20 hex digits of the SHA-256 of a source file's bytes."""
+    return hashlib.sha256(Path(py_file).read_bytes()).hexdigest()[:20]
+
+
+def cache_subfolder(py_file) -> str:
+    """The sub-folder of the cache folder that holds the kernels of ``py_file``:
+    ``<its folder's name>-<source_digest>``, e.g. ``systems-3f0c...``."""
+    return f"{Path(py_file).resolve().parent.name}-{source_digest(py_file)}"
+
+
+_locator_cls = None
+
+
+def _content_locator():
+    """``(ContentLocator, numba's CacheImpl)``, or ``(None, None)`` when numba's caching
+    internals are not the ones this was written against (numba's own locator is used then)."""
+    global _locator_cls
+    try:
+        from numba.core.caching import CacheImpl, _CacheLocator
+    except ImportError:  # pragma: no cover - another numba layout
+        return None, None
+    if not isinstance(getattr(CacheImpl, "_locator_classes", None), list):  # pragma: no cover
+        return None, None
+    if _locator_cls is None:
+
+        class ContentLocator(_CacheLocator):
+            """numba cache locator: ``<folder>/<cache_subfolder(source)>``, stamped with the
+            source's content digest (numba's own stamps by content too since 0.6x, by mtime
+            before; the folder is what differs: numba's names it after the source's path)."""
+
+            folder: str | None = None
+
+            def __init__(self, py_func, py_file):
+                self._lineno = py_func.__code__.co_firstlineno
+                self._stamp = source_digest(py_file)
+                self._cache_path = os.path.join(self.folder, cache_subfolder(py_file))
+
+            def get_cache_path(self):
+                return self._cache_path
+
+            def get_source_stamp(self):
+                return self._stamp
+
+            def get_disambiguator(self):
+                return str(self._lineno)
+
+            @classmethod
+            def from_function(cls, py_func, py_file):
+                if cls.folder is None or not os.path.isfile(py_file):
+                    return None
+                self = cls(py_func, py_file)
+                try:
+                    self.ensure_cache_path()
+                except OSError:
+                    return None
+                return self
+
+        _locator_cls = ContentLocator
+    return _locator_cls, CacheImpl
+
+
+# -- kernels compiled when nhplan was built (pip install .) -----------------------------------
+#: where the build puts them: inside the installed package, read-only data recorded in the
+#: wheel's RECORD (so pip uninstall removes them); never written at run time
+PACKAGED_DIR = Path(__file__).resolve().parent / "_compiled"
+BUILD_INFO = "build.json"
+
+
+def build_info() -> dict:
+    """What compiled code depends on beyond the source: numba, NumPy (major.minor), Python
+    and the machine. The build records it; :func:`seed` copies only on an exact match (numba
+    checks its own version and the CPU of each entry again when it loads them)."""
+    import platform
+    import sys
+
+    import numba
+    import numpy
+
+    return {
+        "numba": numba.__version__,
+        "numpy": ".".join(numpy.__version__.split(".")[:2]),
+        "python": f"{sys.version_info[0]}.{sys.version_info[1]}{getattr(sys, 'abiflags', '')}",
+        "machine": platform.machine(),
+    }
+
+
+def seed(folder: Path | None, py_file, packaged: Path | None = None) -> int:
+    """Copy the kernels of ``py_file`` compiled at build time (``packaged``, default
+    :data:`PACKAGED_DIR`) into the cache ``folder``, for every function whose index is not
+    there yet; returns how many functions were copied (0 when there is nothing to copy, the
+    build was for another numba/NumPy/Python/machine, or ``folder`` is None).
+
+    Per function, its index (``.nbi``) and data (``.nbc``) go together and each file lands by
+    an atomic rename, so a concurrent process sees either nothing or whole files.
+    """
+    packaged = PACKAGED_DIR if packaged is None else Path(packaged)
+    if folder is None or not packaged.is_dir():
+        return 0
+    sub = cache_subfolder(py_file)
+    src = packaged / sub
+    if not src.is_dir():
+        return 0
+    try:
+        recorded = json.loads((packaged / BUILD_INFO).read_text())
+    except (OSError, ValueError):
+        return 0
+    if recorded != build_info():
+        log.debug("precompiled kernels are for %s, not %s: compiling", recorded, build_info())
+        return 0
+    dst = Path(folder) / sub
+    copied = 0
+    try:
+        dst.mkdir(parents=True, exist_ok=True)
+        for index in sorted(src.glob("*.nbi")):
+            if (dst / index.name).exists():
+                continue
+            stem = index.name[: -len(".nbi")]
+            for f in [*sorted(src.glob(f"{stem}.*.nbc")), index]:  # the index last
+                tmp = dst / f".{f.name}.{os.getpid()}.tmp"
+                shutil.copyfile(f, tmp)
+                os.replace(tmp, dst / f.name)
+            copied += 1
+    except OSError as exc:
+        log.debug("could not copy the precompiled kernels to %s (%s)", dst, exc)
+    return copied
 
 
 def on_compile(callback: Callable[[str], None]) -> None:

@@ -54,6 +54,7 @@ if AVAILABLE:
     from .. import compile_cache as _cc
 
     CACHE_DIR, CACHE_DIR_SOURCE = _cc.cache_dir()
+    _cc.seed(CACHE_DIR, __file__)  # the kernels compiled when pip built nhplan, if any
     _cc.watch(__name__)
 else:  # pragma: no cover
     CACHE_DIR, CACHE_DIR_SOURCE = None, "numba missing"
@@ -960,3 +961,47 @@ def warm_up() -> None:
             np.empty((1, 1, 1)))  # fmt: skip
     metric(CONST_F, one.copy(), np.zeros((2, 1)), np.zeros(2), np.zeros((2, 1)), 1)
 
+
+def entry_signatures() -> dict:
+    """The compiled entry points nhplan calls from Python, each with the argument types of its
+    calls (float64 C arrays; the inertia maps' ``V``/``M`` read-only), for :func:`precompile`.
+    A call with other types still works: numba compiles that specialisation on first use. The
+    test suite checks that every specialisation its runs create is in this list."""
+    from numba import types as t
+
+    f8, i8, b1 = t.float64, t.int64, t.boolean
+    A1, A2, A3, A4 = (t.Array(f8, nd, "C") for nd in (1, 2, 3, 4))
+    R2 = t.Array(f8, 2, "C", readonly=True)
+    I1 = t.Array(i8, 1, "C")
+    none = t.Omitted(None)
+    grid = (i8, A1, A1, f8, A2, A2, A2, A2, b1, A2, A3)
+    tree = (I1, A3, A2, I1, A2, I1, I1, I1, A3)
+    return {
+        "rollout": [grid + (none, none), grid + (A3, A4)],
+        "metric": [(i8, A1, A2, A1, A2, i8)],
+        "map_F_at": [(i8, A1, A2, i8, R2, A1)],
+        "map_metric": [(i8, A1, A2, i8, R2, A2, A1, A2, i8)],
+        "tree_F_at": [(i8, A1, R2) + tree + (A1,)],
+        "tree_metric": [(i8, A1, R2) + tree + (A2, A1, A2, i8)],
+        # kind..m, lam, goal, gamma, tol, it_start..max_iterations, err0..cond_limit,
+        # errs, conds, lam_hist, info, restart
+        "fixed_plan": [
+            (i8, A1, i8, A1, b1, I1, A1, f8, A2, A2, A1, i8)
+            + (A1, A1, f8, f8, i8, i8, i8, f8, f8, f8, A1, A1, A2, A1, b1)
+        ],
+    }
+
+
+def precompile() -> int:
+    """Compile every entry point for the signatures of :func:`entry_signatures` into the disk
+    cache (or load them from it); returns how many specialisations there are. ``pip install``
+    runs this when it builds nhplan (``scripts/build_kernels.py``), so that the first run
+    after an install finds them compiled."""
+    if not AVAILABLE:  # pragma: no cover
+        return 0
+    count = 0
+    for name, sigs in entry_signatures().items():
+        for sig in sigs:
+            globals()[name].compile(sig)
+            count += 1
+    return count

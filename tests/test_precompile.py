@@ -1,0 +1,180 @@
+"""Kernels compiled when pip builds nhplan (scripts/build_kernels.py), and their hand-over to the
+per-user cache (nhplan.compile_cache.seed): the first run after `pip install .` loads them
+instead of compiling. The build's own path through pip is what CI's quick start runs."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+from conftest import CONFIGS, ROOT, absolute_run
+
+from nhplan import compile_cache
+from nhplan.systems import kernels
+
+NOTICE = "compiling nhplan's kernels, once"
+
+# every kind and every compiled path a run takes: the fixed loop (ball, both inverses), the
+# adaptive rollout with constraint stages (Pioneer round a disc, the car within its limits), the
+# compiled posture-dependent metrics (TIAGo's body tree, the car's Ackermann map)
+_RUNS = {
+    "ball_planning.yaml": {"steps": 40, "task.max_iterations": 3},
+    "pioneer_around_obstacle.yaml": {"task.max_iterations": 3},
+    "car_parallel_park_limited.yaml": {"task.max_iterations": 3},
+    "tiago_reach_limited.yaml": {"task.max_iterations": 3},
+    "arm3r_immobilization.yaml": {},
+    "pioneer_immobilization.yaml": {},
+}
+
+_DUMP = r"""
+import json, sys
+from nhplan.cli import main
+from nhplan.systems import kernels
+for path in sys.argv[2:]:
+    try:
+        main(["run", path, "--out", sys.argv[1] + "/out-" + path.rsplit("/", 1)[-1][:-5], "-q"])
+    except SystemExit:
+        pass
+print(json.dumps({name: [str(s) for s in getattr(kernels, name).signatures]
+                  for name in kernels.entry_signatures()}))
+"""
+
+
+def _short_runs(tmp_path) -> list[str]:
+    paths = []
+    for name, overrides in _RUNS.items():
+        if not (CONFIGS / name).exists():
+            continue
+        data = absolute_run(CONFIGS / name, overrides)
+        data["output"] = {"animation": False, "plots": False}
+        p = tmp_path / name
+        p.write_text(yaml.safe_dump(data, sort_keys=False))
+        paths.append(str(p))
+    return paths
+
+
+def test_entry_signatures_cover_every_specialisation_runs_create(tmp_path):
+    """What the build precompiles is what runs call: every specialisation of an entry point
+    created by runs of every kind (in a fresh interpreter) is one of ``entry_signatures``."""
+    runs = _short_runs(tmp_path)
+    assert len(runs) == len(_RUNS)
+    done = subprocess.run([sys.executable, "-c", _DUMP, str(tmp_path), *runs],
+                          capture_output=True, text=True, timeout=900)  # fmt: skip
+    assert done.returncode == 0, done.stderr[-2000:]
+    used = json.loads(done.stdout.strip().splitlines()[-1])
+    declared = {name: {str(tuple(s)) for s in sigs}
+                for name, sigs in kernels.entry_signatures().items()}  # fmt: skip
+    assert used["rollout"] and used["fixed_plan"] and used["tree_metric"] and used["map_metric"]
+    for name, sigs in used.items():
+        missing = set(sigs) - declared[name]
+        assert not missing, f"{name} was compiled for {missing}, not in entry_signatures()"
+
+
+def _fake_build(tmp_path) -> Path:
+    """A build's ``_compiled`` folder made from this process's cache (precompiled here)."""
+    kernels.precompile()
+    sub = compile_cache.cache_subfolder(kernels.__file__)
+    packaged = tmp_path / "_compiled"
+    shutil.copytree(Path(kernels.CACHE_DIR) / sub, packaged / sub)
+    (packaged / compile_cache.BUILD_INFO).write_text(json.dumps(compile_cache.build_info()))
+    return packaged
+
+
+def test_seed_copies_each_function_once_and_a_run_then_compiles_nothing(tmp_path):
+    packaged = _fake_build(tmp_path)
+    sub = compile_cache.cache_subfolder(kernels.__file__)
+    n_index = len(list((packaged / sub).glob("*.nbi")))
+    cache = tmp_path / "user-cache"
+    assert compile_cache.seed(cache, kernels.__file__, packaged) == n_index > 10
+    assert sorted(p.name for p in (cache / sub).iterdir()) == sorted(
+        p.name for p in (packaged / sub).iterdir()
+    )
+    assert compile_cache.seed(cache, kernels.__file__, packaged) == 0  # nothing overwritten
+    data = absolute_run(CONFIGS / "ball_planning.yaml", {"steps": 40, "task.max_iterations": 3})
+    data["output"] = {"animation": False, "plots": False}
+    run = tmp_path / "run.yaml"
+    run.write_text(yaml.safe_dump(data, sort_keys=False))
+    env = dict(os.environ, NHPLAN_CACHE_DIR=str(cache))
+    env.pop("NUMBA_CACHE_DIR", None)
+    done = subprocess.run(
+        [sys.executable, "-m", "nhplan.cli", "run", str(run), "--out", str(tmp_path / "out")],
+        capture_output=True, text=True, env=env, timeout=600,
+    )  # fmt: skip
+    assert done.returncode in (0, 1), done.stderr
+    assert NOTICE not in done.stderr
+
+
+def test_seed_refuses_another_build_and_missing_folders(tmp_path):
+    packaged = _fake_build(tmp_path)
+    info = compile_cache.build_info()
+    other = dict(info, numba="0.0.1")
+    (packaged / compile_cache.BUILD_INFO).write_text(json.dumps(other))
+    assert compile_cache.seed(tmp_path / "c1", kernels.__file__, packaged) == 0
+    (packaged / compile_cache.BUILD_INFO).write_text("{not json")
+    assert compile_cache.seed(tmp_path / "c2", kernels.__file__, packaged) == 0
+    assert compile_cache.seed(None, kernels.__file__, packaged) == 0
+    assert compile_cache.seed(tmp_path / "c3", kernels.__file__, tmp_path / "absent") == 0
+    # another source (an edited kernels.py) has another sub-folder: nothing of this build fits
+    edited = tmp_path / "systems" / "kernels.py"
+    edited.parent.mkdir()
+    edited.write_text(Path(kernels.__file__).read_text() + "\n# edited\n")
+    (packaged / compile_cache.BUILD_INFO).write_text(json.dumps(info))
+    assert compile_cache.cache_subfolder(edited) != compile_cache.cache_subfolder(kernels.__file__)
+    assert compile_cache.seed(tmp_path / "c4", edited, packaged) == 0
+
+
+def test_cache_folder_is_keyed_on_the_source_not_its_path(tmp_path):
+    copy = tmp_path / "elsewhere" / "systems" / "kernels.py"
+    copy.parent.mkdir(parents=True)
+    shutil.copyfile(kernels.__file__, copy)
+    assert compile_cache.cache_subfolder(copy) == compile_cache.cache_subfolder(kernels.__file__)
+    sub = compile_cache.cache_subfolder(kernels.__file__)
+    assert sub == f"systems-{compile_cache.source_digest(kernels.__file__)}"
+    assert Path(kernels.rollout._cache._cache_path).name == sub
+
+
+@pytest.mark.slow
+def test_build_hook_compiles_into_the_package_copy(tmp_path):
+    """scripts/build_kernels.py on a copy of the package, as setuptools' build folder holds it:
+    the copy then carries its kernels, and a fresh user's first run with it compiles nothing."""
+    sys.path.insert(0, str(ROOT / "scripts"))
+    try:
+        import build_kernels
+    finally:
+        sys.path.remove(str(ROOT / "scripts"))
+    lib = tmp_path / "lib"
+    shutil.copytree(ROOT / "nhplan", lib / "nhplan",
+                    ignore=shutil.ignore_patterns("__pycache__", "_compiled"))  # fmt: skip
+    ok, message = build_kernels.precompile_into(lib)
+    assert ok, message
+    packaged = lib / "nhplan" / "_compiled"
+    assert json.loads((packaged / compile_cache.BUILD_INFO).read_text()) == (
+        compile_cache.build_info()
+    )
+    sub = packaged / compile_cache.cache_subfolder(kernels.__file__)
+    assert list(sub.glob("kernels._fixed_plan-*.nbi")) and list(sub.glob("kernels._rollout-*.nbi"))
+    home = tmp_path / "home"
+    home.mkdir()
+    env = {k: v for k, v in os.environ.items() if k not in ("NHPLAN_CACHE_DIR", "NUMBA_CACHE_DIR")}
+    env.update(HOME=str(home), XDG_CACHE_HOME=str(home / ".cache"), PYTHONPATH=str(lib))
+    data = absolute_run(CONFIGS / "ball_planning.yaml", {"steps": 40, "task.max_iterations": 3})
+    data["output"] = {"animation": False, "plots": False}
+    run = tmp_path / "run.yaml"
+    run.write_text(yaml.safe_dump(data, sort_keys=False))
+    probe = "import nhplan, sys; print(nhplan.__file__)"
+    where = subprocess.run([sys.executable, "-c", probe], env=env, cwd=tmp_path,
+                           capture_output=True, text=True)  # fmt: skip
+    assert where.stdout.strip().startswith(str(lib)), where.stdout + where.stderr
+    done = subprocess.run(
+        [sys.executable, "-m", "nhplan.cli", "run", str(run), "--out", str(tmp_path / "out")],
+        capture_output=True, text=True, env=env, cwd=tmp_path, timeout=600,
+    )  # fmt: skip
+    assert done.returncode in (0, 1), done.stderr
+    assert NOTICE not in done.stderr, done.stderr
+    assert list((home / ".cache" / "nhplan" / "numba" / sub.name).glob("*.nbi"))
