@@ -21,7 +21,7 @@ bytecode, its argument types and the CPU. When the folder cannot be created or w
 kernels are compiled without a disk cache (every process compiles; never a write into the
 package).
 
-**Compiled at build time.** ``pip install .`` builds nhplan with ``scripts/build_kernels.py``,
+**Compiled at build time.** ``pip install .`` builds nhplan with ``nhplan/_build_kernels.py``,
 which compiles every entry point (:func:`nhplan.systems.kernels.precompile`) into the package's
 ``_compiled`` folder, with ``build.json`` saying for which numba, NumPy, Python and machine.
 That folder is read-only data of the installed package (pip's uninstall removes it). When

@@ -1,4 +1,4 @@
-"""Kernels compiled when pip builds nhplan (scripts/build_kernels.py), and their hand-over to the
+"""Kernels compiled when pip builds nhplan (nhplan/_build_kernels.py), and their hand-over to the
 per-user cache (nhplan.compile_cache.seed): the first run after `pip install .` loads them
 instead of compiling. The build's own path through pip is what CI's quick start runs."""
 
@@ -141,13 +141,11 @@ def test_cache_folder_is_keyed_on_the_source_not_its_path(tmp_path):
 
 @pytest.mark.slow
 def test_build_hook_compiles_into_the_package_copy(tmp_path):
-    """scripts/build_kernels.py on a copy of the package, as setuptools' build folder holds it:
+    """nhplan/_build_kernels.py on a copy of the package, as setuptools' build folder holds it:
     the copy then carries its kernels, and a fresh user's first run with it compiles nothing."""
-    sys.path.insert(0, str(ROOT / "scripts"))
-    try:
-        import build_kernels
-    finally:
-        sys.path.remove(str(ROOT / "scripts"))
+    pytest.importorskip("setuptools")
+    from nhplan import _build_kernels as build_kernels
+
     lib = tmp_path / "lib"
     shutil.copytree(ROOT / "nhplan", lib / "nhplan",
                     ignore=shutil.ignore_patterns("__pycache__", "_compiled"))  # fmt: skip

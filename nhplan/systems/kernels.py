@@ -995,7 +995,7 @@ def entry_signatures() -> dict:
 def precompile() -> int:
     """Compile every entry point for the signatures of :func:`entry_signatures` into the disk
     cache (or load them from it); returns how many specialisations there are. ``pip install``
-    runs this when it builds nhplan (``scripts/build_kernels.py``), so that the first run
+    runs this when it builds nhplan (``nhplan/_build_kernels.py``), so that the first run
     after an install finds them compiled."""
     if not AVAILABLE:  # pragma: no cover
         return 0

@@ -1,7 +1,9 @@
 """Compile nhplan's numba kernels when pip builds nhplan, so that the first run after
 ``pip install .`` loads them instead of compiling them (seconds).
 
-Named in ``pyproject.toml`` (``[tool.setuptools.cmdclass] build_py``): after setuptools has
+Named in ``pyproject.toml`` (``[tool.setuptools.cmdclass] build_py``; setuptools loads this
+file by its path, without importing the rest of nhplan, and it is in the sdist as part of the
+package; nothing imports it at run time): after setuptools has
 copied the package into its build folder, :class:`BuildPy` runs
 :func:`nhplan.systems.kernels.precompile` in a subprocess, with numba's cache pointed at
 ``<build>/nhplan/_compiled`` and ``build.json`` next to it (numba, NumPy, Python, machine).
