@@ -495,28 +495,93 @@ def fixed_vs_casadi(repeats, log, casadi):
     return out
 
 
-def cold_vs_warm(log):
-    """Row: ``nhplan run configs/ball_planning.yaml`` in a subprocess with an empty compile
-    cache (``NHPLAN_CACHE_DIR`` and ``NUMBA_CACHE_DIR`` set to a fresh folder) against the
-    same command again (warm), wall time."""
-    exe = shutil.which("nhplan")
-    cmd_base = [exe] if exe else [sys.executable, "-m", "nhplan.cli"]
-    with tempfile.TemporaryDirectory() as cache, tempfile.TemporaryDirectory() as out:
-        env = dict(os.environ, NHPLAN_CACHE_DIR=cache, NUMBA_CACHE_DIR=cache)
-        env["PYTHONPATH"] = os.pathsep.join([str(ROOT), env.get("PYTHONPATH", "")])
-        times = []
-        for _ in range(2):
+def _timed_runs(env, cwd, count, log, label):
+    """Wall times of ``count`` runs of ``nhplan run configs/ball_planning.yaml`` (subprocesses);
+    whether the first one printed the compile notice."""
+    from nhplan.compile_cache import COMPILE_MESSAGE
+
+    times, compiled = [], []
+    with tempfile.TemporaryDirectory() as out:
+        for _ in range(count):
             t0 = time.perf_counter()
             proc = subprocess.run(
-                [*cmd_base, "run", str(ROOT / "configs/ball_planning.yaml"), "--out", out, "-q"],
-                capture_output=True, text=True, env=env,
+                [sys.executable, "-m", "nhplan.cli", "run",
+                 str(ROOT / "configs/ball_planning.yaml"), "--out", out],
+                capture_output=True, text=True, env=env, cwd=cwd,
             )  # fmt: skip
             times.append(time.perf_counter() - t0)
+            compiled.append(COMPILE_MESSAGE in proc.stderr)
             if proc.returncode != 0:
-                log(f"[start-up] nhplan run failed ({proc.returncode}): {proc.stderr[-300:]}")
-    cold, warm = times
-    log(f"[start-up] cold {cold:.1f} s, warm {warm:.1f} s: {cold / warm:.2f}x")
-    return dict(cold_s=cold, warm_s=warm, ratio=cold / warm, exit_code=proc.returncode)
+                log(f"[start-up] {label}: nhplan run failed ({proc.returncode}): "
+                    f"{proc.stderr[-300:]}")  # fmt: skip
+    return times, compiled
+
+
+def _installed_copy(folder: Path, log) -> tuple[Path, str]:
+    """nhplan as ``pip install .`` installs it: the wheel pip builds from this checkout (build
+    isolation, so the kernels are compiled by the build as for a user), unpacked into
+    ``folder``. When pip cannot build (no index), the build step is run on a copy instead."""
+    import zipfile
+
+    wheels = folder / "wheels"
+    site = folder / "site"
+    t0 = time.perf_counter()
+    proc = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(ROOT)],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    built = sorted(wheels.glob("nhplan-*.whl")) if proc.returncode == 0 else []
+    shutil.rmtree(ROOT / "build", ignore_errors=True)  # pip's in-tree build folder
+    if built:
+        with zipfile.ZipFile(built[-1]) as zf:
+            zf.extractall(site)
+        how = f"pip wheel (build isolation), {time.perf_counter() - t0:.0f} s"
+    else:
+        from nhplan import _build_kernels
+
+        shutil.copytree(ROOT / "nhplan", site / "nhplan",
+                        ignore=shutil.ignore_patterns("__pycache__", "_compiled"))  # fmt: skip
+        ok, message = _build_kernels.precompile_into(site)
+        how = f"pip wheel failed ({proc.stderr.strip()[-200:]}); build step on a copy: {message}"
+    log(f"[start-up] installed copy: {how}")
+    return site, how
+
+
+def cold_vs_warm(log):
+    """Rows: README's main command run as a new user runs it.
+
+    * **after install**: nhplan as ``pip install .`` installs it (:func:`_installed_copy`), a
+      fresh user (``HOME``/``XDG_CACHE_HOME`` an empty folder): the first run against the
+      second (warm);
+    * **no precompiled kernels** (an editable install, or a build for another numba): this
+      checkout with ``NHPLAN_CACHE_DIR``/``NUMBA_CACHE_DIR`` an empty folder, first run against
+      second.
+
+    Wall time of ``nhplan run configs/ball_planning.yaml`` in subprocesses, from another folder.
+    """
+    res = {}
+    clean = {k: v for k, v in os.environ.items()
+             if k not in ("NHPLAN_CACHE_DIR", "NUMBA_CACHE_DIR", "PYTHONPATH")}  # fmt: skip
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = Path(tmp)
+        site, how = _installed_copy(tmp / "install", log)
+        home = tmp / "home"
+        home.mkdir()
+        env = dict(clean, HOME=str(home), XDG_CACHE_HOME=str(home / ".cache"), PYTHONPATH=str(site))
+        (cold, warm), compiled = _timed_runs(env, tmp, 2, log, "after install")
+        res["installed"] = dict(cold_s=cold, warm_s=warm, ratio=cold / warm, how=how,
+                                first_run_compiled=compiled[0])  # fmt: skip
+        log(f"[start-up] after install: first {cold:.1f} s, warm {warm:.1f} s: "
+            f"{cold / warm:.2f}x (first run compiled: {compiled[0]})")  # fmt: skip
+        cache = tmp / "cache"
+        env = dict(clean, NHPLAN_CACHE_DIR=str(cache), NUMBA_CACHE_DIR=str(cache),
+                   PYTHONPATH=str(ROOT))  # fmt: skip
+        (cold, warm), compiled = _timed_runs(env, tmp, 2, log, "no precompiled kernels")
+        res["jit"] = dict(cold_s=cold, warm_s=warm, ratio=cold / warm,
+                          first_run_compiled=compiled[0])  # fmt: skip
+        log(f"[start-up] no precompiled kernels: first {cold:.1f} s, warm {warm:.1f} s: "
+            f"{cold / warm:.2f}x")  # fmt: skip
+    return res
 
 
 def bench_issue14(repeats, log, casadi, startup):
@@ -553,12 +618,19 @@ def print_issue14(res):
                 c["ratio_to_casadi"],
             ))  # fmt: skip
     if "startup" in res:
-        r = res["startup"]
-        rows.append(("nhplan run ball_planning: cold / warm",
+        r = res["startup"]["installed"]
+        rows.append(("nhplan run ball_planning: first run after `pip install .` / warm",
                      f"{r['ratio']:.2f}x ({r['cold_s']:.1f} s vs {r['warm_s']:.1f} s)", 1.5,
+                     r["ratio"]))  # fmt: skip
+        r = res["startup"]["jit"]
+        rows.append(("the same without precompiled kernels (editable install) / warm",
+                     f"{r['ratio']:.2f}x ({r['cold_s']:.1f} s vs {r['warm_s']:.1f} s)", None,
                      r["ratio"]))  # fmt: skip
     print("\n| what | measured | target | met |\n|---|---|---|---|")
     for what, measured, target, value in rows:
+        if target is None:  # reported, no target
+            print(f"| {what} | {measured} | - | - |")
+            continue
         print(f"| {what} | {measured} | <= {target:g}x | {'yes' if value <= target else 'no'} |")
 
 
