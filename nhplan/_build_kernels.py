@@ -22,6 +22,7 @@ precompiled kernels.
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -54,6 +55,7 @@ def precompile_into(lib) -> tuple[bool, str]:
     if not (lib / "nhplan" / "systems" / "kernels.py").is_file():
         return False, f"no nhplan/systems/kernels.py under {lib}"
     target = lib / "nhplan" / "_compiled"
+    shutil.rmtree(target, ignore_errors=True)  # a reused build folder: no stale kernels
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     env["PYTHONDONTWRITEBYTECODE"] = "1"
     cmd = [sys.executable, "-c", _PRECOMPILE, str(lib), str(target)]
