@@ -205,8 +205,13 @@ def missing_meshes(urdf, urdf_file: pathlib.Path, package_dirs: list[str]) -> li
     return out
 
 
+#: links of the missing-mesh warning shown with their files; the rest by name only
+SHOWN = 5
+
+
 def warn_missing_meshes(missing: list[tuple], source: str, package_dirs: list[str]) -> None:
-    """One :class:`MeshWarning` line naming each link and mesh file that does not resolve."""
+    """One :class:`MeshWarning` line naming each link that has meshes that do not resolve, the
+    first :data:`SHOWN` with their files."""
     if not missing:
         return
     per_link: dict[str, list[str]] = {}
@@ -214,7 +219,10 @@ def warn_missing_meshes(missing: list[tuple], source: str, package_dirs: list[st
         files = per_link.setdefault(link, [])
         if filename not in files:
             files.append(filename)
-    listed = "; ".join(f"link {link!r}: {', '.join(files)}" for link, files in per_link.items())
+    links = list(per_link)
+    listed = "; ".join(f"link {link!r}: {', '.join(per_link[link])}" for link in links[:SHOWN])
+    if len(links) > SHOWN:  # a robot with dozens of mesh links: their names only, not files
+        listed += f"; and {len(links) - SHOWN} more link(s): {', '.join(map(repr, links[SHOWN:]))}"
     packages = sorted({f.split("/")[2] for *_x, f, _w in missing if f.startswith("package://")})
     hint = (
         f" (package {', '.join(map(repr, packages))} not found in {package_dirs}; give "

@@ -118,3 +118,15 @@ def browser():
         )
         yield b
         b.close()
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    """Tests that draw a figure themselves (the plot functions return it) leave it to this:
+    every figure still open after a test is closed (the library's writers close their own)."""
+    yield
+    import sys
+
+    plt = sys.modules.get("matplotlib.pyplot")
+    if plt is not None:
+        plt.close("all")

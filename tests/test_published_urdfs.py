@@ -404,3 +404,18 @@ def test_a_robot_with_package_dirs_pickles_for_batch_workers(tmp_path):
         robot = pickle.loads(pickle.dumps(system.robot))
     assert robot.user_package_dirs == (str(tmp_path.resolve()),)
     assert robot.package_dirs == system.robot.package_dirs
+
+
+def test_missing_mesh_warning_stays_one_readable_line_for_many_links():
+    """Stretch's 23 mesh links: the first SHOWN with their files, the rest by name."""
+    from nhplan.urdf_source import SHOWN
+
+    entry = next(r for r in LOADS if r["file"] == "stretch_s2.urdf")
+    _system, caught = load(entry["file"], entry["kind"], **(entry["options"] or {}))
+    assert len(caught) == 1
+    text = str(caught[0].message)
+    n_links = int(text.split(": ", 1)[1].split(" link(s)")[0])
+    assert n_links > SHOWN
+    assert f"and {n_links - SHOWN} more link(s): " in text
+    assert text.count(".dae") + text.count(".stl") + text.count(".STL") <= 2 * SHOWN
+    assert "\n" not in text

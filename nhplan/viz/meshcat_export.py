@@ -244,8 +244,13 @@ def _visual_model(robot):
         robot.model, xml, pin.GeometryType.VISUAL, package_dirs=robot.package_dirs
     )
     if substituted:
-        listed = ", ".join(f"{link!r} ({how})" for link, how in substituted.items())
-        log.warning("animation: meshes not found, drawn instead: %s", listed)
+        by_how: dict[str, list[str]] = {}
+        for link, how in substituted.items():
+            by_how.setdefault(how, []).append(repr(link))
+        listed = "; ".join(f"from {how}: {', '.join(links)}" if how != "marker"
+                           else f"as markers: {', '.join(links)}"
+                           for how, links in by_how.items())  # fmt: skip
+        log.warning("animation: meshes not found, drawn instead %s", listed)
     return vmodel, substituted
 
 
