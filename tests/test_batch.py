@@ -129,7 +129,9 @@ def test_killed_worker_and_time_limit_are_recorded(tmp_path):
     ]
     path = write_batch(tmp_path, {"cases": cases})
     out = tmp_path / "out"
-    proc = _batch_proc(path, out, "--workers", "2", "--case-time-limit", "15")
+    # 30 s: a normal case (a fresh worker process, imports, the plan) stays far below it even on
+    # a loaded machine (15 s was once exceeded there); the slow one runs into it
+    proc = _batch_proc(path, out, "--workers", "2", "--case-time-limit", "30")
     try:
         pid = _wait_for_tmp_case(out, "0001_")
         os.kill(pid, signal.SIGKILL)
