@@ -148,6 +148,17 @@ def run_remote(job: dict, plugin: str, topic: str, time_limit: float | None) -> 
 # ---------------------------------------------------------------------------------------------
 # The client
 # ---------------------------------------------------------------------------------------------
+def _warn_missing_here(urdf, package_dirs) -> None:
+    """The :class:`~nhplan.exceptions.MeshWarning` of files the URDF references that do not
+    resolve at the client (and so are not sent), given here, once per robot, exactly as a local
+    run gives it: the workers' own warnings stay in their logs. Loading the model is how the
+    warning is made (a few milliseconds; what is wrong with the model is the worker's to say)."""
+    from .robot import load_robot
+
+    with contextlib.suppress(NhplanError):
+        load_robot(urdf, package_dirs=package_dirs)
+
+
 def _prepare(jobs, out: Path, on_rows) -> tuple[list[tuple[dict, dict]], dict[str, RobotBundle]]:
     """Validate each case and pack its robot; cases refused here are recorded at once.
 
@@ -165,6 +176,8 @@ def _prepare(jobs, out: Path, on_rows) -> tuple[list[tuple[dict, dict]], dict[st
             urdf, dirs = config.robot.urdf, config.robot.package_dirs
             if (urdf, dirs) not in by_path:  # the files the client's load would read
                 by_path[urdf, dirs] = pack_robot(urdf, package_dirs=dirs)
+                if by_path[urdf, dirs].missing:
+                    _warn_missing_here(urdf, dirs)
         except NhplanError as exc:
             message = " ".join(str(exc).split())
             rows = failure_rows(job, failure_status(exc), message, time.perf_counter() - start)
