@@ -14,7 +14,10 @@ The names are laid out so that the unpacked URDF resolves every reference the sa
   its only ``robot.package_dirs``, so its lookup finds these copies first;
 * an absolute reference is rewritten, in the URDF text only, to ``abs/K/BASENAME``;
 * a reference that does not resolve at the client is not sent and stays as written: the
-  worker's load gives the same :class:`~nhplan.exceptions.MeshWarning` (not an error).
+  worker's load gives the same :class:`~nhplan.exceptions.MeshWarning` (not an error);
+* the images a COLLADA (``.dae``) mesh names as textures travel next to it, at the same
+  relative path (:func:`dae_images`), so that a worker's animation inlines them as a local one
+  does (an image above the bundle's root, absolute or absent is not sent).
 
 :func:`unpack` writes a bundle into a folder and returns the URDF's path there;
 :func:`pack_folder` / :func:`unpack_files` do the same for a finished case folder (the files a
@@ -73,6 +76,30 @@ def referenced_files(text: str) -> list[str]:
             if name and name not in names:
                 names.append(name)
     return names
+
+
+def dae_images(data: bytes) -> list[str]:
+    """The relative image paths a COLLADA file names (``<image><init_from>``, 1.4's text or
+    1.5's ``<ref>``), URL-decoded; absolute paths and URLs other than ``file:`` relative ones
+    are left out (they cannot travel). An unreadable file names none."""
+    from urllib.parse import unquote
+
+    try:
+        root = ET.fromstring(data)
+    except ET.ParseError:
+        return []
+    out: list[str] = []
+    for el in root.iter():
+        if not el.tag.endswith("}init_from") and el.tag != "init_from":
+            continue
+        ref = next((c for c in el if c.tag.endswith("ref")), None)
+        text = unquote(((ref.text if ref is not None else el.text) or "").strip())
+        if text.startswith("file://"):
+            text = text[len("file://") :]
+        if not text or text.startswith("/") or "://" in text or text in out:
+            continue
+        out.append(text.replace("\\", "/"))
+    return out
 
 
 def _climb(rel: str) -> int:
@@ -134,6 +161,8 @@ def pack_robot(urdf_path: str | os.PathLike, package_dirs=None) -> RobotBundle:
     urdf_name = posixpath.join(prefix, urdf.name) if prefix else urdf.name
 
     files: dict[str, bytes] = {}
+    sent: dict[str, Path] = {}  # bundle name -> file, of the references kept as written
+    absolute_names: dict[str, Path] = {}
 
     def add(name: str, path: Path) -> None:
         data = path.read_bytes()
@@ -147,14 +176,27 @@ def pack_robot(urdf_path: str | os.PathLike, package_dirs=None) -> RobotBundle:
         else:
             name = posixpath.normpath(posixpath.join(prefix, ref))
         add(name, path)
+        sent[name] = path
     for k, (ref, path) in enumerate(absolute.items()):
         name = f"abs/{k}/{path.name}"
         add(name, path)
+        absolute_names[name] = path
         target = posixpath.relpath(name, posixpath.dirname(urdf_name) or ".")
         replaced = text.replace(f'"{ref}"', f'"{target}"').replace(f"'{ref}'", f"'{target}'")
         if replaced == text:
             raise ModelError(source, f"cannot rewrite the absolute mesh path {ref!r} to send it")
         text = replaced
+    # the images a COLLADA mesh names (its textures, which the animation inlines), next to it
+    # (one that climbs above the bundle or is absent is not sent: the worker's page, like a local
+    # one without it, draws the mesh untextured; absolute image paths are not followed)
+    for name, path in list({**absolute_names, **sent}.items()):
+        if not name.lower().endswith(".dae"):
+            continue
+        for image in dae_images(files[name]):
+            target = posixpath.normpath(posixpath.join(posixpath.dirname(name), image))
+            found = (path.parent / image).resolve()
+            if not target.startswith("../") and found.is_file():
+                add(target, found)
     files[urdf_name] = text.encode("utf-8")
     return RobotBundle(urdf_name, files, digest_files(files), tuple(missing))
 

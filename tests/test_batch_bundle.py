@@ -291,7 +291,9 @@ def test_a_package_mesh_missing_at_the_client_gives_the_worker_the_same_warning(
     job = _arm_job(tmp_path, urdf, client, ["pkgs"])
     with pytest.warns(MeshWarning) as mine:
         load_robot(urdf, package_dirs=[client / "pkgs"])
-    ready, bundles = _prepare([job], tmp_path / "out", lambda job, rows: None)
+    with pytest.warns(MeshWarning) as at_client:  # the client says it too, as a local run would
+        ready, bundles = _prepare([job], tmp_path / "out", lambda job, rows: None)
+    assert [str(w.message) for w in at_client] == [str(w.message) for w in mine]
     [(_, wire)] = ready
     [bundle] = bundles.values()
     assert bundle.missing == ("package://gone/meshes/b.stl",)
@@ -314,3 +316,35 @@ def test_a_package_mesh_missing_at_the_client_gives_the_worker_the_same_warning(
     # missing mesh; the viewer substitutes it, nhplan.urdf_source.viewer_xml)
     found, _ = mesh_file(refs[0], robot.path, robot.package_dirs)
     assert found.is_relative_to(tmp_path / "worker") and found.read_bytes() == _stl(1)
+
+
+_DAE = """<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <library_images>
+    <image id="wood"><init_from>tex/wood%20grain.png</init_from></image>
+    <image id="gone"><init_from>tex/absent.png</init_from></image>
+    <image id="abs"><init_from>/nowhere/abs.png</init_from></image>
+  </library_images>
+</COLLADA>
+"""
+
+
+def test_dae_textures_travel_next_to_their_mesh(tmp_path):
+    from nhplan.bundle import dae_images
+
+    client = tmp_path / "client"
+    (client / "meshes" / "tex").mkdir(parents=True)
+    (client / "meshes" / "body.dae").write_text(_DAE)
+    (client / "meshes" / "tex" / "wood grain.png").write_bytes(b"\x89PNG wood")
+    urdf = client / "r.urdf"
+    urdf.write_text(
+        '<robot name="r"><link name="base"><visual><geometry>'
+        '<mesh filename="meshes/body.dae"/></geometry></visual></link></robot>'
+    )
+    assert dae_images(_DAE.encode()) == ["tex/wood grain.png", "tex/absent.png"]
+    bundle = pack_robot(urdf)
+    assert sorted(bundle.files) == ["meshes/body.dae", "meshes/tex/wood grain.png", "r.urdf"]
+    assert bundle.missing == ()  # the URDF's own references all resolve
+    local = unpack(bundle, tmp_path / "worker")
+    assert (local.parent / "meshes" / "tex" / "wood grain.png").read_bytes() == b"\x89PNG wood"
+    assert dae_images(b"not xml") == []
