@@ -62,7 +62,8 @@ def _parser() -> argparse.ArgumentParser:
         prog="nhplan",
         description="Motion planning for non-holonomic robots with the dynamically consistent "
         "Jacobian inverse in the endogenous configuration space.",
-        epilog="\n\n".join(_EXAMPLES.values()),
+        epilog="examples:\n"
+        + "\n".join(line for text in _EXAMPLES.values() for line in text.splitlines()[1:]),
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     from . import __version__
