@@ -565,9 +565,8 @@ tree_map = _jit(_tree_map)
 tree_F = _jit(_tree_F)
 
 
-def _tree_F_at(map_kind, prm, V_const, parent, P_R, P_p, jtype, axis, qsrc, vrow, ncol, Ib, q):
-    # F at one state (the load-time check against Pinocchio's crba)
-    m = V_const.shape[1]
+def _tree_scratch(V_const, parent, qsrc, m):
+    # the moving joints' count and the work arrays of tree_map/tree_F: (nmov, jv, V, F, vel)
     nmov = 0
     for b in range(qsrc.shape[0]):
         if qsrc[b] >= 0:
@@ -576,6 +575,15 @@ def _tree_F_at(map_kind, prm, V_const, parent, P_R, P_p, jtype, axis, qsrc, vrow
     V = np.empty(V_const.shape)
     F = np.empty((m, m))
     vel = np.empty((parent.shape[0], 6, m))
+    return nmov, jv, V, F, vel
+
+
+tree_scratch = _jit(_tree_scratch)
+
+
+def _tree_F_at(map_kind, prm, V_const, parent, P_R, P_p, jtype, axis, qsrc, vrow, ncol, Ib, q):
+    # F at one state (the load-time check against Pinocchio's crba)
+    nmov, jv, V, F, vel = tree_scratch(V_const, parent, qsrc, V_const.shape[1])
     tree_map(map_kind, prm, V_const, q, jv[:nmov], V)
     tree_F(jv, V, parent, P_R, P_p, jtype, axis, qsrc, vrow, ncol, Ib, F, vel)
     return F
@@ -629,14 +637,7 @@ def _tree_metric(
     r"""``R = sum_k w_k P_k^T F(q_k) P_k`` with ``F`` from the reduced tree, ``(m sp, m sp)``."""
     K = Q.shape[0]
     sp = p_nodes.shape[1]
-    nmov = 0
-    for b in range(qsrc.shape[0]):
-        if qsrc[b] >= 0:
-            nmov += 1
-    jv = np.empty(max(nmov, 1))
-    V = np.empty(V_const.shape)
-    F = np.empty((m, m))
-    vel = np.empty((parent.shape[0], 6, m))
+    nmov, jv, V, F, vel = tree_scratch(V_const, parent, qsrc, m)
     R = np.zeros((m * sp, m * sp))
     for k in range(K):
         tree_map(map_kind, prm, V_const, Q[k], jv[:nmov], V)
