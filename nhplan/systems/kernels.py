@@ -54,6 +54,7 @@ if AVAILABLE:
     from .. import compile_cache as _cc
 
     CACHE_DIR, CACHE_DIR_SOURCE = _cc.cache_dir()
+    _cc.seed(CACHE_DIR, __file__)  # the kernels compiled when pip built nhplan, if any
     _cc.watch(__name__)
 else:  # pragma: no cover
     CACHE_DIR, CACHE_DIR_SOURCE = None, "numba missing"
@@ -564,9 +565,8 @@ tree_map = _jit(_tree_map)
 tree_F = _jit(_tree_F)
 
 
-def _tree_F_at(map_kind, prm, V_const, parent, P_R, P_p, jtype, axis, qsrc, vrow, ncol, Ib, q):
-    # F at one state (the load-time check against Pinocchio's crba)
-    m = V_const.shape[1]
+def _tree_scratch(V_const, parent, qsrc, m):
+    # the moving joints' count and the work arrays of tree_map/tree_F: (nmov, jv, V, F, vel)
     nmov = 0
     for b in range(qsrc.shape[0]):
         if qsrc[b] >= 0:
@@ -575,6 +575,15 @@ def _tree_F_at(map_kind, prm, V_const, parent, P_R, P_p, jtype, axis, qsrc, vrow
     V = np.empty(V_const.shape)
     F = np.empty((m, m))
     vel = np.empty((parent.shape[0], 6, m))
+    return nmov, jv, V, F, vel
+
+
+tree_scratch = _jit(_tree_scratch)
+
+
+def _tree_F_at(map_kind, prm, V_const, parent, P_R, P_p, jtype, axis, qsrc, vrow, ncol, Ib, q):
+    # F at one state (the load-time check against Pinocchio's crba)
+    nmov, jv, V, F, vel = tree_scratch(V_const, parent, qsrc, V_const.shape[1])
     tree_map(map_kind, prm, V_const, q, jv[:nmov], V)
     tree_F(jv, V, parent, P_R, P_p, jtype, axis, qsrc, vrow, ncol, Ib, F, vel)
     return F
@@ -628,14 +637,7 @@ def _tree_metric(
     r"""``R = sum_k w_k P_k^T F(q_k) P_k`` with ``F`` from the reduced tree, ``(m sp, m sp)``."""
     K = Q.shape[0]
     sp = p_nodes.shape[1]
-    nmov = 0
-    for b in range(qsrc.shape[0]):
-        if qsrc[b] >= 0:
-            nmov += 1
-    jv = np.empty(max(nmov, 1))
-    V = np.empty(V_const.shape)
-    F = np.empty((m, m))
-    vel = np.empty((parent.shape[0], 6, m))
+    nmov, jv, V, F, vel = tree_scratch(V_const, parent, qsrc, m)
     R = np.zeros((m * sp, m * sp))
     for k in range(K):
         tree_map(map_kind, prm, V_const, Q[k], jv[:nmov], V)
@@ -786,7 +788,9 @@ cho_solve = _jit(_cho_solve)
 sym_eig_range = _jit(_sym_eig_range)
 
 
-def _fixed_evaluate(kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w, lam, m, Q, S1, y, J):
+def _fixed_evaluate(
+    kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w, lam, m, Q, S1, y, J, with_sens
+):  # fmt: skip
     # one evaluation: fills Q, S1 (1, n, s), y, J; returns (R or an empty array, finite)
     sp = p_nodes.shape[1]
     K = p_nodes.shape[0]
@@ -804,7 +808,9 @@ def _fixed_evaluate(kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w, l
             for i in range(sp):
                 acc += p_mid[k, i] * lam[j * sp + i]
             u_mid[k, j] = acc
-    rollout(kind, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, True, Q, S1)
+    # ``with_sens`` from the caller's (non-literal) flag: a literal True would be a second
+    # specialisation of the rollout, compiled apart from the one the endpoint map calls
+    rollout(kind, prm, q0, h, u_nodes, u_mid, p_nodes, p_mid, with_sens, Q, S1)
     r = sel.shape[0]
     for a in range(r):
         y[a] = Q[K - 1, sel[a]]
@@ -851,6 +857,7 @@ def _fixed_plan(
     D = np.empty((r, r))
     e = np.empty((r, 1))
     trial = lam.copy()
+    with_sens = s > 0  # always: a computed flag, not the literal True (see fixed_evaluate)
     n_eval = 0
     it = it_start
     first = True
@@ -858,7 +865,7 @@ def _fixed_plan(
         if not (first and restart):
             n_eval += 1  # a restarted chunk re-evaluates its start point: not counted
         R, finite = fixed_evaluate(kind, prm, mkind, mprm, dc, sel, q0, h, p_nodes, p_mid, w,
-                                   trial, m, Q, S1, y, J)  # fmt: skip
+                                   trial, m, Q, S1, y, J, with_sens)  # fmt: skip
         if not finite:  # lam stays the last finite iterate
             return (FIXED_NONFINITE_START if first else FIXED_NONFINITE), it, n_eval
         err = 0.0
@@ -871,15 +878,16 @@ def _fixed_plan(
                 errs[0] = err
                 err0 = err
                 if keep:
-                    lam_hist[0] = lam
+                    _copy_row(lam, lam_hist, 0)
             if err < tol:
                 return FIXED_CONVERGED, it, n_eval
         else:
-            lam[:] = trial
+            for b in range(s):
+                lam[b] = trial[b]
             it += 1
             errs[it] = err
             if keep:
-                lam_hist[it] = lam
+                _copy_row(lam, lam_hist, it)
             if err < tol:
                 return FIXED_CONVERGED, it, n_eval
             if err > divergence_factor * max(err0, tol):
@@ -953,3 +961,48 @@ def warm_up() -> None:
     rollout(IDENTITY, one, one.copy(), 0.1, nodes, mid, nodes, mid, True, np.empty((2, 1)),
             np.empty((1, 1, 1)))  # fmt: skip
     metric(CONST_F, one.copy(), np.zeros((2, 1)), np.zeros(2), np.zeros((2, 1)), 1)
+
+
+def entry_signatures() -> dict:
+    """The compiled entry points nhplan calls from Python, each with the argument types of its
+    calls (float64 C arrays; the inertia maps' ``V``/``M`` read-only), for :func:`precompile`.
+    A call with other types still works: numba compiles that specialisation on first use. The
+    test suite checks that every specialisation its runs create is in this list."""
+    from numba import types as t
+
+    f8, i8, b1 = t.float64, t.int64, t.boolean
+    A1, A2, A3, A4 = (t.Array(f8, nd, "C") for nd in (1, 2, 3, 4))
+    R2 = t.Array(f8, 2, "C", readonly=True)
+    I1 = t.Array(i8, 1, "C")
+    none = t.Omitted(None)
+    grid = (i8, A1, A1, f8, A2, A2, A2, A2, b1, A2, A3)
+    tree = (I1, A3, A2, I1, A2, I1, I1, I1, A3)
+    return {
+        "rollout": [grid + (none, none), grid + (A3, A4)],
+        "metric": [(i8, A1, A2, A1, A2, i8)],
+        "map_F_at": [(i8, A1, A2, i8, R2, A1)],
+        "map_metric": [(i8, A1, A2, i8, R2, A2, A1, A2, i8)],
+        "tree_F_at": [(i8, A1, R2) + tree + (A1,)],
+        "tree_metric": [(i8, A1, R2) + tree + (A2, A1, A2, i8)],
+        # kind..m, lam, goal, gamma, tol, it_start..max_iterations, err0..cond_limit,
+        # errs, conds, lam_hist, info, restart
+        "fixed_plan": [
+            (i8, A1, i8, A1, b1, I1, A1, f8, A2, A2, A1, i8)
+            + (A1, A1, f8, f8, i8, i8, i8, f8, f8, f8, A1, A1, A2, A1, b1)
+        ],
+    }
+
+
+def precompile() -> int:
+    """Compile every entry point for the signatures of :func:`entry_signatures` into the disk
+    cache (or load them from it); returns how many specialisations there are. ``pip install``
+    runs this when it builds nhplan (``nhplan/_build_kernels.py``), so that the first run
+    after an install finds them compiled."""
+    if not AVAILABLE:  # pragma: no cover
+        return 0
+    count = 0
+    for name, sigs in entry_signatures().items():
+        for sig in sigs:
+            globals()[name].compile(sig)
+            count += 1
+    return count
