@@ -145,3 +145,33 @@ def test_constraint_escapes_must_be_a_non_negative_integer(pioneer, bad):
     space, _, lam0 = pioneer
     with pytest.raises(OptionError, match="constraint_escapes"):
         nhplan.plan_motion(space, lam0, GOAL, constraint_escapes=bad)
+
+
+def test_the_car_parks_in_a_short_slot_between_boxes_by_a_detour():
+    # parallel parking between two parked cars 0.8 m closer than in the shipped config: DC
+    # stalls against a box without the escape and parks with it (boxes, not discs; limits too)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        car = nhplan.load_system(ROOT / "urdf" / "car.urdf", "car")
+    space = EndogenousSpace(car, np.zeros(4), 8.0, TrigonometricBasis(3), steps=100)
+    lam0 = np.zeros(space.s)
+    lam0[0] = lam0[9] = 0.1  # lambda0 of configs/car_parallel_park.yaml
+    goal = np.array([0.0, 0.5, 0.0])
+    fp = footprint_from_system(car)
+    boxes = [nhplan.Box([1.85, 0.55], [0.8, 0.4]), nhplan.Box([-1.35, 0.55], [0.8, 0.4])]
+    cons = [nhplan.JointLimits(car), nhplan.Obstacles(boxes, footprint=fp, clearance=CLEARANCE)]
+    kw = dict(inverse="dc", mode="adaptive", max_iterations=300, constraints=cons)
+    assert not nhplan.plan_motion(space, lam0, goal, constraint_escapes=0, **kw).converged
+    res = nhplan.plan_motion(space, lam0, goal, **kw)
+    assert res.converged, res.reason
+    ev = space.evaluate(res.lam, jacobian=False, constraints=cons)
+    Q = np.vstack([ev.Q_stage.reshape(-1, space.n), ev.q[-1:]])
+    c, s = np.cos(Q[:, 2]), np.sin(Q[:, 2])
+    least = np.inf
+    for x, y, r in fp:  # axis-aligned boxes: the distance to the rectangle, by hand
+        P = np.stack([Q[:, 0] + c * x - s * y, Q[:, 1] + s * x + c * y], axis=1)
+        for b in boxes:
+            d = np.maximum(np.abs(P - b.center) - b.size / 2, 0.0)
+            least = min(least, float(np.min(np.linalg.norm(d, axis=1) - r)))
+    assert least >= CLEARANCE - 1e-6
+    assert np.linalg.norm(ev.y - goal) < 1e-4
