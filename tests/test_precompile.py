@@ -22,7 +22,8 @@ NOTICE = "compiling nhplan's kernels, once"
 
 # every kind and every compiled path a run takes: the fixed loop (ball, both inverses), the
 # adaptive rollout with constraint stages (Pioneer round a disc, the car within its limits), the
-# compiled posture-dependent metrics (TIAGo's body tree, the car's Ackermann map)
+# compiled posture-dependent metrics (TIAGo's body tree, the car's Ackermann map); and (in the
+# script) the detour escape of a walk stalled between two discs
 _RUNS = {
     "ball_planning.yaml": {"steps": 40, "task.max_iterations": 3},
     "pioneer_around_obstacle.yaml": {"task.max_iterations": 3},
@@ -33,7 +34,10 @@ _RUNS = {
 }
 
 _DUMP = r"""
-import json, sys
+import json, sys, warnings
+warnings.simplefilter("ignore")
+URDF = sys.argv[1]
+del sys.argv[1]
 from nhplan.cli import main
 from nhplan.systems import kernels
 for path in sys.argv[2:]:
@@ -41,6 +45,19 @@ for path in sys.argv[2:]:
         main(["run", path, "--out", sys.argv[1] + "/out-" + path.rsplit("/", 1)[-1][:-5], "-q"])
     except SystemExit:
         pass
+# the detour escape (a walk stalled between two discs, nhplan.constraints.escape)
+import numpy as np, nhplan
+from nhplan.constraints import footprint_from_system
+from nhplan.endogenous import EndogenousSpace, TrigonometricBasis
+robot = nhplan.load_system(URDF, "differential_drive")
+space = EndogenousSpace(robot, np.zeros(3), 8.0, TrigonometricBasis(2), steps=100)
+lam0 = np.zeros(space.s)
+lam0[0] = 3.0 / np.sqrt(8.0)
+discs = [nhplan.Disc([1.5, 0.3], 0.2), nhplan.Disc([1.5, -0.3], 0.2)]
+cons = [nhplan.Obstacles(discs, footprint=footprint_from_system(robot), clearance=0.05)]
+escaped = nhplan.plan_motion(space, lam0, np.array([3.0, 0.0, 0.0]), inverse="dc",
+                             mode="adaptive", max_iterations=300, constraints=cons)
+assert escaped.converged, escaped.reason
 print(json.dumps({name: [str(s) for s in getattr(kernels, name).signatures]
                   for name in kernels.entry_signatures()}))
 """
@@ -64,7 +81,8 @@ def test_entry_signatures_cover_every_specialisation_runs_create(tmp_path):
     created by runs of every kind (in a fresh interpreter) is one of ``entry_signatures``."""
     runs = _short_runs(tmp_path)
     assert len(runs) == len(_RUNS)
-    done = subprocess.run([sys.executable, "-c", _DUMP, str(tmp_path), *runs],
+    pioneer = str(ROOT / "urdf" / "pioneer2dx.urdf")
+    done = subprocess.run([sys.executable, "-c", _DUMP, pioneer, str(tmp_path), *runs],
                           capture_output=True, text=True, timeout=900)  # fmt: skip
     assert done.returncode == 0, done.stderr[-2000:]
     used = json.loads(done.stdout.strip().splitlines()[-1])
