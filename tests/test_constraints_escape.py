@@ -23,11 +23,15 @@ GOAL = np.array([3.0, 0.0, 0.0])
 CLEARANCE = 0.05
 
 
-@pytest.fixture(scope="module")
-def pioneer():
+def _load(urdf: str, kind: str):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        robot = nhplan.load_system(ROOT / "urdf" / "pioneer2dx.urdf", "differential_drive")
+        return nhplan.load_system(ROOT / "urdf" / urdf, kind)
+
+
+@pytest.fixture(scope="module")
+def pioneer():
+    robot = _load("pioneer2dx.urdf", "differential_drive")
     space = EndogenousSpace(robot, np.zeros(3), 8.0, TrigonometricBasis(2), steps=100)
     lam0 = np.zeros(space.s)
     lam0[0] = GOAL[0] / np.sqrt(space.horizon)  # v constant: the straight line to x = 3
@@ -150,9 +154,7 @@ def test_constraint_escapes_must_be_a_non_negative_integer(pioneer, bad):
 def test_the_car_parks_in_a_short_slot_between_boxes_by_a_detour():
     # parallel parking between two parked cars 0.8 m closer than in the shipped config: DC
     # stalls against a box without the escape and parks with it (boxes, not discs; limits too)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        car = nhplan.load_system(ROOT / "urdf" / "car.urdf", "car")
+    car = _load("car.urdf", "car")
     space = EndogenousSpace(car, np.zeros(4), 8.0, TrigonometricBasis(3), steps=100)
     lam0 = np.zeros(space.s)
     lam0[0] = lam0[9] = 0.1  # lambda0 of configs/car_parallel_park.yaml
