@@ -119,7 +119,8 @@ def test_divergence_and_non_finite_rollout(car, pioneer):
     assert_same(fast, ref)
     # steering across |delta| = pi/2: NaN rollout, the last finite iterate is kept
     fast, ref = both(*car, inverse="pinv", gamma=0.5)
-    assert ref.reason == "diverged (non-finite rollout)"
+    assert ref.reason.startswith("diverged (non-finite rollout after a step of gamma = 0.5;")
+    assert "smaller gamma" in ref.reason
     assert_same(fast, ref)
     space, lam0, _ = pioneer
     fast, ref = both(space, lam0, [0.1, 2.0, -2.0], inverse="dc", gamma=1.0, divergence_factor=1.0)

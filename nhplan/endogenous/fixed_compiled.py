@@ -140,6 +140,14 @@ def plan_fixed_compiled(
     )
 
 
+def nonfinite_step_reason(opts: PlanOptions) -> str:
+    """The stop reason of a fixed step whose rollout is not finite (both loops say it so)."""
+    return (
+        f"diverged (non-finite rollout after a step of gamma = {opts.gamma:g}; a smaller "
+        "gamma or mode: adaptive may help)"
+    )
+
+
 def _reason(status, opts: PlanOptions, err, err0) -> str:
     """The Python loop's words for a stop that is not singular (planner.plan_motion)."""
     if status == kernels.FIXED_CONVERGED:
@@ -147,5 +155,5 @@ def _reason(status, opts: PlanOptions, err, err0) -> str:
     if status == kernels.FIXED_MAX_ITER:
         return f"max_iterations ({opts.max_iterations})"
     if status == kernels.FIXED_NONFINITE:
-        return "diverged (non-finite rollout)"
+        return nonfinite_step_reason(opts)
     return f"diverged (||e|| = {err:.3g} > {opts.divergence_factor:g} x initial {err0:.3g})"

@@ -51,7 +51,7 @@ import numpy as np
 from ..constraints.escape import detour_targets, via_point
 from ..exceptions import InputError, RolloutError
 from .endpoint import EndogenousSpace
-from .fixed_compiled import plan_fixed_compiled
+from .fixed_compiled import nonfinite_step_reason, plan_fixed_compiled
 from .inverses import right_inverse
 from .options import MODES, PlanOptions, with_overrides
 from .results import ConstraintReport, PlanResult
@@ -527,7 +527,7 @@ def _fixed_step(evaluate, lam, direction, goal, opts: PlanOptions):
     new_lam = lam - opts.gamma * direction
     new_ev = evaluate(new_lam)
     if not new_ev.finite:
-        return None, None, None, "diverged (non-finite rollout)"
+        return None, None, None, nonfinite_step_reason(opts)
     return new_lam, new_ev, float(np.linalg.norm(_residual(new_ev, goal))), ""
 
 

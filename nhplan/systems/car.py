@@ -27,10 +27,11 @@ rates enter ``F = V^T M V`` (eq. (10)) from Pinocchio.
 The model holds for ``|delta| < pi/2`` only (``tan delta`` is singular at the boundary, and
 beyond it the front wheel points backwards). Outside that domain ``G`` and ``dGu_dq`` are NaN,
 so a rollout that steers across it is non-finite: the planner's adaptive line search then
-backtracks into the domain, its fixed mode stops with "diverged (non-finite rollout)", and
-immobilization reports a singular configuration -- instead of an RK4 step silently jumping over
-the singularity (see docs/systems-notes.md). The URDF's steering limits are not enforced by
-the planner.
+backtracks into the domain, its fixed mode stops with "diverged (non-finite rollout after a
+step ...)", and immobilization reports a singular configuration -- instead of an RK4 step
+silently jumping over the singularity (see docs/systems-notes.md). The URDF's steering limits
+hold in a plan when they are asked for (:class:`nhplan.JointLimits`, YAML
+``task.constraints``); otherwise the run only reports where they are left.
 """
 
 from __future__ import annotations
