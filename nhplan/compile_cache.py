@@ -38,6 +38,7 @@ library never prints; the command line shows the record on stderr.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import logging
@@ -124,8 +125,16 @@ def jit(fn, folder: Path | None, **options):
 
 
 def source_digest(py_file) -> str:
-    """The first 20 hex digits of the SHA-256 of a source file's bytes."""
-    return hashlib.sha256(Path(py_file).read_bytes()).hexdigest()[:20]
+    """The first 20 hex digits of the SHA-256 of a source file's bytes (read once per process
+    while the file's size and mtime stay the same: every kernel of a module asks it at import)."""
+    path = Path(py_file).resolve()
+    st = path.stat()
+    return _digest(path, st.st_mtime_ns, st.st_size)
+
+
+@functools.cache
+def _digest(path: Path, mtime_ns: int, size: int) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()[:20]
 
 
 def cache_subfolder(py_file) -> str:
