@@ -949,18 +949,12 @@ fixed_plan = _jit(_fixed_plan)
 
 
 def warm_up() -> None:
-    """Compile (or load from the disk cache) the specialisations a run calls -- the rollout and
-    the metric on float64 C arrays, as :mod:`nhplan.endogenous.endpoint` calls them -- on
-    arrays of one element. The kind is a run-time argument, so this covers every kind.
-    ``nhplan run`` starts it in a background thread while it loads the robot
+    """Compile (or load from the disk cache) the specialisations every run calls: the endpoint
+    map's rollout and metric (the first signature of each in :func:`entry_signatures`). The
+    kind is a run-time argument, so this covers every kind. ``nhplan run`` starts it in a
+    background thread while it loads the robot
     (:func:`nhplan.compile_cache.warm_up_in_background`)."""
-    if not AVAILABLE:  # pragma: no cover
-        return
-    one = np.zeros(1)
-    nodes, mid = np.zeros((2, 1)), np.zeros((1, 1))
-    rollout(IDENTITY, one, one.copy(), 0.1, nodes, mid, nodes, mid, True, np.empty((2, 1)),
-            np.empty((1, 1, 1)))  # fmt: skip
-    metric(CONST_F, one.copy(), np.zeros((2, 1)), np.zeros(2), np.zeros((2, 1)), 1)
+    precompile(("rollout", "metric"), first_only=True)
 
 
 def entry_signatures() -> dict:
@@ -993,16 +987,19 @@ def entry_signatures() -> dict:
     }
 
 
-def precompile() -> int:
-    """Compile every entry point for the signatures of :func:`entry_signatures` into the disk
-    cache (or load them from it); returns how many specialisations there are. ``pip install``
-    runs this when it builds nhplan (``nhplan/_build_kernels.py``), so that the first run
-    after an install finds them compiled."""
+def precompile(names=None, first_only: bool = False) -> int:
+    """Compile every entry point (or those in ``names``) for the signatures of
+    :func:`entry_signatures` (``first_only``: the first of each) into the disk cache, or load
+    them from it; returns how many specialisations that was. ``pip install`` runs it for all
+    when it builds nhplan (``nhplan/_build_kernels.py``), so that the first run after an
+    install finds them compiled."""
     if not AVAILABLE:  # pragma: no cover
         return 0
     count = 0
     for name, sigs in entry_signatures().items():
-        for sig in sigs:
+        if names is not None and name not in names:
+            continue
+        for sig in sigs[:1] if first_only else sigs:
             globals()[name].compile(sig)
             count += 1
     return count
