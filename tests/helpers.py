@@ -135,6 +135,17 @@ def set_key(data: dict, path: str, value) -> dict:
 
 
 # -- results ---------------------------------------------------------------------------------
+def endpoint_central_differences(space, lam, eps: float = 1e-6) -> np.ndarray:
+    """``(r, s)``: central differences of ``space.endpoint`` at ``lam``, column by column (the
+    reference the exact discrete Jacobian is checked against)."""
+    lam = np.asarray(lam, dtype=float)
+    columns = [
+        (space.endpoint(lam + eps * e) - space.endpoint(lam - eps * e)) / (2 * eps)
+        for e in np.eye(lam.size)
+    ]
+    return np.column_stack(columns)
+
+
 def space_of(system, q0, harmonics=2, steps=60, horizon=5.0):
     return nhplan.EndogenousSpace(
         system, q0, horizon=horizon, basis=nhplan.TrigonometricBasis(harmonics), steps=steps

@@ -11,7 +11,13 @@ import numpy as np
 import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
-from helpers import BALL_Q0, PIONEER_Q0, ball_lam0, pioneer_lam0  # noqa: E402
+from helpers import (  # noqa: E402
+    BALL_Q0,
+    PIONEER_Q0,
+    ball_lam0,
+    endpoint_central_differences,
+    pioneer_lam0,
+)
 from reference import Ball, Unicycle, slow_metric, slow_rollout  # noqa: E402
 
 from nhplan import InputError, NhplanError  # noqa: E402
@@ -66,12 +72,7 @@ def test_jacobian_matches_central_differences(which, ball_space, pioneer_space):
     lams = [ball_lam0() if which == "ball" else pioneer_lam0(), 0.5 * rng.normal(size=space.s)]
     for lam in lams:
         y, J = space.jacobian(lam)
-        eps = 1e-6
-        J_fd = np.empty_like(J)
-        for i in range(space.s):
-            d = np.zeros(space.s)
-            d[i] = eps
-            J_fd[:, i] = (space.endpoint(lam + d) - space.endpoint(lam - d)) / (2 * eps)
+        J_fd = endpoint_central_differences(space, lam, 1e-6)
         rel = np.abs(J - J_fd).max() / np.abs(J).max()
         assert rel < 1e-6, rel
         assert np.abs(y - space.endpoint(lam)).max() == 0.0
@@ -82,14 +83,7 @@ def test_exact_discrete_jacobian_even_on_a_coarse_grid():
     space = EndogenousSpace(Ball(), BALL_Q0, 5.0, TrigonometricBasis(3), steps=7)
     lam = ball_lam0()
     _, J = space.jacobian(lam)
-    eps = 1e-6
-    J_fd = np.stack(
-        [
-            (space.endpoint(lam + eps * e) - space.endpoint(lam - eps * e)) / (2 * eps)
-            for e in np.eye(14)
-        ],
-        axis=1,
-    )
+    J_fd = endpoint_central_differences(space, lam, 1e-6)
     assert np.abs(J - J_fd).max() / np.abs(J).max() < 1e-7
 
 

@@ -12,6 +12,7 @@ import pytest
 from helpers import (
     TIAGO,
     TIAGO_ARM,
+    endpoint_central_differences,
     system,
 )
 
@@ -105,10 +106,7 @@ def test_tiago_jacobian_against_central_differences(tiago):
     lam = LAM0 + 0.1 * rng.normal(size=space.s)
     y, J = space.jacobian(lam)
     assert J.shape == (3, 21)
-    h = 1e-6
-    fd = np.column_stack(
-        [(space.endpoint(lam + h * e) - space.endpoint(lam - h * e)) / (2 * h) for e in np.eye(21)]
-    )
+    fd = endpoint_central_differences(space, lam, 1e-6)
     # the exact derivative of the discrete map: agreement to the central difference's error
     np.testing.assert_allclose(J, fd, rtol=0, atol=1e-8)
     assert np.abs(J).max() > 0.1  # and J is not trivially small

@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 import yaml
 from conftest import ROOT
+from helpers import endpoint_central_differences
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
@@ -70,12 +71,7 @@ def test_random_lambda_jacobian_and_right_inverses(name, data):
     assume(ev.finite)  # the car's bicycle model is defined for |delta| < pi/2 only
     J, R = ev.J, ev.R
     # J equals central differences of the endpoint map (the exact discrete derivative)
-    h = 1e-6
-    fd = np.empty_like(J)
-    for i in range(sp.s):
-        d = np.zeros(sp.s)
-        d[i] = h
-        fd[:, i] = (sp.endpoint(lam + d) - sp.endpoint(lam - d)) / (2 * h)
+    fd = endpoint_central_differences(sp, lam, 1e-6)
     scale = max(1.0, float(np.abs(J).max()))
     assert np.abs(fd - J).max() <= 1e-6 * scale
     for inverse in ("dc", "pinv"):
