@@ -135,15 +135,18 @@ def set_key(data: dict, path: str, value) -> dict:
 
 
 # -- results ---------------------------------------------------------------------------------
+def central_differences(fun, x, eps: float = 1e-6) -> np.ndarray:
+    """``(len(fun(x)), len(x))``: central differences of ``fun`` at ``x``, column by column
+    (the reference exact derivatives are checked against)."""
+    x = np.asarray(x, dtype=float)
+    return np.column_stack(
+        [(fun(x + eps * e) - fun(x - eps * e)) / (2 * eps) for e in np.eye(x.size)]
+    )
+
+
 def endpoint_central_differences(space, lam, eps: float = 1e-6) -> np.ndarray:
-    """``(r, s)``: central differences of ``space.endpoint`` at ``lam``, column by column (the
-    reference the exact discrete Jacobian is checked against)."""
-    lam = np.asarray(lam, dtype=float)
-    columns = [
-        (space.endpoint(lam + eps * e) - space.endpoint(lam - eps * e)) / (2 * eps)
-        for e in np.eye(lam.size)
-    ]
-    return np.column_stack(columns)
+    """``(r, s)``: :func:`central_differences` of ``space.endpoint`` at ``lam``."""
+    return central_differences(space.endpoint, lam, eps)
 
 
 def space_of(system, q0, harmonics=2, steps=60, horizon=5.0):

@@ -14,6 +14,7 @@ from helpers import (
     ALL,
     PROPERTY,
     URDF,
+    central_differences,
     state_and_control,
     system,
     wheel_contacts,
@@ -61,8 +62,7 @@ def test_F_symmetric_positive_definite(name, data):
 def test_dGu_dq_against_finite_differences(name, data):
     s = system(name)
     q, u = state_and_control(s, data)
-    h = 1e-6
-    fd = np.column_stack([(s.G(q + h * e) @ u - s.G(q - h * e) @ u) / (2 * h) for e in np.eye(s.n)])
+    fd = central_differences(lambda x: s.G(x) @ u, q, 1e-6)
     np.testing.assert_allclose(s.dGu_dq(q, u), fd, atol=1e-6)
 
 
@@ -72,8 +72,7 @@ def test_dGu_dq_against_finite_differences(name, data):
 def test_C_against_finite_differences(name, data):
     s = system(name)
     q, _ = state_and_control(s, data)
-    h = 1e-6
-    fd = np.column_stack([(s.k(q + h * e) - s.k(q - h * e)) / (2 * h) for e in np.eye(s.n)])
+    fd = central_differences(s.k, q, 1e-6)
     np.testing.assert_allclose(s.C(q), fd, atol=1e-6)
 
 
