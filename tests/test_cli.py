@@ -4,6 +4,7 @@ holds the numbers the Python API computes for the same run; view serves on 127.0
 from __future__ import annotations
 
 import json
+import os
 import signal
 import socket
 import subprocess
@@ -217,6 +218,7 @@ def test_view_serves_on_loopback_and_stops(tmp_path):
     proc = subprocess.Popen(
         [sys.executable, "-m", "nhplan.cli", "view", str(tmp_path), "--port", "0"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+        env={**os.environ, "PYTHONFAULTHANDLER": "1"},  # SIGABRT dumps its threads' stacks
     )  # fmt: skip
     try:
         line = proc.stdout.readline()
@@ -230,7 +232,13 @@ def test_view_serves_on_loopback_and_stops(tmp_path):
             with pytest.raises(OSError):
                 socket.create_connection((ip, port), timeout=2).close()
         proc.send_signal(signal.SIGINT)
-        assert proc.wait(timeout=20) == 0
+        try:
+            code = proc.wait(timeout=20)
+        except subprocess.TimeoutExpired:  # seen once in a full suite: say where it hung
+            proc.send_signal(signal.SIGABRT)
+            _, err = proc.communicate(timeout=10)
+            pytest.fail(f"nhplan view still running 20 s after SIGINT; its stacks:\n{err[-4000:]}")
+        assert code == 0
         with pytest.raises(OSError):
             socket.create_connection(("127.0.0.1", port), timeout=2).close()
     finally:
