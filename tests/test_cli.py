@@ -219,6 +219,10 @@ def test_view_serves_on_loopback_and_stops(tmp_path):
         [sys.executable, "-m", "nhplan.cli", "view", str(tmp_path), "--port", "0"],
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
         env={**os.environ, "PYTHONFAULTHANDLER": "1"},  # SIGABRT dumps its threads' stacks
+        # Ctrl-C as a terminal delivers it: a test runner started in the background of a
+        # shell without job control has SIGINT ignored, and Python keeps an inherited
+        # SIG_IGN (the view then never sees the signal; found so from a fresh venv)
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )  # fmt: skip
     try:
         line = proc.stdout.readline()
@@ -234,7 +238,7 @@ def test_view_serves_on_loopback_and_stops(tmp_path):
         proc.send_signal(signal.SIGINT)
         try:
             code = proc.wait(timeout=20)
-        except subprocess.TimeoutExpired:  # seen once in a full suite: say where it hung
+        except subprocess.TimeoutExpired:  # say where it hung
             proc.send_signal(signal.SIGABRT)
             _, err = proc.communicate(timeout=10)
             pytest.fail(f"nhplan view still running 20 s after SIGINT; its stacks:\n{err[-4000:]}")
