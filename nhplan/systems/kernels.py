@@ -135,7 +135,9 @@ def _ball(q, u, prm, f, A, G):
     G[4, 1] = 0.0
     for i in range(5):
         f[i] = G[i, 0] * u[0] + G[i, 1] * u[1]
-    A[:, :] = 0.0
+    for i in range(5):
+        for j in range(5):
+            A[i, j] = 0.0
     A[0, 3] = R * c4 * s5 * u[0]
     A[0, 4] = R * s4 * c5 * u[0] - R * s5 * u[1]
     A[1, 3] = -R * c4 * c5 * u[0]
@@ -278,9 +280,15 @@ def _zero_rows(dst, k):
             dst[k, a, b] = 0.0
 
 
+def _copy_from(src, k, dst):
+    for a in range(dst.shape[0]):
+        dst[a] = src[k, a]
+
+
 _copy_row = _jit(_copy_row)
 _copy_block = _jit(_copy_block)
 _zero_rows = _jit(_zero_rows)
+_copy_from = _jit(_copy_from)
 
 
 # In this module so that numba's on-disk cache, which is keyed on a function's own source
@@ -309,6 +317,8 @@ def _rollout(
     kq = np.empty((4, n))
     dk = np.empty((4, n, s))
     qs = np.empty(n)
+    uu = np.empty(m)
+    pp = np.empty(sp)
     S = np.zeros((n, s))
     q = q0.copy()
     _copy_row(q, Q, 0)
@@ -333,16 +343,28 @@ def _rollout(
                     for a in range(n):
                         for b in range(s):
                             S_stage[k, st, a, b] = S[a, b] + c * dk[st - 1, a, b]
+            # the stage's control and basis row copied, not viewed (a view costs its
+            # reference count), and the kernel called from here, not through
+            # ``kinematics``: a call of the dispatcher passes seven arrays by their fields
+            # (about 70 ns a stage, two thirds of a ball rollout without sensitivities),
+            # one of the kernel LLVM inlines
             if st == 0:
-                uu = u_nodes[k]
-                pp = p_nodes[k]
+                _copy_from(u_nodes, k, uu)
+                _copy_from(p_nodes, k, pp)
             elif st == 3:
-                uu = u_nodes[k + 1]
-                pp = p_nodes[k + 1]
+                _copy_from(u_nodes, k + 1, uu)
+                _copy_from(p_nodes, k + 1, pp)
             else:
-                uu = u_mid[k]
-                pp = p_mid[k]
-            kinematics(kind, qs, uu, prm, f, A, G)
+                _copy_from(u_mid, k, uu)
+                _copy_from(p_mid, k, pp)
+            if kind == BALL:
+                ball(qs, uu, prm, f, A, G)
+            elif kind == CAR:
+                car(qs, uu, prm, f, A, G)
+            elif kind == UNICYCLE_CHAIN:
+                unicycle_chain(qs, uu, prm, f, A, G)
+            else:
+                identity(qs, uu, prm, f, A, G)
             for a in range(n):
                 kq[st, a] = f[a]
             if with_sens:
@@ -389,8 +411,14 @@ def _metric(kind, prm, Q, w, p_nodes, m):
     R = np.zeros((m * sp, m * sp))
     F = np.empty((m, m))
     work = np.empty(64)
+    qk = np.empty(Q.shape[1])
     for k in range(K):
-        inertia(kind, Q[k], prm, F, work)
+        # as in the rollout: the row copied and the kernel called from here
+        _copy_from(Q, k, qk)
+        if kind == CONST_F:
+            const_F(qk, prm, F, work)
+        else:
+            ball_F(qk, prm, F, work)
         p = p_nodes[k]
         for a in range(m):
             for b in range(a, m):
