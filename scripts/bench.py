@@ -469,28 +469,53 @@ def parking_vs_ball(repeats, log):
     )  # fmt: skip
 
 
+def paired_cpu_times(fns, repeats):
+    """CPU times of each of ``fns`` (name -> callable), run in turn ``repeats`` times after one
+    warm-up each: a slow spell of a shared machine then falls on every peer of a round alike,
+    and the median of the per-round ratios is the figure to report."""
+    for fn in fns.values():
+        fn()
+    times = {name: [] for name in fns}
+    for _ in range(repeats):
+        for name, fn in fns.items():
+            t0 = time.process_time()
+            fn()
+            times[name].append(time.process_time() - t0)
+    return {name: np.array(ts) for name, ts in times.items()}
+
+
 def fixed_vs_casadi(repeats, log, casadi):
     """Row: the paper's fixed iteration (ball, gamma 0.02) against CasADi + IPOPT's solve,
-    compiled loop and the Python loop (the reference) side by side."""
+    compiled loop and the Python loop (the reference) side by side, timed in alternation
+    (:func:`paired_cpu_times`): the ratio is the median of the rounds' ratios."""
     case = ball_case()
     space, lam0, goal = case["space"], case["lam0"], case["goal"]
-    out = {}
+    fns, out = {}, {}
     for inv in ("dc", "pinv"):
         for compiled in (True, False):
             kw = dict(inverse=inv, mode="fixed", gamma=0.02, tol=1e-4, fixed_compiled=compiled)
-            t, res = per_evaluation(space, lam0, goal, max(1, min(repeats, 3)), **kw)
             key = f"fixed_{inv}_{'compiled' if compiled else 'python'}"
-            n_eval = res.jacobian_evaluations
-            out[key] = dict(time_s=t, iterations=res.iterations, evaluations=n_eval)
+            res = nhplan.plan_motion(space, lam0, goal, **kw)
+            out[key] = dict(iterations=res.iterations, evaluations=res.jacobian_evaluations)
+            fns[key] = lambda kw=kw: nhplan.plan_motion(space, lam0, goal, **kw)
     if casadi:
         _, solve, solver, _, _ = casadi_solve(case)
-        t = cpu_time(solve, repeats)
-        out["casadi_solve_s"] = t
+        fns["casadi"] = solve
+    times = paired_cpu_times(fns, max(3, repeats))
+    for key in out:
+        out[key]["time_s"] = float(np.median(times[key]))
+    if casadi:
+        out["casadi_solve_s"] = float(np.median(times["casadi"]))
         out["casadi_iterations"] = int(solver.stats()["iter_count"])
         for key in [k for k in out if k.startswith("fixed_")]:
-            out[key]["ratio_to_casadi"] = out[key]["time_s"] / t
+            ratios = times[key] / times["casadi"]
+            out[key]["ratio_to_casadi"] = float(np.median(ratios))
+            out[key]["ratio_range"] = [float(ratios.min()), float(ratios.max())]
     for key, row in ((k, v) for k, v in out.items() if k.startswith("fixed_")):
-        ratio = f", {row['ratio_to_casadi']:.2f}x CasADi" if "ratio_to_casadi" in row else ""
+        ratio = ""
+        if "ratio_to_casadi" in row:
+            lo, hi = row["ratio_range"]
+            ratio = f", {row['ratio_to_casadi']:.2f}x CasADi (rounds {lo:.2f}-{hi:.2f})"
         log(f"[fixed] {key}: {row['time_s'] * 1e3:.1f} ms, {row['iterations']} iterations{ratio}")
     return out
 
