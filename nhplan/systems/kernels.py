@@ -11,7 +11,8 @@ state ``q`` and control ``u`` of its kind,
 with the kind's constants in the float array ``prm``. They are the same closed forms as the
 kinds' NumPy methods (``G``, ``dGu_dq``), which stay the reference: the test suite checks each
 kernel against them at random states to 1e-14. A kind names its kernel by the id below
-(:meth:`nhplan.systems.System.kinematics_kernel`); :func:`kinematics` dispatches on it.
+(:meth:`nhplan.systems.System.kinematics_kernel`); :func:`rollout` branches on it and calls
+the kernel directly (:func:`kinematics` is the same look-up from Python).
 
 :func:`rollout` is the same discrete map as :func:`nhplan.endogenous.endpoint._rollout` --
 RK4 on the grid with ``u`` at ``t_k, t_k + h/2, t_k + h`` -- and the same exact chain rule
@@ -231,32 +232,24 @@ const_F = _jit(_const_F)
 ball_F = _jit(_ball_F)
 
 
-# -- dispatch by kind id: one compiled entry point, the kernels inlined (no function objects
-# -- crossing the Python/numba boundary, whose typing costs tens of microseconds per call)
+# -- kind ids. The rollout and the metric branch on them themselves and call the kernel
+# -- directly, which LLVM inlines: a compiled dispatcher between them passed its seven arrays
+# -- field by field at every stage (about 70 ns, two thirds of a ball rollout without
+# -- sensitivities). ``kinematics``/``inertia`` below are the same look-up from Python.
 UNICYCLE_CHAIN, CAR, BALL, IDENTITY = 0, 1, 2, 3
 CONST_F, BALL_F = 0, 1
+KINEMATICS = {UNICYCLE_CHAIN: unicycle_chain, CAR: car, BALL: ball, IDENTITY: identity}
+INERTIA = {CONST_F: const_F, BALL_F: ball_F}
 
 
-def _kinematics(kind, q, u, prm, f, A, G):
-    if kind == UNICYCLE_CHAIN:
-        unicycle_chain(q, u, prm, f, A, G)
-    elif kind == CAR:
-        car(q, u, prm, f, A, G)
-    elif kind == BALL:
-        ball(q, u, prm, f, A, G)
-    else:
-        identity(q, u, prm, f, A, G)
+def kinematics(kind, q, u, prm, f, A, G) -> None:
+    """Call the kinematics kernel of kind id ``kind`` (the one :func:`rollout` calls)."""
+    KINEMATICS[int(kind)](q, u, prm, f, A, G)
 
 
-def _inertia(kind, q, prm, F, work):
-    if kind == CONST_F:
-        const_F(q, prm, F, work)
-    else:
-        ball_F(q, prm, F, work)
-
-
-kinematics = _jit(_kinematics)
-inertia = _jit(_inertia)
+def inertia(kind, q, prm, F, work) -> None:
+    """Call the ``F`` kernel of id ``kind`` (the one :func:`metric` calls)."""
+    INERTIA[int(kind)](q, prm, F, work)
 
 
 # -- the fused RK4 rollout with exact discrete sensitivities, and the metric ------------------
@@ -344,10 +337,7 @@ def _rollout(
                         for b in range(s):
                             S_stage[k, st, a, b] = S[a, b] + c * dk[st - 1, a, b]
             # the stage's control and basis row copied, not viewed (a view costs its
-            # reference count), and the kernel called from here, not through
-            # ``kinematics``: a call of the dispatcher passes seven arrays by their fields
-            # (about 70 ns a stage, two thirds of a ball rollout without sensitivities),
-            # one of the kernel LLVM inlines
+            # reference count), and the kind's kernel called here (see the kind ids)
             if st == 0:
                 _copy_from(u_nodes, k, uu)
                 _copy_from(p_nodes, k, pp)
@@ -413,7 +403,7 @@ def _metric(kind, prm, Q, w, p_nodes, m):
     work = np.empty(64)
     qk = np.empty(Q.shape[1])
     for k in range(K):
-        # as in the rollout: the row copied and the kernel called from here
+        # as in the rollout: the row copied and the kernel called here
         _copy_from(Q, k, qk)
         if kind == CONST_F:
             const_F(qk, prm, F, work)
