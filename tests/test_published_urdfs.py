@@ -192,7 +192,8 @@ def test_rounded_angles_within_1e_3_rad_only(tmp_path):
         burger = burger.replace(w, w.replace("-1.57 ", "-1.568 "))  # 2.796e-3 rad off
     path = tmp_path / "tilted.urdf"
     path.write_text(burger)
-    with pytest.raises(ConstraintError) as info:
+    # the copy in tmp_path finds no meshes: warned, as any load of it is, before the refusal
+    with pytest.raises(ConstraintError) as info, pytest.warns(MeshWarning, match="4 link"):
         nhplan.load_system(path, kind="differential_drive")
     for joint in ("wheel_left_joint", "wheel_right_joint"):
         assert f"{joint} (axis tilted 0.002796 rad from horizontal, more than 0.001 rad)" in str(
@@ -364,7 +365,8 @@ def test_yaml_robot_keys_for_published_urdfs(tmp_path, write_run):
         "basis": {"kind": "trigonometric", "harmonics": 1},
         "task": {"kind": "plan", "goal": [0.1, 0.0, 0.5]},
     }  # fmt: skip
-    config = load_run(write_run(data))
+    with pytest.warns(MeshWarning, match="23 link"):  # the empty package folder has none
+        config = load_run(write_run(data))
     assert config.robot.package_dirs == (str((tmp_path / "pkgs").resolve()),)
     system = load_system_for(config)
     assert system.radius == 0.0508 and str(tmp_path / "pkgs") in system.robot.package_dirs
