@@ -412,13 +412,40 @@ def cpu_time(fn, repeats, inner=1):
     return float(np.median(times))
 
 
+def paired_cpu_times(fns, repeats):
+    """CPU times of each of ``fns`` (name -> callable), run in turn ``repeats`` times after one
+    warm-up each: a slow spell of a shared machine then falls on every peer of a round alike,
+    and the median of the per-round ratios is the figure to report."""
+    for fn in fns.values():
+        fn()
+    times = {name: [] for name in fns}
+    for _ in range(repeats):
+        for name, fn in fns.items():
+            t0 = time.process_time()
+            fn()
+            times[name].append(time.process_time() - t0)
+    return {name: np.array(ts) for name, ts in times.items()}
+
+
 def metric_vs_jacobian(stem, repeats, log):
     """Row: ``R`` from the node states against one endpoint + Jacobian evaluation, with the
     NumPy/Pinocchio path (``F_batch``, crba per node from Python) beside it."""
     _, system, space, lam = config_space(stem)
     ev = space.evaluate(lam, jacobian=True)
-    t_jac = cpu_time(lambda: space.evaluate(lam, jacobian=True), repeats, inner=20)
-    t_R = cpu_time(lambda: space.metric_from_states(ev.q), repeats, inner=20)
+    inner = 20
+
+    def jacobians():
+        for _ in range(inner):
+            space.evaluate(lam, jacobian=True)
+
+    def metrics():
+        for _ in range(inner):
+            space.metric_from_states(ev.q)
+
+    # in alternation, as the fixed row (paired_cpu_times): the median of the rounds' ratios
+    times = paired_cpu_times({"jacobian": jacobians, "metric": metrics}, max(5, 2 * repeats))
+    t_jac, t_R = (float(np.median(times[k])) / inner for k in ("jacobian", "metric"))
+    ratio = float(np.median(times["metric"] / times["jacobian"]))
     compiled, R = space._tree_metric, space.metric_from_states(ev.q)
     space._tree_metric = None  # the reference path, for the "before" column and R agreement
     try:
@@ -429,11 +456,11 @@ def metric_vs_jacobian(stem, repeats, log):
     agree = float(np.abs(R - R_ref).max() / np.abs(R_ref).max())
     log(
         f"[{stem}] metric {t_R * 1e3:.3f} ms, Jacobian {t_jac * 1e3:.3f} ms "
-        f"({t_R / t_jac:.2f}x; NumPy/crba path {t_ref * 1e3:.2f} ms = {t_ref / t_jac:.1f}x), "
+        f"({ratio:.2f}x; NumPy/crba path {t_ref * 1e3:.2f} ms = {t_ref / t_jac:.1f}x), "
         f"R agrees to {agree:.1e} relative"
     )
     return dict(
-        steps=space.steps, s=space.s, metric_s=t_R, jacobian_s=t_jac, ratio=t_R / t_jac,
+        steps=space.steps, s=space.s, metric_s=t_R, jacobian_s=t_jac, ratio=ratio,
         numpy_metric_s=t_ref, numpy_ratio=t_ref / t_jac, R_relative_difference=agree,
         compiled=compiled is not None,
     )  # fmt: skip
@@ -467,21 +494,6 @@ def parking_vs_ball(repeats, log):
         car_converged=r_car.converged, ball_per_evaluation_s=ball_e,
         ball_evaluations=r_ball.jacobian_evaluations, ratio=car_e / ball_e,
     )  # fmt: skip
-
-
-def paired_cpu_times(fns, repeats):
-    """CPU times of each of ``fns`` (name -> callable), run in turn ``repeats`` times after one
-    warm-up each: a slow spell of a shared machine then falls on every peer of a round alike,
-    and the median of the per-round ratios is the figure to report."""
-    for fn in fns.values():
-        fn()
-    times = {name: [] for name in fns}
-    for _ in range(repeats):
-        for name, fn in fns.items():
-            t0 = time.process_time()
-            fn()
-            times[name].append(time.process_time() - t0)
-    return {name: np.array(ts) for name, ts in times.items()}
 
 
 def fixed_vs_casadi(repeats, log, casadi):

@@ -443,7 +443,9 @@ def _tree_map(map_kind, prm, V_const, q, jv, V):
     if map_kind == MAP_CHAIN:
         for i in range(jv.shape[0]):
             jv[i] = q[3 + i]
-        V[:, :] = V_const
+        for i in range(V.shape[0]):
+            for j in range(V.shape[1]):
+                V[i, j] = V_const[i, j]
         return
     L = prm[0]
     nv = int(prm[7])
@@ -657,10 +659,16 @@ def _tree_metric(
     sp = p_nodes.shape[1]
     nmov, jv, V, F, vel = tree_scratch(V_const, parent, qsrc, m)
     R = np.zeros((m * sp, m * sp))
+    jm = jv[:nmov]
+    qk = np.empty(Q.shape[1])
+    pk = np.empty(sp)
     for k in range(K):
-        tree_map(map_kind, prm, V_const, Q[k], jv[:nmov], V)
+        # rows copied, not viewed (as in the rollout)
+        _copy_from(Q, k, qk)
+        _copy_from(p_nodes, k, pk)
+        tree_map(map_kind, prm, V_const, qk, jm, V)
         tree_F(jv, V, parent, P_R, P_p, jtype, axis, qsrc, vrow, ncol, Ib, F, vel)
-        accumulate_metric(R, w[k], F, p_nodes[k], m)
+        accumulate_metric(R, w[k], F, pk, m)
     mirror_metric(R, m, sp)
     return R
 
@@ -699,10 +707,15 @@ def _map_metric(map_kind, prm, V_const, nmov, M, Q, w, p_nodes, m):
     V = np.empty(V_const.shape)
     F = np.empty((m, m))
     R = np.zeros((m * sp, m * sp))
+    jm = jv[:nmov]
+    qk = np.empty(Q.shape[1])
+    pk = np.empty(sp)
     for k in range(K):
-        tree_map(map_kind, prm, V_const, Q[k], jv[:nmov], V)
+        _copy_from(Q, k, qk)
+        _copy_from(p_nodes, k, pk)
+        tree_map(map_kind, prm, V_const, qk, jm, V)
         vmv(V, M, F)
-        accumulate_metric(R, w[k], F, p_nodes[k], m)
+        accumulate_metric(R, w[k], F, pk, m)
     mirror_metric(R, m, sp)
     return R
 
