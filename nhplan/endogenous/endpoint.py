@@ -23,7 +23,7 @@ Two implementations of the same discrete map: :func:`_rollout` in NumPy (the ref
 the path of any :class:`~nhplan.systems.base.ControlSystem` without a compiled form) and
 :func:`fast_rollout`, the numba kernel :func:`nhplan.systems.kernels.rollout` (the path of
 every URDF kind when numba is importable), fused in one loop over preallocated arrays, with
-the kind's kinematics dispatched by its kernel id (:meth:`~nhplan.systems.System.numba_kernel`).
+the kind's kinematics kernel called by its id (:meth:`~nhplan.systems.System.numba_kernel`).
 The basis on all stage times is computed once per space, and controls, metric and quadrature
 are vectorised. The metric is compiled too: for a constant Pinocchio ``M`` by the kind's
 ``F`` kernel (:meth:`~nhplan.systems.System.numba_metric_kernel`), for a posture-dependent
