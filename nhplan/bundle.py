@@ -161,8 +161,7 @@ def pack_robot(urdf_path: str | os.PathLike, package_dirs=None) -> RobotBundle:
     urdf_name = posixpath.join(prefix, urdf.name) if prefix else urdf.name
 
     files: dict[str, bytes] = {}
-    sent: dict[str, Path] = {}  # bundle name -> file, of the references kept as written
-    absolute_names: dict[str, Path] = {}
+    sent: dict[str, Path] = {}  # bundle name -> file, of every reference sent
 
     def add(name: str, path: Path) -> None:
         data = path.read_bytes()
@@ -180,7 +179,7 @@ def pack_robot(urdf_path: str | os.PathLike, package_dirs=None) -> RobotBundle:
     for k, (ref, path) in enumerate(absolute.items()):
         name = f"abs/{k}/{path.name}"
         add(name, path)
-        absolute_names[name] = path
+        sent[name] = path
         target = posixpath.relpath(name, posixpath.dirname(urdf_name) or ".")
         replaced = text.replace(f'"{ref}"', f'"{target}"').replace(f"'{ref}'", f"'{target}'")
         if replaced == text:
@@ -189,7 +188,7 @@ def pack_robot(urdf_path: str | os.PathLike, package_dirs=None) -> RobotBundle:
     # the images a COLLADA mesh names (its textures, which the animation inlines), next to it
     # (one that climbs above the bundle or is absent is not sent: the worker's page, like a local
     # one without it, draws the mesh untextured; absolute image paths are not followed)
-    for name, path in list({**absolute_names, **sent}.items()):
+    for name, path in sent.items():
         if not name.lower().endswith(".dae"):
             continue
         for image in dae_images(files[name]):
