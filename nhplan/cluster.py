@@ -50,8 +50,9 @@ log = logging.getLogger(__name__)
 
 #: tries of a case whose worker dies (the first run included)
 MAX_TRIES = 3
+#: times a case the scheduler forgot while the client stayed connected is sent again
+RESUBMITS = 3
 #: seconds without a scheduler before the batch stops
-RESUBMITS = 3  # a case the scheduler forgot while still connected is sent again this often
 SCHEDULER_GRACE_S = 10.0
 #: seconds past ``case_time_limit`` before the client gives up on a case that does not stop
 HARD_LIMIT_GRACE_S = 10.0
