@@ -1,4 +1,5 @@
-"""README stays true: its commands and its Python example are what the project runs."""
+"""README stays true and short: its commands and its Python example are what the project runs,
+and it and the docs/ pages cite only pages the user has."""
 
 from __future__ import annotations
 
@@ -31,3 +32,29 @@ def test_python_example_runs_and_prints_what_it_says(capsys, monkeypatch):
     printed = capsys.readouterr().out.split()
     assert printed[:2] == ["True", "522"]
     assert f"{result.error:.2e}" == "9.94e-05"
+
+
+# -- the pages a user reads: short, self-contained, every link resolves -------------------------
+#: README and docs/ pages written by hand (docs/schema.md is generated from the schema code)
+PAGES = [
+    ROOT / "README.md",
+    *sorted(p for p in (ROOT / "docs").glob("*.md") if p.name != "schema.md"),
+]
+
+
+def test_readme_is_read_in_one_sitting():
+    assert len(README.splitlines()) <= 350
+
+
+def test_pages_cite_only_documents_the_user_has():
+    for page in PAGES:
+        text = page.read_text()
+        found = re.findall(r"SPEC|[Ii]ssue \d+", text)
+        assert not found, (page.name, found)
+
+
+def test_every_relative_link_of_the_pages_resolves():
+    for page in [*PAGES, ROOT / "docs" / "schema.md"]:
+        for target in re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", page.read_text()):
+            if "://" not in target:
+                assert (page.parent / target).exists(), (page.name, target)
