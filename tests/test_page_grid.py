@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from nhplan.viz.meshcat_export import _NICE_CELLS, floor_grid
+from nhplan.viz.scene import NICE_CELLS, floor_grid
 
 
 @pytest.mark.parametrize(
@@ -21,9 +21,9 @@ def test_floor_grid(centre, extent, cell):
     g = floor_grid(centre, extent)
     assert g["cell"] == cell and g["size"] == pytest.approx(40 * cell)
     assert g["scale"] == pytest.approx(g["size"] / 20.0)  # Meshcat's grid is 20 m wide
-    if cell < _NICE_CELLS[-1]:
+    if cell < NICE_CELLS[-1]:
         assert g["size"] >= 1.5 * extent
-        smaller = [c for c in _NICE_CELLS if c < cell]
+        smaller = [c for c in NICE_CELLS if c < cell]
         assert not smaller or 40 * smaller[-1] < 1.5 * extent  # the smallest that covers
     x, y, z = g["position"]
     assert z == 0.0

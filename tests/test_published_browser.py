@@ -13,7 +13,7 @@ from helpers import changed_pixels, open_page, screenshots_hiding
 from nhplan.cli import main
 from nhplan.config import load_run
 from nhplan.run import load_system_for
-from nhplan.viz.meshcat_export import _visual_model
+from nhplan.viz.scene import visual_model
 
 pytestmark = pytest.mark.browser
 
@@ -28,7 +28,7 @@ def test_published_robot_animation_in_chromium(stem, browser, short_run, tmp_pat
     cfg = load_run(run)
     system = load_system_for(cfg)
     assert system.robot.missing_meshes  # the point: no mesh at hand
-    vmodel, substituted = _visual_model(system.robot)
+    vmodel, substituted = visual_model(system.robot)
     page, left, errors = open_page(browser, out / "animation.html")
     try:
         meta = page.evaluate("nhplan.meta")

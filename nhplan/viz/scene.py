@@ -1,0 +1,415 @@
+r"""What the Meshcat page draws: the robot's links, the floor grid, obstacles, paths and the
+motion tracks, as meshcat's own lowered commands.
+
+The scene is described with meshcat's command objects (``SetObject``, ``SetTransform``,
+``SetAnimation``) recorded by a stand-in window (:func:`nhplan.viz.meshcat_import.
+recording_viewer`), each lowered exactly as meshcat's server would send it;
+:mod:`nhplan.viz.page` packs them into the offline page.
+
+Scene layout (paths under ``/meshcat/nhplan/<label>/``, one ``<label>`` per motion, e.g.
+``dc`` and ``pinv``):
+
+* ``robot/gNNN`` -- one animated node per visual geometry of the URDF (Pinocchio's visual
+  model, meshes included), carrying the geometry's world placement ``oMg`` at each sample;
+  the geometry itself (with its mesh scale) is its child;
+* ``base`` -- an animated node at the frame ``system.display_frame()`` names (the root joint
+  of a mobile robot, the output frame of a fixed-base arm), with a small triad;
+* ``markers`` -- for a rolling body (``system.rolling_markers``: the ball), small spheres on
+  its surface that roll with it;
+* ``trace`` -- the tracked frame's path (on the floor for a mobile robot).
+
+With obstacles (docs/constraints.md), ``/meshcat/nhplan/world/obstacleNNN`` holds one flat
+shape per ``world.obstacles`` entry lying on the floor: a thin cylinder for a disc, a thin box
+for a box (:func:`add_obstacles`); ``meta["nodes"]["world"]`` lists them.
+
+The base pose over time comes from the system's ``pin_configuration(q)`` for each sample of
+``trajectory.q``; Pinocchio's forward kinematics gives every geometry's placement.
+A second motion is drawn translucent in another colour. The floor grid is Meshcat's ``/Grid``
+scaled and moved under the motion (:func:`floor_grid`); the page sets it from ``meta["grid"]``.
+"""
+
+from __future__ import annotations
+
+import logging
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .meshcat_import import import_meshcat, recording_viewer
+
+log = logging.getLogger(__name__)
+
+#: colours (RGBA) of the motions, in order; the first is drawn in the URDF's own colours.
+MOTION_COLORS = ((None, 1.0), ((0.85, 0.35, 0.1, 0.45), 0.45), ((0.1, 0.4, 0.85, 0.45), 0.45))
+TRACE_COLORS = (0x1F77B4, 0xD62728, 0x2CA02C, 0x9467BD)
+#: the same colours in words, for the page's legend
+MOTION_COLOR_NAMES = ("the URDF's colours", "translucent orange", "translucent blue")
+TRACE_COLOR_NAMES = ("blue", "red", "green", "purple")
+#: Meshcat's floor grid: ``THREE.GridHelper(20, 40)``, 20 m wide in 40 cells
+_GRID_SIZE, _GRID_CELLS = 20.0, 40
+#: the round cell sizes [m] the floor grid chooses from
+NICE_CELLS = (0.01, 0.02, 0.025, 0.05, 0.1, 0.2, 0.25, 0.5, 1.0, 2.0, 2.5, 5.0, 10.0)
+#: thickness [m] and colour of the obstacles drawn on the floor
+OBSTACLE_HEIGHT = 0.02
+OBSTACLE_COLOR = 0x8C8C8C
+#: the rolling body's markers: directions from its centre and colours
+_MARKER_DIRS = ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))
+_MARKER_COLORS = (0xFF0000, 0xFFFF00, 0x00AA00, 0x00FFFF, 0x0000FF, 0xFF00FF)
+
+
+@dataclass(frozen=True)
+class Motion:
+    """One motion to play: a label, sample times ``t`` [s] and Pinocchio configurations."""
+
+    label: str
+    t: np.ndarray
+    q_pin: np.ndarray
+    extra_traces: tuple[np.ndarray, ...] = ()  # more (N, 3) paths to draw thin (e.g. over theta)
+    name: str = ""  # the page's legend: what the label stands for, e.g. "J#DC (dynamically ...)"
+    summary: str = ""  # the page's legend: how it ended, e.g. "final error 9.9e-05 (converged)"
+
+
+@dataclass(frozen=True)
+class _Rig:
+    """The robot as drawn: its Pinocchio models and workspaces and what the scene tracks.
+
+    Attributes:
+        model: the Pinocchio model; ``data`` its workspace.
+        vmodel: the visual geometry model (substitutes included); ``gdata`` its workspace.
+        mobile: whether the robot has a mobile root (not ``"fixed"``).
+        track: ``(kind, id)`` of the frame ``system.display_frame()`` names.
+        radius: the rolling body's sphere radius [m] (markers drawn), else None.
+    """
+
+    model: object
+    vmodel: object
+    data: object
+    gdata: object
+    mobile: bool
+    track: tuple[str, int]
+    radius: float | None
+
+
+def _homogeneous(M) -> np.ndarray:
+    return np.asarray(M.homogeneous, dtype=float)
+
+
+def _ball_radius(visual_model) -> float | None:
+    try:
+        import coal
+    except ImportError:  # pragma: no cover - older pinocchio wheels
+        import hppfcl as coal
+    for g in visual_model.geometryObjects:
+        if isinstance(g.geometry, coal.Sphere):
+            return float(g.geometry.radius)
+    return None
+
+
+def floor_grid(centre, extent: float) -> dict:
+    """Meshcat's floor grid under the motion at its scale: 40 cells of a round size [m] (the
+    smallest of :data:`NICE_CELLS` for a grid 1.5 times the motion's ``extent``), centred on
+    the motion's ``centre`` snapped to the cells, on the floor ``z = 0``.
+
+    Returns:
+        ``{"cell", "size", "scale", "position"}``: the cell and grid size [m], the scale of
+        Meshcat's 20 m ``/Grid`` and its position (set by the page).
+    """
+    want = 1.5 * float(extent) / _GRID_CELLS
+    cell = next((c for c in NICE_CELLS if c >= want), NICE_CELLS[-1])
+    size = cell * _GRID_CELLS
+    x, y = (round(float(v) / cell) * cell for v in centre[:2])
+    return {"cell": cell, "size": size, "scale": size / _GRID_SIZE, "position": [x, y, 0.0]}
+
+
+def _legend(k: int, motion: Motion) -> dict:
+    """One entry of the page's legend: label, name, how it ended, and its colours."""
+    body, _ = MOTION_COLORS[min(k, len(MOTION_COLORS) - 1)]
+    trace = TRACE_COLORS[k % len(TRACE_COLORS)]
+    return {
+        "label": motion.label,
+        "name": motion.name or motion.label,
+        "summary": motion.summary,
+        "path_color": f"#{trace:06x}",
+        "path_color_name": TRACE_COLOR_NAMES[k % len(TRACE_COLOR_NAMES)],
+        "body_color": None
+        if body is None
+        else "rgba({:.0f}, {:.0f}, {:.0f}, {:.2f})".format(*(255 * c for c in body[:3]), body[3]),
+        "body_color_name": MOTION_COLOR_NAMES[min(k, len(MOTION_COLOR_NAMES) - 1)],
+    }
+
+
+def add_obstacles(vis, obstacles) -> tuple[list[str], np.ndarray]:
+    """Flat shapes on the floor for :class:`~nhplan.constraints.Disc` / ``Box`` obstacles: a
+    cylinder of height :data:`OBSTACLE_HEIGHT` (meshcat's cylinders stand along their ``y``
+    axis, turned up to ``z``) or a box of that height turned by its yaw.
+
+    Returns:
+        The node paths (``/meshcat/nhplan/world/obstacleNNN``) and the ``(k, 3)`` points the
+        camera should frame.
+    """
+    import meshcat.geometry as mg
+
+    nodes, points = [], []
+    h = OBSTACLE_HEIGHT
+    for i, ob in enumerate(obstacles):
+        node = f"nhplan/world/obstacle{i:03d}"
+        T = np.eye(4)
+        T[:2, 3] = ob.center
+        T[2, 3] = 0.5 * h
+        material = mg.MeshLambertMaterial(color=OBSTACLE_COLOR, opacity=0.85)
+        if ob.kind == "disc":
+            geometry = mg.Cylinder(h, ob.radius)
+            T[:3, :3] = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])  # y up -> z up
+            r = ob.radius
+            points.extend([[*(ob.center + [dx, dy]), 0.0] for dx in (-r, r) for dy in (-r, r)])
+        else:
+            geometry = mg.Box([float(ob.size[0]), float(ob.size[1]), h])
+            c, s = np.cos(ob.yaw), np.sin(ob.yaw)
+            T[:2, :2] = [[c, -s], [s, c]]
+            half = 0.5 * np.asarray(ob.size, dtype=float)
+            for sx in (-1, 1):
+                for sy in (-1, 1):
+                    p = T[:2, :2] @ (half * [sx, sy]) + ob.center
+                    points.append([p[0], p[1], 0.0])
+        vis[node].set_object(geometry, material)
+        vis[node].set_transform(T)
+        nodes.append(f"/meshcat/{node}")
+    return nodes, np.array(points, dtype=float).reshape(-1, 3)
+
+
+def visual_model(robot):
+    """Pinocchio's visual model and ``{link: substitute}`` for links whose meshes do not
+    resolve (README, "Missing meshes"): those are drawn from their collision geometry or as a
+    small marker (:func:`nhplan.urdf_source.viewer_xml`), and a log line says so."""
+    if not getattr(robot, "missing_meshes", None):
+        return robot.visual_model, {}
+    import pinocchio as pin
+
+    from ..urdf_source import viewer_xml
+
+    text = robot.xml if robot.xml is not None else Path(robot.path).read_text()
+    xml, substituted = viewer_xml(text, robot.missing_meshes)
+    vmodel = pin.buildGeomFromUrdfString(
+        robot.model, xml, pin.GeometryType.VISUAL, package_dirs=robot.package_dirs
+    )
+    if substituted:
+        by_how: dict[str, list[str]] = {}
+        for link, how in substituted.items():
+            by_how.setdefault(how, []).append(repr(link))
+        listed = "; ".join(f"from {how}: {', '.join(links)}" if how != "marker"
+                           else f"as markers: {', '.join(links)}"
+                           for how, links in by_how.items())  # fmt: skip
+        log.warning("animation: meshes not found, drawn instead %s", listed)
+    return vmodel, substituted
+
+
+def _rig(system) -> tuple[_Rig, dict]:
+    """The robot of ``system`` as drawn, and the links drawn from substitutes."""
+    import pinocchio as pin
+
+    robot = system.robot
+    model = robot.model
+    vmodel, substituted = visual_model(robot)
+    data = model.createData()
+    gdata = pin.GeometryData(vmodel)
+    radius = _ball_radius(vmodel) if system.rolling_markers else None
+    rig = _Rig(model, vmodel, data, gdata, robot.root != "fixed", system.display_frame(), radius)
+    return rig, substituted
+
+
+def _add_geometries(vis, rig: _Rig, root: str, color) -> list[str]:
+    """Every visual geometry under ``<root>/robot/gNNN``, in ``color`` (None: the URDF's own),
+    with its mesh scale; returns the node paths (without ``/meshcat/``)."""
+    import pinocchio as pin
+    from pinocchio.visualize import MeshcatVisualizer
+
+    # reuse Pinocchio's converter (primitives, STL, DAE with textures inlined)
+    pviz = MeshcatVisualizer(rig.model, None, rig.vmodel)
+    pviz.viewer = vis
+    geom_nodes = []
+    for gi, g in enumerate(rig.vmodel.geometryObjects):
+        node = f"{root}/robot/g{gi:03d}"
+        pviz.viewerVisualGroupName = node
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            pviz.loadViewerGeometryObject(g, pin.GeometryType.VISUAL, color)
+        scale = np.eye(4)
+        scale[:3, :3] = np.diag(np.asarray(g.meshScale, dtype=float))
+        vis[node][g.name].set_transform(scale)
+        geom_nodes.append(node)
+    return geom_nodes
+
+
+def _add_markers(vis, root: str, radius: float, opacity: float) -> str:
+    """Small spheres on the rolling body's surface under ``<root>/markers``; returns the node."""
+    import meshcat.geometry as mg
+
+    marker_node = f"{root}/markers"
+    dirs = np.array(_MARKER_DIRS)
+    for j, (d, c) in enumerate(zip(dirs, _MARKER_COLORS, strict=True)):
+        T = np.eye(4)
+        T[:3, 3] = d * radius
+        vis[f"{marker_node}/m{j}"].set_object(
+            mg.Sphere(0.18 * radius), mg.MeshLambertMaterial(color=c, opacity=opacity)
+        )
+        vis[f"{marker_node}/m{j}"].set_transform(T)
+    return marker_node
+
+
+def _key(clips: dict, path: str, time: float, T: np.ndarray) -> None:
+    """One keyframe (position and quaternion of ``T`` at ``time`` [s]) of the clip of ``path``."""
+    from meshcat.animation import AnimationClip, js_position, js_quaternion
+
+    clip = clips.setdefault(path, AnimationClip(fps=1))
+    clip.set_property(time, "position", "vector3", js_position(T))
+    clip.set_property(time, "quaternion", "quaternion", js_quaternion(T))
+
+
+def _track(rig: _Rig, motion: Motion, root: str, geom_nodes: list[str], marker_node):
+    """The motion's animation tracks: every geometry, the base and the markers at each sample.
+
+    Returns:
+        ``(clips, base_path, points)``: ``{node: AnimationClip}``, the ``(N, 3)`` path of the
+        tracked frame [m] and the geometries' positions at the first and last sample (which
+        frame the camera, too).
+    """
+    import pinocchio as pin
+
+    model, data, vmodel, gdata = rig.model, rig.data, rig.vmodel, rig.gdata
+    track_kind, track_id = rig.track
+    clips: dict = {}
+    points: list = []
+    t = np.asarray(motion.t, dtype=float)
+    qs = np.asarray(motion.q_pin, dtype=float)
+    base_path = np.zeros((len(t), 3))
+    for i, (ti, q) in enumerate(zip(t, qs, strict=True)):
+        pin.forwardKinematics(model, data, q)
+        pin.updateFramePlacements(model, data)
+        pin.updateGeometryPlacements(model, data, vmodel, gdata)
+        for gi, node in enumerate(geom_nodes):
+            _key(clips, node, float(ti), _homogeneous(gdata.oMg[gi]))
+        if track_kind == "joint":
+            Tb = _homogeneous(data.oMi[track_id])
+        else:
+            Tb = _homogeneous(data.oMf[track_id])
+        _key(clips, f"{root}/base", float(ti), Tb)
+        if marker_node is not None:
+            _key(clips, marker_node, float(ti), _homogeneous(data.oMi[1]))
+        base_path[i] = Tb[:3, 3]
+        if i == 0 or i == len(t) - 1:  # the robot's own extent frames the camera, too
+            points.extend(gdata.oMg[gi].translation.copy() for gi in range(len(geom_nodes)))
+    return clips, base_path, points
+
+
+def _add_traces(vis, root: str, k: int, base_path, extra_traces, mobile: bool) -> None:
+    """The tracked frame's path (on the floor for a mobile robot, thick) and the motion's
+    ``extra_traces`` (thin) under ``<root>/trace/pJ``, in the ``k``-th trace colour."""
+    import meshcat.geometry as mg
+
+    trace = base_path.copy()
+    if mobile:
+        trace[:, 2] = 0.002
+    traces = [trace] + [np.asarray(p, dtype=float) for p in extra_traces]
+    tc = TRACE_COLORS[k % len(TRACE_COLORS)]
+    for j, p in enumerate(traces):
+        if len(p) < 2:
+            continue
+        vis[f"{root}/trace/p{j}"].set_object(
+            mg.Line(
+                mg.PointsGeometry(p.T.astype(np.float32)),
+                mg.LineBasicMaterial(color=tc, linewidth=3 if j == 0 else 1),
+            )
+        )
+
+
+def _add_motion(vis, anim, rig: _Rig, k: int, motion: Motion) -> tuple[dict, list, float]:
+    """Draw the ``k``-th motion (robot, triad, markers, traces) and add its tracks to ``anim``.
+
+    Returns:
+        ``(nodes, points, duration)``: its node paths for the page's metadata, the points the
+        camera should frame and its duration [s].
+    """
+    import meshcat.geometry as mg
+
+    root = f"nhplan/{motion.label}"
+    color, opacity = MOTION_COLORS[min(k, len(MOTION_COLORS) - 1)]
+    geom_nodes = _add_geometries(vis, rig, root, color)
+    vis[f"{root}/base/axes"].set_object(mg.triad(0.15 if rig.mobile else 0.1))
+    marker_node = None
+    if rig.radius is not None:
+        marker_node = _add_markers(vis, root, rig.radius, opacity)
+    clips, base_path, points = _track(rig, motion, root, geom_nodes, marker_node)
+    for path, clip in clips.items():
+        anim.clips[vis[path].path] = clip
+    _add_traces(vis, root, k, base_path, motion.extra_traces, rig.mobile)
+    points.append(base_path)
+    nodes = {
+        "base": f"/meshcat/{root}/base",
+        "robot": f"/meshcat/{root}/robot",
+        "geometries": [f"/meshcat/{n}" for n in geom_nodes],
+        "markers": f"/meshcat/{marker_node}" if marker_node else None,
+        "trace": f"/meshcat/{root}/trace/p0",
+    }
+    t = np.asarray(motion.t, dtype=float)
+    return nodes, points, float(t[-1] - t[0]) if len(t) else 0.0
+
+
+def _framing(points: list, mobile: bool) -> dict:
+    """``{"centre", "extent", "grid"}`` of the page's camera and floor grid for ``points``
+    [m] (the camera framing is done by the page: it knows three.js' frames)."""
+    pts = np.vstack([np.atleast_2d(p) for p in points]) if points else np.zeros((1, 3))
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    centre = (0.5 * (lo + hi)).tolist()
+    extent = max(float(np.max(hi - lo)), 1.0 if mobile else 1.5)
+    return {"centre": centre, "extent": extent, "grid": floor_grid(centre, extent)}
+
+
+def _rename_deprecated_meshfile(commands: list[dict]) -> None:
+    """meshcat-python still lowers STL/OBJ as ``_meshfile``; the viewer wants the new name."""
+    for cmd in commands:
+        obj = cmd.get("object") if cmd.get("type") == "set_object" else None
+        for geom in (obj or {}).get("geometries", []) if isinstance(obj, dict) else []:
+            if geom.get("type") == "_meshfile":
+                geom["type"] = "_meshfile_geometry"
+
+
+def build_commands(system, motions: list[Motion], obstacles=()) -> tuple[list[dict], dict]:
+    """Build the meshcat commands (lowered dicts) and the page metadata for ``motions``.
+
+    Args:
+        system: a :class:`~nhplan.systems.System` (its ``robot``, ``display_frame()`` and
+            ``rolling_markers``).
+        motions: the motions to play (same robot), the first in the URDF's colours.
+        obstacles: :class:`~nhplan.constraints.Disc` / ``Box`` obstacles drawn on the floor.
+
+    Returns:
+        ``(commands, meta)``; ``meta`` holds ``duration`` [s], ``labels`` and node paths.
+    """
+    import_meshcat()
+    from meshcat.animation import Animation
+    from meshcat.commands import SetAnimation
+
+    rig, substituted = _rig(system)
+    vis, window = recording_viewer()
+    anim = Animation(default_framerate=1)
+    meta: dict = {"labels": [], "nodes": {}, "duration": 0.0, "kind": system.kind}
+    meta["mobile"] = rig.mobile
+    if substituted:
+        meta["substituted"] = substituted
+    all_points = []
+    for k, motion in enumerate(motions):
+        nodes, points, duration = _add_motion(vis, anim, rig, k, motion)
+        all_points.extend(points)
+        meta["labels"].append(motion.label)
+        meta.setdefault("legend", []).append(_legend(k, motion))
+        meta["nodes"][motion.label] = nodes
+        meta["duration"] = max(meta["duration"], duration)
+    if obstacles:
+        meta["nodes"]["world"], corners = add_obstacles(vis, obstacles)
+        all_points.append(corners)
+    meta.update(_framing(all_points, rig.mobile))
+    window.commands.append(SetAnimation(anim, play=True, repetitions=1000).lower())
+    _rename_deprecated_meshfile(window.commands)
+    return window.commands, meta
