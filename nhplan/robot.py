@@ -457,20 +457,3 @@ def _merged_tensors(urdf, link: str):
             out.append((name, np.linalg.eigvalsh(0.5 * (tensor + tensor.T))))
         todo += [j.child for j in urdf.robot.joints if j.parent == name and j.type == "fixed"]
     return out
-
-
-# -- meshes ------------------------------------------------------------------------------------
-def check_meshes(urdf, urdf_file: pathlib.Path, package_dirs: list[str], source: str) -> None:
-    """Every ``<mesh filename=...>`` (visual and collision) resolves to an existing file.
-
-    (Strict form, for callers who want it; :func:`load_robot` only warns.)
-
-    Raises:
-        ModelError: naming the file, the link and the mesh path that does not resolve.
-    """
-    from .urdf_source import missing_meshes
-
-    for link, kind, filename, where in missing_meshes(urdf, urdf_file, package_dirs):
-        raise ModelError(
-            source, f"link {link!r}: {kind} mesh {filename!r} does not resolve to a file ({where})"
-        )
