@@ -279,7 +279,7 @@ def _limits_of(limits, j: int):
     return None if limits is None else (limits[0][j], limits[1][j])
 
 
-# -- constraints (SPEC sec. 7): obstacles in the plane, limits as bands ----------------------
+# -- constraints (docs/constraints.md): obstacles in the plane, limits as bands --------------------
 OBSTACLE_STYLE = {"facecolor": "0.55", "edgecolor": "0.15", "alpha": 0.65, "lw": 1.0, "zorder": 1}
 BAND_STYLE = {"color": "tab:red", "alpha": 0.12, "lw": 0, "zorder": 0}
 
