@@ -138,3 +138,16 @@ def test_animation_keyframes_follow_forward_kinematics():
         m for c in objs if "/pinv/robot/" in c["path"] for m in c["object"].get("materials", [])
     ]
     assert pinv_mats and all(m["opacity"] < 1 and m["transparent"] for m in pinv_mats)
+
+
+def test_page_template_is_package_data_with_its_fields():
+    from nhplan.viz import page
+
+    template = page.page_template()
+    assert template.startswith("<!DOCTYPE html>") and template.endswith("</html>\n")
+    fields = ["title", "title", "mainjs", "meta", "commands", "blobs"]
+    assert page._FIELD.findall(template) == fields
+    filled = page.fill(template, {n: "{{ title }}" for n in set(fields)})
+    assert filled.count("{{ title }}") == len(fields)  # one pass: values are not searched again
+    with pytest.raises(KeyError):
+        page.fill(template, {"title": "t"})
