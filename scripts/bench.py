@@ -54,6 +54,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import nhplan  # noqa: E402
+from nhplan.endogenous.backend import TreeMetric, reference_backend  # noqa: E402
 from nhplan.endogenous.endpoint import EndogenousSpace, Evaluation  # noqa: E402
 
 PI = np.pi
@@ -446,13 +447,11 @@ def metric_vs_jacobian(stem, repeats, log):
     times = paired_cpu_times({"jacobian": jacobians, "metric": metrics}, max(5, 2 * repeats))
     t_jac, t_R = (float(np.median(times[k])) / inner for k in ("jacobian", "metric"))
     ratio = float(np.median(times["metric"] / times["jacobian"]))
-    compiled, R = space._tree_metric, space.metric_from_states(ev.q)
-    space._tree_metric = None  # the reference path, for the "before" column and R agreement
-    try:
-        t_ref = cpu_time(lambda: space.metric_from_states(ev.q), max(1, repeats // 2), inner=5)
-        R_ref = space.metric_from_states(ev.q)
-    finally:
-        space._tree_metric = compiled
+    R = space.metric_from_states(ev.q)
+    # the reference path, for the "before" column and R agreement
+    reference = reference_backend(space.system).metric
+    t_ref = cpu_time(lambda: reference(ev.q, space.grid, space.m), max(1, repeats // 2), inner=5)
+    R_ref = reference(ev.q, space.grid, space.m)
     agree = float(np.abs(R - R_ref).max() / np.abs(R_ref).max())
     log(
         f"[{stem}] metric {t_R * 1e3:.3f} ms, Jacobian {t_jac * 1e3:.3f} ms "
@@ -462,7 +461,7 @@ def metric_vs_jacobian(stem, repeats, log):
     return dict(
         steps=space.steps, s=space.s, metric_s=t_R, jacobian_s=t_jac, ratio=ratio,
         numpy_metric_s=t_ref, numpy_ratio=t_ref / t_jac, R_relative_difference=agree,
-        compiled=compiled is not None,
+        compiled=isinstance(space.backend.metric, TreeMetric),
     )  # fmt: skip
 
 

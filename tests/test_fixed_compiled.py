@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import nhplan
-from nhplan.endogenous.fixed_compiled import CHUNK, compiled_spec
+from nhplan.endogenous.fixed_compiled import CHUNK, covers
 from nhplan.exceptions import RolloutError
 from nhplan.systems import kernels
 
@@ -79,7 +79,7 @@ def assert_same(fast, ref, tol=1e-10):
 @pytest.mark.parametrize("inverse", ["dc", "pinv"])
 def test_same_iterates_as_the_python_loop(case, inverse, request):
     space, lam0, goal = request.getfixturevalue(case)
-    assert compiled_spec(space, inverse) is not None  # the compiled loop is the one taken
+    assert covers(space, nhplan.PlanOptions(inverse=inverse))  # the compiled loop is taken
     fast, ref = both(space, lam0, goal, inverse=inverse, gamma=0.02, tol=1e-4)
     assert ref.converged and ref.iterations > 400  # the paper's long walk (522 for the ball)
     assert_same(fast, ref)
@@ -164,8 +164,9 @@ def test_damping_and_adaptive_take_the_python_loop(ball):
 
 def test_tree_systems_fall_back_for_dc(car):
     space, lam0, goal = car
-    assert compiled_spec(space, "dc") is None  # the car's metric is not the constant-M kernel
-    assert compiled_spec(space, "pinv") is not None
+    # the car's metric is not the constant-M kernel
+    assert not covers(space, nhplan.PlanOptions(inverse="dc"))
+    assert covers(space, nhplan.PlanOptions(inverse="pinv"))
 
 
 def test_time_limit_before_the_first_step(ball):

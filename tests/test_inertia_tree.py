@@ -10,6 +10,7 @@ import pinocchio as pin
 import pytest
 
 import nhplan
+from nhplan.endogenous.backend import TreeMetric, reference_backend
 from nhplan.systems import kernels
 
 pytestmark = pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not importable")
@@ -70,16 +71,12 @@ def test_metric_equals_the_numpy_path(system):
     space = nhplan.EndogenousSpace(
         system, states(system, 1)[0] * 0.3, 5.0, nhplan.TrigonometricBasis(1), steps=steps
     )
-    assert space._tree_metric is not None
+    assert isinstance(space.backend.metric, TreeMetric)
     rng = np.random.default_rng(5)
     lam = 0.1 * rng.standard_normal(space.s)
     ev = space.evaluate(lam, jacobian=False)
     R = space.metric_from_states(ev.q)
-    space._tree_metric = None
-    try:
-        R_ref = space.metric_from_states(ev.q)
-    finally:
-        space._tree_metric = system.numba_tree_metric()
+    R_ref = reference_backend(system).metric(ev.q, space.grid, space.m)
     assert np.abs(R - R_ref).max() <= 1e-13 * np.abs(R_ref).max()
     np.testing.assert_array_equal(R, R.T)
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import nhplan
-from nhplan.endogenous.endpoint import _rollout
+from nhplan.endogenous.backend import BatchMetric, NumpyRollout
 from nhplan.systems import kernels
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -68,7 +68,7 @@ def test_compiled_rollout_equals_numpy_rollout(case):
     fast = nhplan.EndogenousSpace(system, q0, horizon=3.0, basis=basis, steps=60)
     assert fast.compiled, f"{name}: expected the compiled rollout"
     slow = nhplan.EndogenousSpace(system, q0, horizon=3.0, basis=basis, steps=60)
-    slow._rollout, slow._rollout_arg = _rollout, system  # the NumPy path
+    slow.backend = slow.backend._replace(rollout=NumpyRollout(system))  # the NumPy path
     lam = np.random.default_rng(11).normal(scale=0.4, size=fast.s)
     a = fast.evaluate(lam, jacobian=True, metric=True, sensitivities=True)
     b = slow.evaluate(lam, jacobian=True, metric=True, sensitivities=True)
@@ -104,10 +104,10 @@ def test_compiled_metric_equals_numpy_metric():
     path, kind, opts, q0 = CASES["ball"]
     system = nhplan.load_system(ROOT / path, kind=kind, **opts)
     space = nhplan.EndogenousSpace(system, q0, 5.0, nhplan.TrigonometricBasis(3), steps=80)
-    assert space._metric_spec is not None
+    assert space.compiled.metric is not None
     lam = np.random.default_rng(2).normal(size=space.s)
     Q = space.evaluate(lam, jacobian=False).q
     R_fast = space.metric_from_states(Q)
-    space._metric_spec = None  # the NumPy F_batch path
+    space.backend = space.backend._replace(metric=BatchMetric(system))  # the NumPy F_batch path
     R_np = space.metric_from_states(Q)
     np.testing.assert_allclose(R_fast, R_np, rtol=0, atol=1e-14)

@@ -15,7 +15,7 @@ import pytest
 import nhplan
 from nhplan.constraints import footprint_from_system
 from nhplan.endogenous import EndogenousSpace, TrigonometricBasis
-from nhplan.endogenous.endpoint import _rollout
+from nhplan.endogenous.backend import NumpyRollout
 from nhplan.robot import resolve_urdf_path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -205,8 +205,8 @@ def test_pioneer_goes_around_a_disc_on_its_straight_line(inverse):
 def test_constrained_endpoint_jacobian_equals_central_differences(car, compiled, windows):
     space = _car_space(car, steps=40)
     if not compiled:
-        space._rollout, space._rollout_arg = _rollout, car
-    assert space.compiled or not compiled
+        space.backend = space.backend._replace(rollout=NumpyRollout(car))
+    assert (space.compiled is not None) == compiled
     rng = np.random.default_rng(3)
     lam = CAR_LAM0 + 0.3 * rng.standard_normal(space.s)
     cons = [
@@ -237,7 +237,7 @@ def test_constrained_endpoint_jacobian_equals_central_differences(car, compiled,
 def test_compiled_and_numpy_stage_arrays_agree(car):
     space = _car_space(car, steps=30)
     ref = _car_space(car, steps=30)
-    ref._rollout, ref._rollout_arg = _rollout, car
+    ref.backend = ref.backend._replace(rollout=NumpyRollout(car))
     lam = CAR_LAM0 + 0.2
     cons = [nhplan.JointLimits(car), nhplan.VelocityLimits(car)]
     a = space.evaluate(lam, constraints=cons, margin=0.01, windows=5)

@@ -33,7 +33,7 @@ footprint): nothing depends on the scene, and a run that does not stall never re
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -43,6 +43,14 @@ _STAGE_T = np.array([0.0, 0.5, 0.5, 1.0])
 _SHIFT_SAMPLES = 400
 #: Newton steps of the waypoint solve
 VIA_ITERATIONS = 20
+
+
+class EvaluationCounter(Protocol):
+    """What counts the evaluations of a run (the planner's
+    :class:`~nhplan.endogenous.planner.Continuation`)."""
+
+    def count(self) -> None:
+        """Count one evaluation of the rollout and its derivatives."""
 
 
 class Detour(NamedTuple):
@@ -108,7 +116,7 @@ def detour_targets(constraints, ev, margin: float) -> list[Detour]:
 
 
 def via_point(space, lam, goal, detour: Detour, inverse: str, tol: float, min_alpha: float,
-              count=None):  # fmt: skip
+              counter: EvaluationCounter | None = None):  # fmt: skip
     r"""Step 2 (module doc): coefficients near ``lam`` whose path ends at ``goal`` and passes
     the base through ``detour.target`` at node ``detour.node``.
 
@@ -120,7 +128,8 @@ def via_point(space, lam, goal, detour: Detour, inverse: str, tol: float, min_al
         inverse: ``"dc"`` (metric ``R``) or ``"pinv"``.
         tol: stop when the extended error is below it.
         min_alpha: the line search gives up below this step fraction.
-        count: called once per evaluation (the planner's evaluation counter), or None.
+        counter: its :meth:`~EvaluationCounter.count` is called once per evaluation (the
+            planner's run), or None.
 
     Returns:
         ``(lam, condition)``: the best coefficients found and the condition number of the
@@ -135,8 +144,8 @@ def via_point(space, lam, goal, detour: Detour, inverse: str, tol: float, min_al
         return None, float("nan")
 
     def residual(x):
-        if count is not None:
-            count()
+        if counter is not None:
+            counter.count()
         ev = space.evaluate(x, jacobian=True, metric=inverse == "dc", sensitivities=True)
         e = np.concatenate([ev.y - goal, ev.q[k, :2] - target])
         return ev, e, float(np.linalg.norm(e))

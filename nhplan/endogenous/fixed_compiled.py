@@ -5,19 +5,22 @@ r"""The paper's fixed iteration (``mode="fixed"``) as one compiled loop.
 metric, the right inverse (Cholesky of ``R`` and of ``D = J R^{-1} J^T``, ``cond(D)`` from its
 eigenvalues) and the update in numba, so that an iteration costs one compiled evaluation.
 At a singular stop the words of the reason (``sigma_min``, ``cond(D)``) come from the
-reference :func:`~nhplan.endogenous.inverses.right_inverse` at the stopping point. It
+reference :func:`~nhplan.endogenous.inverses.right_inverse` at the stopping point; every
+other stop is worded by :mod:`nhplan.endogenous.reasons`, as the Python loop words it. It
 takes the same steps and stops as the Python loop of :func:`nhplan.endogenous.plan_motion`,
 which stays the reference (``tests/test_fixed_compiled.py`` checks the iterates, the stop
 reasons and the histories against it) and the path of everything this one does not cover.
 
-Used by :func:`~nhplan.endogenous.plan_motion` for ``mode="fixed"`` without damping when the
-space's system has a compiled rollout, an output that is a selection of the state
-(:meth:`~nhplan.systems.System.output_selection`) and, for the DC inverse, a compiled
-constant-``M`` metric (:meth:`~nhplan.systems.System.numba_metric_kernel`): the ball, the
-differential drive (and the car with the pseudoinverse). With a ``callback`` or a
-``time_limit_s`` the loop runs in chunks of :data:`CHUNK` iterations, the callback is called
-for each iteration of a chunk after it, and the time limit is checked after the start point
-and between chunks (not between the iterations of a chunk).
+:func:`covers` says when :func:`~nhplan.endogenous.plan_motion` takes it: ``mode="fixed"``
+without damping on a space with a compiled form (:attr:`EndogenousSpace.compiled
+<nhplan.endogenous.endpoint.EndogenousSpace.compiled>`: a compiled rollout) whose output is a
+selection of the state (:meth:`~nhplan.systems.System.output_selection`) and, for the DC
+inverse, whose metric is the compiled constant-``M`` kernel
+(:meth:`~nhplan.systems.System.numba_metric_kernel`): the ball, the differential drive (and
+the car with the pseudoinverse). :func:`plan_fixed_compiled` then runs it. With a
+``callback`` or a ``time_limit_s`` the loop runs in chunks of :data:`CHUNK` iterations, the
+callback is called for each iteration of a chunk after it, and the time limit is checked after
+the start point and between chunks (not between the iterations of a chunk).
 """
 
 from __future__ import annotations
@@ -26,9 +29,10 @@ import time
 
 import numpy as np
 
-from ..exceptions import RolloutError
+from ..exceptions import InputError, RolloutError
 from ..systems import kernels
-from ..systems.base import System
+from . import reasons
+from .backend import CompiledSpace
 from .endpoint import EndogenousSpace
 from .inverses import right_inverse
 from .options import PlanOptions
@@ -39,43 +43,39 @@ CHUNK = 50
 SINGULAR = (kernels.FIXED_SINGULAR_METRIC, kernels.FIXED_SINGULAR_COND, kernels.FIXED_SINGULAR_CHOL)
 
 
-def compiled_spec(space: EndogenousSpace, inverse: str) -> tuple | None:
-    """The compiled forms the loop needs, or None when the space lacks one."""
-    system = space.system
-    if not space.compiled or not isinstance(system, System):
-        return None
-    sel = system.output_selection()
-    if sel is None:
-        return None
-    kind, prm = space._rollout_arg
+def covers(space: EndogenousSpace, opts: PlanOptions) -> bool:
+    """True when the compiled loop runs ``opts`` on ``space`` (module docstring)."""
+    c = space.compiled
+    if opts.mode != "fixed" or opts.damping != 0.0 or c is None or c.selection is None:
+        return False
+    return opts.inverse == "pinv" or (opts.inverse == "dc" and c.metric is not None)
+
+
+def _kernel_arguments(c: CompiledSpace, inverse: str) -> tuple:
+    """The leading arguments of :func:`nhplan.systems.kernels.fixed_plan`: the kinematics and
+    metric kernels, the DC flag, the output selection and the grid."""
     if inverse == "dc":
-        if space._metric_spec is None:
-            return None
-        mkind, mprm = space._metric_spec
-    elif inverse == "pinv":
-        mkind, mprm = 0, np.zeros(0)
+        mkind, mprm = c.metric.kind, c.metric.prm
     else:
-        return None
-    return (
-        int(kind),
-        np.asarray(prm, dtype=float),
-        int(mkind),
-        np.asarray(mprm, dtype=float),
-        inverse == "dc",
-        np.asarray(sel, dtype=np.int64),
-    )
+        mkind, mprm = 0, np.zeros(0)
+    g = c.grid
+    return (c.kind, c.prm, mkind, mprm, inverse == "dc", c.selection,
+            c.q0, float(g.h), g.p_nodes, g.p_mid, g.weights, c.m)  # fmt: skip
 
 
 def plan_fixed_compiled(
     space: EndogenousSpace, lam, goal, opts: PlanOptions, callback=None, record_lam=False
-) -> PlanResult | None:
-    """:func:`~nhplan.endogenous.plan_motion` with ``mode="fixed"``, compiled; None when the
-    space has no compiled form for it (the caller then runs the Python loop)."""
-    if opts.mode != "fixed" or opts.damping != 0.0:
-        return None
-    spec = compiled_spec(space, opts.inverse)
-    if spec is None:
-        return None
+) -> PlanResult:
+    """:func:`~nhplan.endogenous.plan_motion` with ``mode="fixed"``, compiled, on a run the
+    loop :func:`covers`.
+
+    Raises:
+        InputError: when it does not cover the run.
+        RolloutError: when the rollout from ``lam`` is not finite.
+    """
+    if not covers(space, opts):
+        raise InputError("plan_fixed_compiled: the compiled loop does not cover this run")
+    args = _kernel_arguments(space.compiled, opts.inverse)
     start = time.perf_counter()
     s, nmax = space.s, int(opts.max_iterations)
     lam = np.array(lam, dtype=float)
@@ -94,8 +94,7 @@ def plan_fixed_compiled(
         stop = (0 if first else min(nmax, it + CHUNK)) if chunked else nmax
         restart, first = not first, False
         status, new_it, evals = kernels.fixed_plan(
-            *spec, space.q0, float(space.h), space._p_nodes, space._p_mid, space.weights,
-            space.m, lam, goal, float(opts.gamma), float(opts.tol), it, stop, nmax,
+            *args, lam, goal, float(opts.gamma), float(opts.tol), it, stop, nmax,
             float(errs[0]), float(opts.divergence_factor), float(opts.cond_limit), errs, conds,
             lam_hist, info, restart,
         )  # fmt: skip
@@ -109,7 +108,7 @@ def plan_fixed_compiled(
         if status != kernels.FIXED_CHUNK:
             break
         if opts.time_limit_s is not None and time.perf_counter() - start > opts.time_limit_s:
-            reason = f"time limit ({opts.time_limit_s:g} s)"
+            reason = reasons.time_limit(opts)
             break
     smin, cond, err = (float(x) for x in info)
     singular = status in SINGULAR
@@ -117,7 +116,7 @@ def plan_fixed_compiled(
     if singular and not reason:
         # the words (sigma_min, cond(D) of a singular D are rounding noise) from the reference
         inv = right_inverse(ev.J, opts.inverse, ev.R, cond_limit=opts.cond_limit)
-        reason = inv.diagnostics.reason or "singular Jacobian"
+        reason = inv.diagnostics.reason or reasons.SINGULAR
     reason = reason or _reason(status, opts, err, float(errs[0]))
     n_conds = it + 1 if status == kernels.FIXED_NONFINITE else it
     converged = status == kernels.FIXED_CONVERGED
@@ -140,20 +139,12 @@ def plan_fixed_compiled(
     )
 
 
-def nonfinite_step_reason(opts: PlanOptions) -> str:
-    """The stop reason of a fixed step whose rollout is not finite (both loops say it so)."""
-    return (
-        f"diverged (non-finite rollout after a step of gamma = {opts.gamma:g}; a smaller "
-        "gamma or mode: adaptive may help)"
-    )
-
-
 def _reason(status, opts: PlanOptions, err, err0) -> str:
-    """The Python loop's words for a stop that is not singular (planner.plan_motion)."""
+    """The words of a stop that is not singular."""
     if status == kernels.FIXED_CONVERGED:
-        return "converged"
+        return reasons.CONVERGED
     if status == kernels.FIXED_MAX_ITER:
-        return f"max_iterations ({opts.max_iterations})"
+        return reasons.max_iterations(opts)
     if status == kernels.FIXED_NONFINITE:
-        return nonfinite_step_reason(opts)
-    return f"diverged (||e|| = {err:.3g} > {opts.divergence_factor:g} x initial {err0:.3g})"
+        return reasons.nonfinite_step(opts)
+    return reasons.diverged(opts, err, err0)

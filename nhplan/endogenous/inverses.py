@@ -12,6 +12,10 @@ All of them are the weighted minimum-norm solution of ``J v = w`` with weight ``
 factorization or ``cond(D)`` above ``cond_limit`` flags the configuration as singular.
 ``sigma_min`` is the smallest singular value of the weighted Jacobian ``J W^{-1/2}``,
 i.e. ``sqrt(lambda_min(D))``.
+
+:func:`right_inverse` builds the named one (``"dc"`` with the metric ``R``, or ``"pinv"``) as a
+:class:`RightInverse`, factorised once; :func:`pseudoinverse` and :func:`holonomic_dc_inverse`
+give the matrices.
 """
 
 from __future__ import annotations
@@ -197,11 +201,6 @@ def right_inverse(
 def pseudoinverse(J, damping: float = 0.0) -> np.ndarray:
     r"""Moore-Penrose right inverse :math:`J^T (J J^T + \mu^2 I)^{-1}` (eq. (24)), ``(s, r)``."""
     return RightInverse(J, None, damping=damping).matrix()
-
-
-def dc_inverse(J, R, damping: float = 0.0) -> np.ndarray:
-    r"""Parametrised DC inverse :math:`R^{-1} J^T (J R^{-1} J^T + \mu^2 I)^{-1}` (after (43))."""
-    return RightInverse(J, R, damping=damping).matrix()
 
 
 def holonomic_dc_inverse(J, M, damping: float = 0.0) -> np.ndarray:

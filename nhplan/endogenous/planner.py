@@ -29,16 +29,27 @@ Two modes (the measurements behind the adaptive mode's design are in ``docs/solv
 
 The options (defaults and ranges) are :class:`~nhplan.endogenous.options.PlanOptions`.
 
-Stops (``converged=False`` with a ``reason``) on: ``max_iterations``, ``time_limit_s``,
-divergence (``||e||`` above ``divergence_factor`` times the initial error, or a non-finite
-evaluation -- the last finite iterate is returned), a singular Jacobian or metric
-(detected by the Cholesky factorizations or ``cond(D) > cond_limit``) unless ``damping > 0``,
-in which case the damped (singularity-robust) step is taken and its damping recorded, and,
-in adaptive mode, a failed line search (the reason counts the rejected trials by cause) or a
-collapsed trust region. With obstacle constraints, a walk that stalls (no progress on
-``||(K - y_d, sigma)||``) restarts from detours around the obstacle (:func:`_escape`,
+Stops (``converged=False`` with a ``reason``, worded by :mod:`nhplan.endogenous.reasons`) on:
+``max_iterations``, ``time_limit_s``, divergence (``||e||`` above ``divergence_factor`` times
+the initial error, or a non-finite evaluation -- the last finite iterate is returned), a
+singular Jacobian or metric (detected by the Cholesky factorizations or
+``cond(D) > cond_limit``) unless ``damping > 0``, in which case the damped
+(singularity-robust) step is taken and its damping recorded, and, in adaptive mode, a failed
+line search (the reason counts the rejected trials by cause) or a collapsed trust region.
+With obstacle constraints, a walk that stalls (no progress on ``||(K - y_d, sigma)||``)
+restarts from detours around the obstacle (:meth:`Continuation.escape`,
 :mod:`nhplan.constraints.escape`). Progress is reported only through
 ``callback(iteration, error)``.
+
+The shape of the code: :func:`plan_motion` checks its arguments and either runs the compiled
+fixed loop (:mod:`nhplan.endogenous.fixed_compiled`, when it :func:`covers
+<nhplan.endogenous.fixed_compiled.covers>` the run) or builds a :class:`Continuation` -- the
+run as an object holding the space, goal, options, constraints, clock and evaluation counter
+-- and calls its named steps: :meth:`~Continuation.begin`, :meth:`~Continuation.walk` (each
+step: the budget, :func:`_direction`, the mode's step, :meth:`~Continuation._advance`),
+:meth:`~Continuation.escape` and :meth:`~Continuation.result`. A walk's state and history is
+a :class:`_Walk`. The task, ``K - y_d`` extended by the constraints' ``sigma``, and its
+checks are :mod:`nhplan.endogenous.task`.
 """
 
 from __future__ import annotations
@@ -50,13 +61,23 @@ import numpy as np
 
 from ..constraints.escape import detour_targets, via_point
 from ..exceptions import InputError, RolloutError
-from .endpoint import EndogenousSpace
-from .fixed_compiled import nonfinite_step_reason, plan_fixed_compiled
+from . import reasons
+from .endpoint import EndogenousSpace, Evaluation
+from .fixed_compiled import covers, plan_fixed_compiled
 from .inverses import right_inverse
 from .options import MODES, PlanOptions, with_overrides
-from .results import ConstraintReport, PlanResult
+from .results import PlanResult
+from .task import (
+    check_constraints,
+    check_start,
+    dense_check,
+    prioritarian,
+    residual,
+    task_error,
+    task_jacobian,
+)
 
-__all__ = ["MODES", "PlanOptions", "plan_motion"]
+__all__ = ["MODES", "Continuation", "PlanOptions", "plan_motion"]
 
 
 def plan_motion(
@@ -116,12 +137,12 @@ def plan_motion(
             ``constraint_escapes > 0`` a walk whose ``||(K - y_d, sigma)||`` goes down by
             less than 1 % in 10 steps while ``sigma > 0``, or that stops unconverged, restarts
             from a path through a clear waypoint beside the deepest obstacle violation (each
-            side, at most ``constraint_escapes`` restarts; :func:`_escape`); the result is
-            then the chain of walks that led to it (one step per escape).
+            side, at most ``constraint_escapes`` restarts; :meth:`Continuation.escape`); the
+            result is then the chain of walks that led to it (one step per escape).
         fixed_compiled: ``mode="fixed"`` runs as one compiled loop
-            (:mod:`~nhplan.endogenous.fixed_compiled`) when the space has the compiled forms,
-            there is no damping and no constraint; False: always the Python loop (the
-            reference).
+            (:mod:`~nhplan.endogenous.fixed_compiled`) when the space has the compiled forms
+            (:func:`~nhplan.endogenous.fixed_compiled.covers`), there is no damping and no
+            constraint; False: always the Python loop (the reference).
 
     Returns:
         A :class:`~nhplan.endogenous.results.PlanResult`.
@@ -137,6 +158,19 @@ def plan_motion(
             f"plan_motion: space: expected an EndogenousSpace, found {type(space).__name__}"
         )
     lam = space.check_lam(lam0, "lam0")
+    goal = _check_goal(space, goal)
+    opts = with_overrides(PlanOptions, "plan_motion", options, kwargs)
+    cons = check_constraints(constraints)
+    if cons:
+        check_start(cons, space)
+    elif fixed_compiled and covers(space, opts):
+        # the whole iteration compiled (mode="fixed", no damping, the space's compiled form)
+        return plan_fixed_compiled(space, lam, goal, opts, callback, record_lam)
+    return Continuation(space, goal, opts, cons, callback, record_lam).solve(lam)
+
+
+def _check_goal(space: EndogenousSpace, goal) -> np.ndarray:
+    """``goal`` as ``r`` finite floats, else :class:`InputError`."""
     try:
         goal = np.asarray(goal, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -145,156 +179,9 @@ def plan_motion(
         raise InputError(
             f"plan_motion: goal: expected {space.r} finite numbers, found {goal.tolist()}"
         )
-    opts = with_overrides(PlanOptions, "plan_motion", options, kwargs)
-    cons = _check_constraints(constraints)
-    if cons:
-        _check_start(cons, space)
-    elif opts.mode == "fixed" and fixed_compiled:
-        # the whole iteration compiled when the space has the forms (else None: the loop below)
-        fast = plan_fixed_compiled(space, lam, goal, opts, callback, record_lam)
-        if fast is not None:
-            return fast
-
-    start = time.perf_counter()
-    n_eval = 0
-
-    def evaluate(x):
-        nonlocal n_eval
-        n_eval += 1
-        if cons:
-            return space.evaluate(
-                x,
-                jacobian=True,
-                metric=opts.inverse == "dc",
-                constraints=cons,
-                margin=opts.constraint_margin,
-                windows=min(opts.constraint_windows or space.steps, space.steps),
-            )
-        return space.evaluate(x, jacobian=True, metric=opts.inverse == "dc")
-
-    def done(ev, err):
-        # the task error below tolerance and, with constraints, the dense check
-        if not cons:
-            return err < opts.tol
-        return _task_error(ev, goal) < opts.tol and _check(cons, ev).satisfied
-
-    ev = evaluate(lam)
-    if not ev.finite:
-        raise RolloutError("plan_motion", "lam0")
-    err = err0 = float(np.linalg.norm(_residual(ev, goal)))
-    run = _Walk(lam, ev, err, 0, [_task_error(ev, goal) if cons else err], [], [],
-                [lam.copy()] if record_lam else None)  # fmt: skip
-    run.converged = done(ev, err)
-    # with obstacles and escapes: a walk making no progress stops early (module constants)
-    watch_stall = opts.constraint_escapes > 0 and any(c.kind == "obstacle" for c in cons or ())
-
-    def walk(w: _Walk) -> None:
-        """Continuation steps from ``w``'s iterate until it converges or stops (in place)."""
-        lam, ev, err, iterations = w.lam, w.ev, w.err, w.iterations
-        errors, conds, damps, lams = w.errors, w.conds, w.damps, w.lams
-        reason = ""
-        converged = w.converged
-        merits = [err] if watch_stall else None
-        # adaptive mode: trust radius on ||dlam|| (see the module docstring)
-        radius = opts.trust_radius * max(1.0, float(np.linalg.norm(lam)))
-        inv = None  # the inverse at the current point, when a trial already built it
-
-        while not converged:
-            if iterations >= opts.max_iterations:
-                reason = f"max_iterations ({opts.max_iterations})"
-                break
-            if opts.time_limit_s is not None and time.perf_counter() - start > opts.time_limit_s:
-                reason = f"time limit ({opts.time_limit_s:g} s)"
-                break
-            direction, cond, used_damping, reason = _direction(ev, goal, inv, opts)
-            if reason:
-                break
-            conds.append(cond)
-            damps.append(used_damping)
-            if opts.mode == "fixed":
-                new_lam, new_ev, new_err, reason = _fixed_step(evaluate, lam, direction, goal, opts)
-                inv = None
-            else:
-                new_lam, new_ev, new_err, inv, radius, reason = _adaptive_step(
-                    evaluate, lam, err, direction, goal, radius, opts
-                )
-            if reason:
-                break
-
-            lam, ev, err = new_lam, new_ev, new_err
-            iterations += 1
-            errors.append(_task_error(ev, goal) if cons else err)
-            if lams is not None:
-                lams.append(lam.copy())
-            if callback is not None:
-                callback(iterations, errors[-1])
-            if done(ev, err):
-                converged = True
-                break
-            if err > opts.divergence_factor * max(err0, opts.tol):
-                reason = (
-                    f"diverged (||e|| = {err:.3g} > {opts.divergence_factor:g} x initial "
-                    f"{err0:.3g})"
-                )
-                break
-            if merits is not None:
-                merits.append(err)
-                if _stalled(merits, ev):
-                    # stop only where a detour exists; else walk on without the test
-                    w.detours = detour_targets(cons, ev, opts.constraint_margin)
-                    if w.detours:
-                        reason = (
-                            f"stalled (||(e, sigma)|| = {err:.3g}, down by less than "
-                            f"{STALL_DECREASE:.0%} in {STALL_STEPS} steps)"
-                        )
-                        break
-                    merits, w.detours = None, None
-        w.lam, w.ev, w.err, w.iterations = lam, ev, err, iterations
-        w.reason, w.converged = reason, converged
-
-    walk(run)
-    if watch_stall and not run.converged:
-
-        def count():
-            nonlocal n_eval
-            n_eval += 1
-
-        run = _escape(run, walk, done, evaluate, count, space, cons, goal, opts, callback, start)
-    lam, ev, err, iterations = run.lam, run.ev, run.err, run.iterations
-    errors, conds, damps, lams = run.errors, run.conds, run.damps, run.lams
-    reason, converged = run.reason, run.converged
-
-    report = None
-    if cons:
-        report = _check(cons, ev)
-        err = _task_error(ev, goal)
-        if not converged and not report.satisfied and err < opts.tol:
-            reason = f"constraints violated ({reason})"
-    if converged:
-        reason = "converged"
-    return PlanResult(
-        converged=bool(converged),
-        iterations=iterations,
-        jacobian_evaluations=n_eval,
-        error=err,
-        lam=lam.copy(),
-        y=ev.y.copy(),
-        goal=goal.copy(),
-        error_history=np.asarray(errors),
-        trajectory=space.trajectory(ev),
-        inverse=opts.inverse,
-        mode=opts.mode,
-        reason=reason,
-        condition_history=np.asarray(conds),
-        damping=np.asarray(damps),
-        lam_history=np.asarray(lams) if lams is not None else None,
-        constraints=report,
-    )
+    return goal
 
 
-# -- constraints (issue 12; README "Constraints", docs/constraints.md) -------------------------
-#: tolerance of the dense constraint check [m or rad] (SPEC sec. 7)
-CHECK_TOL = 1e-6
 #: a constrained walk whose ||(e, sigma)|| went down by less than STALL_DECREASE (relative)
 #: over the last STALL_STEPS steps while sigma > 0 has stalled (then the detour escape)
 STALL_STEPS = 10
@@ -306,7 +193,7 @@ class _Walk:
     """One continuation walk's state and history (a restart copies its parent's history)."""
 
     lam: np.ndarray
-    ev: object
+    ev: Evaluation
     err: float
     iterations: int
     errors: list
@@ -317,6 +204,8 @@ class _Walk:
     converged: bool = False
     #: the detour waypoints at the iterate, when the stall test computed them
     detours: list | None = None
+    #: ``||(e, sigma)||`` of this walk's steps while the stall test watches it, else None
+    merits: list | None = None
 
     def branch(self, lam, ev, err, task_err, cond) -> _Walk:
         """A walk from ``lam`` continuing this one's history by one step (the escape); the
@@ -328,164 +217,272 @@ class _Walk:
         )  # fmt: skip
 
 
+class Continuation:
+    r"""One run of the continuation method: the problem, its budget and its counters.
+
+    :func:`plan_motion` checks the arguments, builds one and calls :meth:`solve`, which is
+    its named steps: :meth:`begin` (the start point), :meth:`walk` (continuation steps until
+    a stop), :meth:`escape` (detour restarts after a stalled constrained walk) and
+    :meth:`result` (the :class:`~nhplan.endogenous.results.PlanResult`). Each walk step is
+    :meth:`_budget_spent`, :func:`_direction`, :meth:`_step` and :meth:`_advance`.
+
+    Args:
+        space: the endogenous configuration space.
+        goal: desired output ``y_d`` ``(r,)`` (checked).
+        opts: the :class:`~nhplan.endogenous.options.PlanOptions`.
+        constraints: the non-empty constraint list, or None.
+        callback: ``callback(iteration, error)`` after each step, or None.
+        record_lam: keep ``lam`` of every iterate.
+
+    Attributes:
+        start: :func:`time.perf_counter` when the run began [s] (the ``time_limit_s`` clock).
+        evaluations: evaluations of the rollout and its derivatives so far (the result's
+            ``jacobian_evaluations``; the detour solves count theirs by :meth:`count`).
+        err0: ``||(e, sigma)||`` at the start point (the divergence test's reference).
+    """
+
+    def __init__(self, space, goal, opts: PlanOptions, constraints=None, callback=None,
+                 record_lam: bool = False):  # fmt: skip
+        self.space, self.goal, self.opts = space, goal, opts
+        self.constraints, self.callback, self.record_lam = constraints, callback, record_lam
+        self.start = time.perf_counter()
+        self.evaluations = 0
+        self.err0 = float("nan")
+        # with obstacles and escapes: a walk making no progress stops early (STALL_*)
+        self.watch_stall = opts.constraint_escapes > 0 and any(
+            c.kind == "obstacle" for c in constraints or ()
+        )
+
+    # -- the pieces every step uses ---------------------------------------------------------
+    def count(self) -> None:
+        """Count one evaluation made elsewhere (the detour solve of
+        :func:`~nhplan.constraints.escape.via_point`)."""
+        self.evaluations += 1
+
+    def evaluate(self, lam) -> Evaluation:
+        """The evaluation at ``lam`` the walk needs (Jacobian, metric for DC, constraints),
+        counted."""
+        self.evaluations += 1
+        opts, space = self.opts, self.space
+        if self.constraints:
+            return space.evaluate(
+                lam,
+                jacobian=True,
+                metric=opts.inverse == "dc",
+                constraints=self.constraints,
+                margin=opts.constraint_margin,
+                windows=min(opts.constraint_windows or space.steps, space.steps),
+            )
+        return space.evaluate(lam, jacobian=True, metric=opts.inverse == "dc")
+
+    def done(self, ev: Evaluation, err: float) -> bool:
+        """Converged: the task error below ``tol`` and, with constraints, the dense check."""
+        if not self.constraints:
+            return err < self.opts.tol
+        return (
+            task_error(ev, self.goal) < self.opts.tol
+            and dense_check(self.constraints, ev).satisfied
+        )
+
+    def out_of_time(self) -> bool:
+        """The run has a ``time_limit_s`` and has spent it."""
+        limit = self.opts.time_limit_s
+        return limit is not None and time.perf_counter() - self.start > limit
+
+    def _history_error(self, ev: Evaluation, err: float) -> float:
+        """The error recorded per iterate: the task error (without ``sigma``)."""
+        return task_error(ev, self.goal) if self.constraints else err
+
+    # -- the named steps --------------------------------------------------------------------
+    def solve(self, lam0) -> PlanResult:
+        """The whole run from the checked coefficients ``lam0``."""
+        run = self.begin(lam0)
+        self.walk(run)
+        if self.watch_stall and not run.converged:
+            run = self.escape(run)
+        return self.result(run)
+
+    def begin(self, lam0) -> _Walk:
+        """The walk at the start point (evaluated; :class:`RolloutError` when not finite)."""
+        ev = self.evaluate(lam0)
+        if not ev.finite:
+            raise RolloutError("plan_motion", "lam0")
+        err = self.err0 = float(np.linalg.norm(residual(ev, self.goal)))
+        lams = [lam0.copy()] if self.record_lam else None
+        run = _Walk(lam0, ev, err, 0, [self._history_error(ev, err)], [], [], lams)
+        run.converged = self.done(ev, err)
+        return run
+
+    def walk(self, w: _Walk) -> None:
+        """Continuation steps from ``w``'s iterate until it converges or stops (in place)."""
+        opts = self.opts
+        w.merits = [w.err] if self.watch_stall else None
+        # adaptive mode: trust radius on ||dlam|| (see the module docstring)
+        radius = opts.trust_radius * max(1.0, float(np.linalg.norm(w.lam)))
+        inv = None  # the inverse at the current point, when a trial already built it
+        reason = ""
+        while not w.converged:
+            reason = self._budget_spent(w)
+            if reason:
+                break
+            direction, cond, used_damping, reason = _direction(w.ev, self.goal, inv, opts)
+            if reason:
+                break
+            w.conds.append(cond)
+            w.damps.append(used_damping)
+            lam, ev, err, inv, radius, reason = self._step(w, direction, radius)
+            if reason:
+                break
+            reason = self._advance(w, lam, ev, err)
+            if reason:
+                break
+        w.reason = reason
+
+    def _budget_spent(self, w: _Walk) -> str:
+        """The stop reason when the iteration or time budget is spent, else ``""``."""
+        if w.iterations >= self.opts.max_iterations:
+            return reasons.max_iterations(self.opts)
+        if self.out_of_time():
+            return reasons.time_limit(self.opts)
+        return ""
+
+    def _step(self, w: _Walk, direction, radius):
+        """The next iterate along ``direction`` by the mode's step: ``(lam, evaluation,
+        error, inverse there or None, radius, stop reason)``."""
+        if self.opts.mode == "fixed":
+            lam, ev, err, reason = _fixed_step(
+                self.evaluate, w.lam, direction, self.goal, self.opts
+            )
+            return lam, ev, err, None, radius, reason
+        return _adaptive_step(self.evaluate, w.lam, w.err, direction, self.goal, radius, self.opts)
+
+    def _advance(self, w: _Walk, lam, ev: Evaluation, err: float) -> str:
+        """Move ``w`` to the accepted iterate, record it, and test it: converged (sets
+        ``w.converged``), diverged or stalled give the stop reason, else ``""``."""
+        opts = self.opts
+        w.lam, w.ev, w.err = lam, ev, err
+        w.iterations += 1
+        w.errors.append(self._history_error(ev, err))
+        if w.lams is not None:
+            w.lams.append(lam.copy())
+        if self.callback is not None:
+            self.callback(w.iterations, w.errors[-1])
+        if self.done(ev, err):
+            w.converged = True
+            return ""
+        if err > opts.divergence_factor * max(self.err0, opts.tol):
+            return reasons.diverged(opts, err, self.err0)
+        if w.merits is not None:
+            w.merits.append(err)
+            if _stalled(w.merits, ev):
+                # stop only where a detour exists; else walk on without the test
+                w.detours = detour_targets(self.constraints, ev, opts.constraint_margin)
+                if w.detours:
+                    return reasons.stalled(err, STALL_DECREASE, STALL_STEPS)
+                w.merits, w.detours = None, None
+        return ""
+
+    def escape(self, run: _Walk) -> _Walk:
+        r"""Detour restarts after a stalled constrained walk (:mod:`nhplan.constraints.escape`):
+        for each waypoint beside the deepest obstacle violation (both sides, the shorter
+        detour first; then those of each failed restart, breadth first), at most
+        ``constraint_escapes`` of them: solve the task extended by the waypoint from the
+        stalled coefficients, and walk again from there. Returns the first walk that
+        converges, else the one with the least ``||(e, sigma)||`` (the stalled one when no
+        restart is better).
+
+        The returned walk's history is its own chain: the walks it continues, one step per
+        escape (the jump to the detour start, its condition that of the extended dexterity
+        matrix), then its own steps; restarts that led elsewhere count only in
+        ``jacobian_evaluations``.
+        """
+        opts = self.opts
+        best = run
+        pending = [(run, d) for d in self._detours(run)]
+        tried = 0
+        while pending and tried < opts.constraint_escapes:
+            if self.out_of_time():
+                break
+            parent, detour = pending.pop(0)
+            if parent.iterations >= opts.max_iterations:
+                continue
+            tried += 1
+            child = self._restart(parent, detour)
+            if child is None:
+                continue
+            self.walk(child)
+            if child.converged:
+                return child
+            if child.err < best.err:
+                best = child
+            pending += [(child, d) for d in self._detours(child)]
+        if tried:
+            best.reason = reasons.after_escapes(best.reason, tried)
+        return best
+
+    def _detours(self, w: _Walk) -> list:
+        """The detour waypoints at ``w``'s iterate (those of its stall test, when it ran)."""
+        if w.detours is not None:
+            return w.detours
+        return detour_targets(self.constraints, w.ev, self.opts.constraint_margin)
+
+    def _restart(self, parent: _Walk, detour) -> _Walk | None:
+        """The walk from the start on ``detour``'s side (:func:`via_point`), one step after
+        ``parent``; None when the waypoint solve or its evaluation fails."""
+        opts, goal = self.opts, self.goal
+        lam, cond = via_point(
+            self.space, parent.lam, goal, detour, opts.inverse, opts.tol, opts.min_alpha, self
+        )
+        if lam is None:
+            return None
+        ev = self.evaluate(lam)
+        if not ev.finite:
+            return None
+        err = float(np.linalg.norm(residual(ev, goal)))
+        child = parent.branch(lam, ev, err, task_error(ev, goal), cond)
+        if self.callback is not None:
+            self.callback(child.iterations, child.errors[-1])
+        child.converged = self.done(ev, err)
+        return child
+
+    def result(self, run: _Walk) -> PlanResult:
+        """The :class:`~nhplan.endogenous.results.PlanResult` of the walk ``run``; with
+        constraints, the dense check's report."""
+        opts, goal, ev = self.opts, self.goal, run.ev
+        err, reason, report = run.err, run.reason, None
+        if self.constraints:
+            report = dense_check(self.constraints, ev)
+            err = task_error(ev, goal)
+            if not run.converged and not report.satisfied and err < opts.tol:
+                reason = reasons.constraints_violated(reason)
+        if run.converged:
+            reason = reasons.CONVERGED
+        return PlanResult(
+            converged=bool(run.converged),
+            iterations=run.iterations,
+            jacobian_evaluations=self.evaluations,
+            error=err,
+            lam=run.lam.copy(),
+            y=ev.y.copy(),
+            goal=goal.copy(),
+            error_history=np.asarray(run.errors),
+            trajectory=self.space.trajectory(ev),
+            inverse=opts.inverse,
+            mode=opts.mode,
+            reason=reason,
+            condition_history=np.asarray(run.conds),
+            damping=np.asarray(run.damps),
+            lam_history=np.asarray(run.lams) if run.lams is not None else None,
+            constraints=report,
+        )
+
+
 def _stalled(merits, ev) -> bool:
     """No progress: ``sigma > 0`` and ``||(e, sigma)||`` down by less than
     :data:`STALL_DECREASE` over the last :data:`STALL_STEPS` steps."""
     if len(merits) <= STALL_STEPS or ev.z is None or not ev.z.any():
         return False
     return merits[-1] > (1.0 - STALL_DECREASE) * merits[-1 - STALL_STEPS]
-
-
-def _escape(run, walk, done, evaluate, count, space, cons, goal, opts, callback, start):
-    r"""Detour restarts after a stalled constrained walk (:mod:`nhplan.constraints.escape`):
-    for each waypoint beside the deepest obstacle violation (both sides, the shorter detour
-    first; then those of each failed restart, breadth first), at most
-    ``opts.constraint_escapes`` of them: solve the task extended by the waypoint from the
-    stalled coefficients, and walk again from there. Returns the first walk that converges,
-    else the one with the least ``||(e, sigma)||`` (the stalled one when no restart is better).
-
-    The returned walk's history is its own chain: the walks it continues, one step per escape
-    (the jump to the detour start, its condition that of the extended dexterity matrix), then
-    its own steps; restarts that led elsewhere count only in ``jacobian_evaluations``.
-    """
-    margin = opts.constraint_margin
-
-    def targets(w):
-        return w.detours if w.detours is not None else detour_targets(cons, w.ev, margin)
-
-    best = run
-    pending = [(run, d) for d in targets(run)]
-    tried = 0
-    while pending and tried < opts.constraint_escapes:
-        if opts.time_limit_s is not None and time.perf_counter() - start > opts.time_limit_s:
-            break
-        parent, detour = pending.pop(0)
-        if parent.iterations >= opts.max_iterations:
-            continue
-        tried += 1
-        lam, cond = via_point(
-            space, parent.lam, goal, detour, opts.inverse, opts.tol, opts.min_alpha, count
-        )
-        if lam is None:
-            continue
-        ev = evaluate(lam)
-        if not ev.finite:
-            continue
-        err = float(np.linalg.norm(_residual(ev, goal)))
-        child = parent.branch(lam, ev, err, _task_error(ev, goal), cond)
-        if callback is not None:
-            callback(child.iterations, child.errors[-1])
-        child.converged = done(ev, err)
-        walk(child)
-        if child.converged:
-            return child
-        if child.err < best.err:
-            best = child
-        pending += [(child, d) for d in targets(child)]
-    if tried:
-        best.reason = f"{best.reason} (after {tried} detour restarts)"
-    return best
-
-
-def _check_constraints(constraints):
-    """The constraint list (None when empty), each a :class:`~nhplan.constraints.Constraint`."""
-    if constraints is None:
-        return None
-    from ..constraints.base import Constraint
-
-    if isinstance(constraints, Constraint):
-        constraints = [constraints]
-    try:
-        cons = list(constraints)
-    except TypeError as exc:
-        raise InputError(
-            f"plan_motion: constraints: expected a list of constraints, found {constraints!r}"
-        ) from exc
-    for i, c in enumerate(cons):
-        if not isinstance(c, Constraint):
-            raise InputError(
-                f"plan_motion: constraints[{i}]: expected a Constraint (JointLimits, "
-                f"VelocityLimits, Obstacles), found {type(c).__name__}"
-            )
-    cons = [c for c in cons if c.size]
-    return cons or None
-
-
-def _check_start(cons, space) -> None:
-    """A start outside a constraint no control can change (``g(q0, u = 0) > 0``: a joint
-    limit, an obstacle) is refused: :class:`InputError` naming the constraints."""
-    Q0 = space.q0[None, :]
-    U0 = np.zeros((1, space.m))
-    bad = []
-    for c in cons:
-        g = np.asarray(c.values(Q0, U0), dtype=float)[0]
-        bad += [f"{name} (by {gi:.3g})" for name, gi in zip(c.names, g, strict=True)
-                if not gi <= CHECK_TOL]  # fmt: skip
-    if bad:
-        raise InputError(
-            f"plan_motion: q0: expected a start inside every constraint, found it outside "
-            f"{', '.join(bad)}"
-        )
-
-
-def _check(cons, ev) -> ConstraintReport:
-    """The dense check on every RK4 stage point and the final node (SPEC sec. 7)."""
-    from ..constraints.base import check
-
-    n, m = ev.q.shape[1], ev.u.shape[1]
-    Q = np.vstack([ev.Q_stage.reshape(-1, n), ev.q[-1:]])
-    U = np.vstack([ev.U_stage.reshape(-1, m), ev.u[-1:]])
-    res = check(cons, Q, U)
-    return ConstraintReport(
-        satisfied=bool(res.satisfied(CHECK_TOL)),
-        max_limit_violation=float(res.max_violation),
-        min_clearance=None if res.min_clearance is None else float(res.min_clearance),
-    )
-
-
-def _sigma(ev):
-    """``(sigma, dsigma/dlam)`` of the active windows (``z_j > 0``) of an evaluation with
-    constraints: ``sigma_j = sqrt(2 z_j)``, ``(a,)`` and ``(a, s)``."""
-    act = ev.z > 0.0
-    sigma = np.sqrt(2.0 * ev.z[act])
-    ds = None if ev.dz is None else ev.dz[act] / sigma[:, None]
-    return sigma, ds
-
-
-def _task_error(ev, goal) -> float:
-    return float(np.linalg.norm(ev.y - goal))
-
-
-def _residual(ev, goal):
-    """The task error: ``K - y_d``, extended by ``sigma`` while it is positive (active set)."""
-    e = ev.y - goal
-    if ev.z is None or not ev.z.any():
-        return e
-    return np.concatenate([e, _sigma(ev)[0]])
-
-
-def _task_jacobian(ev, opts: PlanOptions):
-    """The Jacobian the inverse is built from: ``J``, or ``(J; dsigma)`` for the egalitarian
-    form while ``sigma > 0``."""
-    if ev.z is None or not ev.z.any() or opts.constraint_form == "prioritarian":
-        return ev.J
-    return np.vstack([ev.J, _sigma(ev)[1]])
-
-
-def _prioritarian(ev, goal, inv, direction, opts: PlanOptions):
-    r"""``J^#R e + N_R (j_sigma N_R)^#R (sigma - j_sigma J^#R e)``: the task step with the
-    ``R``-least-norm null-space motion that corrects ``sigma`` to first order (second)."""
-    if ev.z is None or not ev.z.any():
-        return direction
-    sigma, js = _sigma(ev)
-    X = inv.solve_weight(ev.J.T)  # R^-1 J^T
-    jn = js - (js @ X) @ inv.solve_D(ev.J)  # j_sigma N_R, (a, s)
-    Rinv_jn = inv.solve_weight(jn.T)  # (s, a)
-    M = jn @ Rinv_jn
-    # least-squares (minimum-norm) solve: rows of j_sigma N_R may be dependent
-    y = np.linalg.lstsq(M, sigma - js @ direction, rcond=1e-10)[0]
-    x = Rinv_jn @ y
-    return x - X @ inv.solve_D(ev.J @ x)  # N_R x
 
 
 def _direction(ev, goal, inv, opts: PlanOptions):
@@ -495,8 +492,8 @@ def _direction(ev, goal, inv, opts: PlanOptions):
     point is damped when ``opts.damping > 0``; otherwise (or when even the damped inverse is
     not usable) the reason is returned and the walk stops.
     """
-    e = _residual(ev, goal)
-    J = _task_jacobian(ev, opts)
+    e = residual(ev, goal)
+    J = task_jacobian(ev, opts)
     if inv is None:
         inv = right_inverse(J, opts.inverse, ev.R, cond_limit=opts.cond_limit)
     diag = inv.diagnostics
@@ -508,11 +505,11 @@ def _direction(ev, goal, inv, opts: PlanOptions):
             )
             used_damping = opts.damping
         if not inv.usable:
-            return None, 0.0, 0.0, diag.reason or "singular Jacobian"
+            return None, 0.0, 0.0, diag.reason or reasons.SINGULAR
     if J is ev.J and e.shape[0] > J.shape[0]:
         # prioritarian: the task step, then sigma in the null space of J
         direction = inv.apply(e[: J.shape[0]])
-        direction = direction + _prioritarian(ev, goal, inv, direction, opts)
+        direction = direction + prioritarian(ev, goal, inv, direction, opts)
     else:
         direction = inv.apply(e)
     if used_damping:
@@ -527,8 +524,8 @@ def _fixed_step(evaluate, lam, direction, goal, opts: PlanOptions):
     new_lam = lam - opts.gamma * direction
     new_ev = evaluate(new_lam)
     if not new_ev.finite:
-        return None, None, None, nonfinite_step_reason(opts)
-    return new_lam, new_ev, float(np.linalg.norm(_residual(new_ev, goal))), ""
+        return None, None, None, reasons.nonfinite_step(opts)
+    return new_lam, new_ev, float(np.linalg.norm(residual(new_ev, goal))), ""
 
 
 def _adaptive_step(evaluate, lam, err, direction, goal, radius, opts: PlanOptions):
@@ -541,11 +538,7 @@ def _adaptive_step(evaluate, lam, err, direction, goal, radius, opts: PlanOption
     norm_d = float(np.linalg.norm(direction))
     alpha = 1.0 if norm_d <= radius else radius / norm_d
     if not alpha >= opts.min_alpha:
-        reason = (
-            f"trust region collapsed (radius {radius:.3g} = {alpha:.3g} x the "
-            f"Newton step {norm_d:.3g})"
-        )
-        return None, None, None, None, radius, reason
+        return None, None, None, None, radius, reasons.trust_region_collapsed(radius, alpha, norm_d)
     rejections: dict[str, int] = {}
     while alpha >= opts.min_alpha:
         new_lam = lam - alpha * direction
@@ -554,12 +547,12 @@ def _adaptive_step(evaluate, lam, err, direction, goal, radius, opts: PlanOption
         if not new_ev.finite:
             why = "non-finite rollout"
         else:
-            new_err = float(np.linalg.norm(_residual(new_ev, goal)))
+            new_err = float(np.linalg.norm(residual(new_ev, goal)))
             if not new_err <= (1.0 - 1e-4 * alpha) * err:
                 why = "no decrease of ||e||"
             else:
                 trial_inv = right_inverse(
-                    _task_jacobian(new_ev, opts), opts.inverse, new_ev.R, cond_limit=opts.cond_limit
+                    task_jacobian(new_ev, opts), opts.inverse, new_ev.R, cond_limit=opts.cond_limit
                 )
                 if not (trial_inv.diagnostics.singular and opts.damping == 0.0):
                     step = alpha * norm_d
@@ -573,6 +566,4 @@ def _adaptive_step(evaluate, lam, err, direction, goal, radius, opts: PlanOption
                 why = "singular Jacobian or metric"
         rejections[why] = rejections.get(why, 0) + 1
         alpha *= 0.5
-    tried = ", ".join(f"{k} x{v}" for k, v in sorted(rejections.items()))
-    reason = f"line search failed (every trial step rejected: {tried})"
-    return None, None, None, None, radius, reason
+    return None, None, None, None, radius, reasons.line_search_failed(rejections)
