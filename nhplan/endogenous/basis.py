@@ -1,9 +1,9 @@
 r"""Control bases: ``u(t) = P(t) lambda``, ``int_0^T P^T P dt = I_s`` (paper eq. after (43)).
 
 A basis describes the functions of *one* input (``s_per_input`` of them); the matrix
-:math:`P(t)` of the paper is block-diagonal over the ``m`` inputs, input 1 first
-(SPEC sec. 1), so that :math:`\lambda` is ``m`` consecutive blocks of ``s_per_input``
-coefficients and :math:`s = m \cdot s_{per\,input}`.
+:math:`P(t)` of the paper is block-diagonal over the ``m`` inputs, input 1 first, so that
+:math:`\lambda` is ``m`` consecutive blocks of ``s_per_input`` coefficients and
+:math:`s = m \cdot s_{per\,input}`.
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ class Basis(ABC):
 
 
 class TrigonometricBasis(Basis):
-    r"""Orthonormal trigonometric basis with ``H`` harmonics (SPEC sec. 1).
+    r"""Orthonormal trigonometric basis with ``H`` harmonics.
 
     The coefficients of one input are, in this order,
 

@@ -31,7 +31,7 @@ rounding); their balance is :math:`\delta \approx \epsilon^{1/3} \approx 10^{-5}
 ball's metric changes with ``lambda``), since ``R`` is recomputed at the shifted points.
 
 Entry points: :func:`immobilize_endogenous` (eq. (46)), :func:`immobilize_holonomic`
-(eq. (41)) and :func:`immobilize`, which picks one by its first argument (SPEC sec. 2); the
+(eq. (41)) and :func:`immobilize`, which picks one by its first argument; the
 options are :class:`~nhplan.endogenous.options.ImmobilizeOptions`.
 
 Integration: scipy's DOP853 (``rtol = 1e-10``, ``atol = 1e-12`` by default), stepped as
@@ -142,7 +142,7 @@ def directional_derivatives(space: EndogenousSpace, lam, v, fd_step: float = 1e-
 
 def immobilize(space_or_system, start, f0, *, options=None, **kwargs) -> ImmobilizationResult:
     r"""Solve the immobilization problem: eq. (46) in an endogenous space, eq. (41) for a
-    holonomic system (SPEC sec. 2).
+    holonomic system.
 
     ``immobilize(space, lam0, f0, ...)`` is :func:`immobilize_endogenous`,
     ``immobilize(arm, q0, f0, duration=..., ...)`` is :func:`immobilize_holonomic`; the

@@ -89,7 +89,7 @@ class PlanOptions:
     """Options of :func:`~nhplan.endogenous.planner.plan_motion` (see its docstring).
 
     YAML keys (``task.*``) are the field names, except ``tol`` which YAML spells
-    ``tolerance`` (SPEC sec. 2 and 3).
+    ``tolerance`` (docs/schema.md).
     """
 
     inverse: str = "dc"

@@ -22,7 +22,7 @@ class Trajectory:
 
 @dataclass(frozen=True)
 class ConstraintReport:
-    """The dense constraint check of a plan (SPEC sec. 7), after the last iterate.
+    """The dense constraint check of a plan (docs/constraints.md), after the last iterate.
 
     Checked on every RK4 stage point of the grid plus the final node, to ``1e-6`` [m or rad].
 
