@@ -1,23 +1,21 @@
-"""Plots from synthetic results, and the Meshcat commands of the animation checked against
-Pinocchio's forward kinematics."""
+"""The Meshcat scene and the offline page: keyframes checked against Pinocchio's forward
+kinematics, the floor grid at the motion's scale, the page template shipped as package data."""
 
 from __future__ import annotations
 
 import base64
 import json
 import re
-import types
 
 import numpy as np
 import pinocchio as pin
 import pytest
 from conftest import ROOT
-from PIL import Image
 
 import nhplan
-from nhplan.endogenous.results import ImmobilizationResult, PlanResult, Trajectory
-from nhplan.viz import plots
+from nhplan.endogenous.results import Trajectory
 from nhplan.viz.meshcat_export import Motion, build_commands, render_html
+from nhplan.viz.scene import NICE_CELLS, floor_grid
 
 
 def unicycle_trajectory(v=0.4, w=0.3, T=5.0, N=100):
@@ -26,71 +24,6 @@ def unicycle_trajectory(v=0.4, w=0.3, T=5.0, N=100):
     q = np.column_stack([v / w * np.sin(th), v / w * (1 - np.cos(th)), th])
     u = np.column_stack([np.full_like(t, v), np.full_like(t, w)])
     return Trajectory(t, q, u)
-
-
-FAKE = types.SimpleNamespace(
-    kind="differential_drive",
-    state_names=("x [m]", "y [m]", "theta [rad]"),
-    control_names=("v [m/s]", "omega [rad/s]"),
-    output_names=("x [m]", "y [m]", "theta [rad]"),
-    holonomic=False,
-    planar_path=lambda Q: np.atleast_2d(Q)[:, :2],  # the System hooks plots ask
-    output_path=lambda Q: None,
-    state_markers=lambda: {},
-)
-
-
-def plan(inverse="dc"):
-    traj = unicycle_trajectory()
-    hist = np.array([1.0, 0.3, np.nan, 0.01, 1e-5])  # a NaN must not reach the plot
-    return PlanResult(
-        converged=True, iterations=4, jacobian_evaluations=5, error=1e-5, lam=np.zeros(6),
-        y=traj.q[-1], goal=traj.q[-1] + 1e-5, error_history=hist, trajectory=traj,
-        inverse=inverse, mode="fixed", reason="converged",
-    )  # fmt: skip
-
-
-def test_plan_plots_are_pngs(tmp_path):
-    files = plots.write_plan_plots(tmp_path, FAKE, plan())
-    assert files == ["controls.png", "error.png", "path.png", "states.png"]
-    for f in files:
-        with Image.open(tmp_path / f) as im:
-            assert im.format == "PNG" and im.size[0] > 400 and im.size[1] > 300
-            # not a blank image: many distinct colours
-            assert len(im.convert("RGB").getcolors(1 << 20)) > 50
-    assert not list(tmp_path.glob(".*.tmp"))  # atomic writes leave no temporaries
-
-
-def test_error_plot_drops_non_finite():
-    fig = plots.error_history([plan()])
-    line = fig.axes[0].get_lines()[0]
-    y = np.asarray(line.get_ydata(), dtype=float)
-    assert np.all(np.isfinite(y)) and len(y) == 4
-    np.testing.assert_array_equal(line.get_xdata(), [0, 1, 3, 4])
-
-
-def test_comparison_has_one_column_per_inverse(tmp_path):
-    fig = plots.compare(FAKE, [plan("dc"), plan("pinv")], "plan", title="t")
-    assert len(fig.axes) == 2 * (1 + 3)  # per inverse: the path, then one panel per state
-    path = fig.axes[0].get_lines()[0]
-    np.testing.assert_allclose(path.get_xdata(), unicycle_trajectory().q[:, 0])
-    plots.save(fig, tmp_path / "c.png")
-    assert (tmp_path / "c.png").stat().st_size > 10000
-
-
-def test_immobilization_plots(tmp_path):
-    trajs = tuple(unicycle_trajectory(w=w) for w in (0.2, 0.3, 0.4))
-    theta = np.linspace(0, 2, 11)
-    y = np.tile([1.0, 2.0, 0.5], (11, 1)) + 1e-3 * theta[:, None]
-    res = ImmobilizationResult(
-        theta=theta, y=y, max_drift=float(np.linalg.norm(y[-1] - y[0])), lam=np.zeros((11, 6)),
-        trajectories=trajs, inverse="pinv", theta_of_trajectories=np.array([0.0, 1.0, 2.0]),
-    )  # fmt: skip
-    files = plots.write_immobilization_plots(tmp_path, FAKE, res)
-    assert set(files) == {"output.png", "paths.png", "controls.png", "states.png"}
-    fig = plots.immobilization_output(FAKE, res)
-    drift = fig.axes[0].get_lines()[0].get_ydata()
-    np.testing.assert_allclose(drift, 1e-3 * theta)
 
 
 def _decode(commands_b64):
@@ -151,3 +84,26 @@ def test_page_template_is_package_data_with_its_fields():
     assert filled.count("{{ title }}") == len(fields)  # one pass: values are not searched again
     with pytest.raises(KeyError):
         page.fill(template, {"title": "t"})
+
+
+@pytest.mark.parametrize(
+    ("centre", "extent", "cell"),
+    [
+        ([0.53, -0.12, 0.1], 1.1, 0.05),  # the ball: 1.65 m wanted -> 40 cells of 5 cm
+        ([2.0, 1.0, 0.0], 6.0, 0.25),  # a base plan: 9 m wanted -> 10 m
+        ([0.0, 0.0, 0.5], 1.5, 0.1),  # a fixed arm's minimum extent: 2.25 m -> 4 m
+        ([10.0, 0.0, 0.0], 1000.0, 10.0),  # beyond the largest cell: the largest
+    ],
+)
+def test_floor_grid(centre, extent, cell):
+    g = floor_grid(centre, extent)
+    assert g["cell"] == cell and g["size"] == pytest.approx(40 * cell)
+    assert g["scale"] == pytest.approx(g["size"] / 20.0)  # Meshcat's grid is 20 m wide
+    if cell < NICE_CELLS[-1]:
+        assert g["size"] >= 1.5 * extent
+        smaller = [c for c in NICE_CELLS if c < cell]
+        assert not smaller or 40 * smaller[-1] < 1.5 * extent  # the smallest that covers
+    x, y, z = g["position"]
+    assert z == 0.0
+    assert abs(x - centre[0]) <= cell / 2 + 1e-12 and abs(y - centre[1]) <= cell / 2 + 1e-12
+    assert x / cell == pytest.approx(round(x / cell)) and y / cell == pytest.approx(round(y / cell))
