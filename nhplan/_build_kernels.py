@@ -11,8 +11,9 @@ The wheel carries that folder; at run time :func:`nhplan.compile_cache.seed` cop
 the per-user cache folder when the versions match (numba also checks the CPU of every entry),
 else nhplan compiles on first use, as it does without it.
 
-The subprocess imports only ``nhplan/compile_cache.py`` and ``nhplan/systems/kernels.py``
-(numba and NumPy are the build's requirements), under stand-in parent packages, so nothing
+The subprocess imports only ``nhplan/compile_cache.py`` and the package
+``nhplan/systems/kernels/`` (numba and NumPy are the build's requirements), under stand-in
+parent packages, so nothing
 else of nhplan (Pinocchio, ...) needs to be installed to build. It is skipped for editable
 installs (their first run compiles into the user cache, as a checkout always did) and when
 ``NHPLAN_NO_PRECOMPILE`` is set; a failure only warns: the wheel is then one without
@@ -52,8 +53,8 @@ def precompile_into(lib) -> tuple[bool, str]:
     """Compile the kernels of the package copy under ``lib`` (``lib/nhplan/...``) into
     ``lib/nhplan/_compiled``; returns ``(done, message)``."""
     lib = Path(lib).resolve()
-    if not (lib / "nhplan" / "systems" / "kernels.py").is_file():
-        return False, f"no nhplan/systems/kernels.py under {lib}"
+    if not (lib / "nhplan" / "systems" / "kernels" / "__init__.py").is_file():
+        return False, f"no nhplan/systems/kernels/ under {lib}"
     target = lib / "nhplan" / "_compiled"
     shutil.rmtree(target, ignore_errors=True)  # a reused build folder: no stale kernels
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}

@@ -222,7 +222,7 @@ def _out_folder(option: str | None, default: Path) -> Path:
 
 def _cmd_run(args, rep: _Reporter) -> int:
     from .cli_progress import PlanProgress
-    from .compile_cache import warm_up_in_background
+    from .warm_up import warm_up_in_background
 
     warm_up_in_background()  # numba loads/compiles the kernels while the robot loads
     from .run import execute_run, load_run

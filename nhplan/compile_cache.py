@@ -6,20 +6,22 @@ numba's own default (``cache=True``) writes next to the source file, in
 uninstall leaves those files behind, and the leftover ``nhplan/`` folder then shadows a later
 editable install as a namespace package (``cannot import name '__version__' from 'nhplan'
 (unknown location)``). So nhplan caches its kernels in a per-user folder instead, chosen
-once, when :mod:`nhplan.systems.kernels` is imported (:func:`cache_dir`):
+once, when the package :mod:`nhplan.systems.kernels` is imported (:func:`cache_dir`):
 
 1. ``NHPLAN_CACHE_DIR``, when set (nhplan's kernels only);
 2. numba's own ``NUMBA_CACHE_DIR``, when the user set it (numba then places every cache there);
 3. else ``platformdirs.user_cache_dir("nhplan")`` + ``/numba`` (``~/.cache/nhplan/numba`` on
    Linux, the platform's cache folder elsewhere).
 
-Inside it a source file's kernels live in ``<its folder's name>-<digest of its bytes>``
-(:func:`cache_subfolder`, through the locator :func:`jit` installs): keyed on what the source
-says rather than where it lives, so an installed copy and a checkout with the same source share
-them, and an edited source gets a new folder. numba itself keys each entry on the function's
-bytecode, its argument types and the CPU. When the folder cannot be created or written, the
-kernels are compiled without a disk cache (every process compiles; never a write into the
-package).
+Inside it the kernels live in ``kernels-<digest of every source file of the package>``
+(:func:`cache_subfolder` of the package folder, through the locator :func:`jit` installs):
+keyed on what the sources say rather than where they live, so an installed copy and a checkout
+with the same sources share them, and an edit of any kernel file gets a new folder. That key
+covers all the files because a kernel inlines kernels of other files (the rollout the kinds'
+kinematics), and numba's own check, the function's bytecode, does not see a change in a
+callee. numba itself keys each entry on the function's bytecode, its argument types and the
+CPU. When the folder cannot be created or written, the kernels are compiled without a disk
+cache (every process compiles; never a write into the package).
 
 **Compiled at build time.** ``pip install .`` builds nhplan with ``nhplan/_build_kernels.py``,
 which compiles every entry point (:func:`nhplan.systems.kernels.precompile`) into the package's
@@ -94,11 +96,12 @@ def _writable(folder: Path) -> bool:
     return True
 
 
-def jit(fn, folder: Path | None, **options):
+def jit(fn, folder: Path | None, sources=None, **options):
     """``numba.njit(cache=True, **options)(fn)`` with its cache in ``folder`` (None: no cache).
 
-    The cache of a function goes to ``folder/<package folder>-<digest of its source file>``
-    (:class:`ContentLocator`): keyed on what the source says, not where it lives, so that the
+    The cache of a function goes to ``folder/<cache_subfolder(sources)>`` (``sources``: a
+    folder of source files, or by default the function's own file; :class:`ContentLocator`):
+    keyed on what the sources say, not where they live, so that the
     kernels compiled when pip built nhplan (:func:`seed`) serve the installed copy, and an
     editable checkout with the same source shares them. numba fixes a function's cache location
     when it is decorated; the locator (and, where numba's internals differ, ``CACHE_DIR``) is set
@@ -114,6 +117,7 @@ def jit(fn, folder: Path | None, **options):
     config.CACHE_DIR = str(folder)
     if locator is not None:
         locator.folder = str(folder)
+        locator.sources = None if sources is None else str(sources)
         impl._locator_classes = [locator, *saved[1]]
     try:
         return numba.njit(cache=True, **options)(fn)
@@ -121,26 +125,41 @@ def jit(fn, folder: Path | None, **options):
         config.CACHE_DIR = saved[0]
         if locator is not None:
             impl._locator_classes = saved[1]
-            locator.folder = None
+            locator.folder = locator.sources = None
 
 
-def source_digest(py_file) -> str:
-    """The first 20 hex digits of the SHA-256 of a source file's bytes (read once per process
-    while the file's size and mtime stay the same: every kernel of a module asks it at import)."""
-    path = Path(py_file).resolve()
-    st = path.stat()
-    return _digest(path, st.st_mtime_ns, st.st_size)
+def _source_files(sources) -> tuple[Path, list[Path]]:
+    path = Path(sources).resolve()
+    return path, (sorted(path.glob("*.py")) if path.is_dir() else [path])
+
+
+def source_digest(sources) -> str:
+    """The first 20 hex digits of the SHA-256 of a source file's bytes, or, for a folder, of
+    its ``*.py`` files (each one's name, size and bytes, in name order). Read once per process
+    while the files' sizes and mtimes stay the same: every kernel asks it at import."""
+    path, files = _source_files(sources)
+    stats = tuple((f, f.stat().st_mtime_ns, f.stat().st_size) for f in files)
+    return _digest(stats, path.is_dir())
 
 
 @functools.cache
-def _digest(path: Path, mtime_ns: int, size: int) -> str:
-    return hashlib.sha256(path.read_bytes()).hexdigest()[:20]
+def _digest(stats: tuple, folder: bool) -> str:
+    h = hashlib.sha256()
+    for f, _mtime, _size in stats:
+        data = f.read_bytes()
+        if folder:  # the file boundaries are part of the key
+            h.update(f"{f.name}\0{len(data)}\0".encode())
+        h.update(data)
+    return h.hexdigest()[:20]
 
 
-def cache_subfolder(py_file) -> str:
-    """The sub-folder of the cache folder that holds the kernels of ``py_file``:
-    ``<its folder's name>-<source_digest>``, e.g. ``systems-3f0c...``."""
-    return f"{Path(py_file).resolve().parent.name}-{source_digest(py_file)}"
+def cache_subfolder(sources) -> str:
+    """The sub-folder of the cache folder that holds the kernels of ``sources``:
+    ``<name>-<source_digest>``, the name the folder's own (``kernels-3f0c...`` for the package
+    :mod:`nhplan.systems.kernels`) or, for a source file, its folder's (``systems-3f0c...``)."""
+    path, _ = _source_files(sources)
+    name = path.name if path.is_dir() else path.parent.name
+    return f"{name}-{source_digest(path)}"
 
 
 _locator_cls = None
@@ -159,16 +178,19 @@ def _content_locator():
     if _locator_cls is None:
 
         class ContentLocator(_CacheLocator):
-            """numba cache locator: ``<folder>/<cache_subfolder(source)>``, stamped with the
-            source's content digest (numba's own stamps by content too since 0.6x, by mtime
-            before; the folder is what differs: numba's names it after the source's path)."""
+            """numba cache locator: ``<folder>/<cache_subfolder(sources)>``, stamped with the
+            sources' content digest (``sources``: the function's own file unless :func:`jit`
+            names a folder; numba's own stamps by content too since 0.6x, by mtime before; the
+            folder is what differs: numba's names it after the source's path)."""
 
             folder: str | None = None
+            sources: str | None = None
 
             def __init__(self, py_func, py_file):
+                sources = py_file if self.sources is None else self.sources
                 self._lineno = py_func.__code__.co_firstlineno
-                self._stamp = source_digest(py_file)
-                self._cache_path = os.path.join(self.folder, cache_subfolder(py_file))
+                self._stamp = source_digest(sources)
+                self._cache_path = os.path.join(self.folder, cache_subfolder(sources))
 
             def get_cache_path(self):
                 return self._cache_path
@@ -219,8 +241,9 @@ def build_info() -> dict:
     }
 
 
-def seed(folder: Path | None, py_file, packaged: Path | None = None) -> int:
-    """Copy the kernels of ``py_file`` compiled at build time (``packaged``, default
+def seed(folder: Path | None, sources, packaged: Path | None = None) -> int:
+    """Copy the kernels of ``sources`` (a source file or folder, as :func:`jit` was given)
+    compiled at build time (``packaged``, default
     :data:`PACKAGED_DIR`) into the cache ``folder``, for every function whose index is not
     there yet; returns how many functions were copied (0 when there is nothing to copy, the
     build was for another numba/NumPy/Python/machine, or ``folder`` is None).
@@ -231,7 +254,7 @@ def seed(folder: Path | None, py_file, packaged: Path | None = None) -> int:
     packaged = PACKAGED_DIR if packaged is None else Path(packaged)
     if folder is None or not packaged.is_dir():
         return 0
-    sub = cache_subfolder(py_file)
+    sub = cache_subfolder(sources)
     src = packaged / sub
     if not src.is_dir():
         return 0
@@ -269,7 +292,8 @@ def on_compile(callback: Callable[[str], None]) -> None:
 
 def watch(module_name: str) -> None:
     """Report, once per process, the first compilation of a kernel defined in ``module_name``
-    (numba's ``numba:compile`` event, which fires only when nothing usable is cached)."""
+    or, for a package, in one of its modules (numba's ``numba:compile`` event, which fires only
+    when nothing usable is cached)."""
     global _listener_installed
     from numba.core import event
 
@@ -277,7 +301,7 @@ def watch(module_name: str) -> None:
         def on_start(self, ev):
             disp = (ev.data or {}).get("dispatcher")
             func = getattr(disp, "py_func", None)
-            if getattr(func, "__module__", None) in _watched:
+            if _is_watched(getattr(func, "__module__", None) or ""):
                 _announce()
 
         def on_end(self, ev):
@@ -291,6 +315,10 @@ def watch(module_name: str) -> None:
     event.register("numba:compile", _Listener())
 
 
+def _is_watched(module: str) -> bool:
+    return any(module == w or module.startswith(w + ".") for w in _watched)
+
+
 def _announce() -> None:
     global _announced
     with _lock:
@@ -301,25 +329,3 @@ def _announce() -> None:
     log.info(COMPILE_MESSAGE)
     for cb in callbacks:
         cb(COMPILE_MESSAGE)
-
-
-def warm_up_in_background() -> threading.Thread:
-    """Start :func:`nhplan.systems.kernels.warm_up` in a daemon thread and return it.
-
-    A run's first evaluation then finds the kernels compiled (numba serialises compilation
-    under its own lock, so a call that arrives first simply waits). What overlaps is numba's
-    start-up and its cache loading or compiling with the caller's imports and robot loading.
-    A failure here is only logged: the run compiles on its first call as it would anyway.
-    """
-
-    def work():
-        try:
-            from .systems import kernels
-
-            kernels.warm_up()
-        except Exception:  # noqa: BLE001 -- never fail a run from the warm-up thread
-            log.debug("kernel warm-up failed; compiling on first use", exc_info=True)
-
-    thread = threading.Thread(target=work, name="nhplan-kernel-warm-up", daemon=True)
-    thread.start()
-    return thread

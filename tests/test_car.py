@@ -84,6 +84,48 @@ def test_car_outside_the_bicycle_domain_is_nan(car):
     assert space.evaluate(lam).finite
 
 
+# -- the Ackermann formula, once (nhplan.systems.kernels.ackermann) --------------------------
+def test_ackermann_is_one_formula_for_the_car_the_limits_and_the_kernel(car):
+    """Car.steering_angles/_rates, the steering limits (NumPy arrays) and the compiled map call
+    the same function: the angles agree exactly, the rates to rounding (``x ** 2`` is Python's
+    ``pow`` on floats, a product in NumPy and numba)."""
+    from nhplan.constraints.limits import _ackermann
+    from nhplan.systems.kernels.ackermann import ackermann
+
+    deltas = np.random.default_rng(2).uniform(-1.5, 1.5, 200)
+    L, ys = car.wheelbase, [sw.y for sw in car.steered]
+    angle, rate, slope = _ackermann(car, deltas)
+    for k, d in enumerate(deltas):
+        np.testing.assert_array_equal(angle[k], car.steering_angles(d))
+        np.testing.assert_allclose(rate[k], car.steering_rates(d), rtol=4e-16, atol=0)
+        for j, y in enumerate(ys):
+            s, c = math.sin(d), math.cos(d)
+            assert ackermann(L, y, s, c)[0] == angle[k, j]
+            if kernels.AVAILABLE:
+                assert kernels.compiled_ackermann(L, y, s, c) == (angle[k, j], rate[k, j])
+    # the slope is the rate's derivative
+    h = 1e-6
+    up, down = _ackermann(car, deltas + h)[1], _ackermann(car, deltas - h)[1]
+    np.testing.assert_allclose(slope, (up - down) / (2 * h), rtol=1e-6, atol=1e-8)
+
+
+@pytest.mark.skipif(not kernels.AVAILABLE, reason="numba not importable")
+def test_car_map_params_are_read_as_packed(car):
+    """kernels.car_map_params packs what kernels.tree_map reads: the joint values and V(delta)
+    of the car's Ackermann map are Car's (pin_configuration's angles, pin_velocity_map)."""
+    tm = car.tree_metric_kernel()
+    assert tm.map_kind == kernels.MAP_CAR
+    nv, w = car.robot.model.nv, len(car.steered)
+    assert tm.map_prm.shape == (8 + 2 * nv + 8 * w,)
+    for d in (-0.9, -0.2, 0.0, 0.4, 1.2):
+        q = np.array([0.3, -0.2, 0.7, d])
+        jv, V = np.empty(w), np.empty((nv, 2))
+        kernels.tree_map(tm.map_kind, tm.map_prm, tm.V_const, q, jv, V)
+        signs = np.array([sw.sign for sw in car.steered])
+        np.testing.assert_allclose(jv, signs * car.steering_angles(d), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(V, car.pin_velocity_map(q), rtol=0, atol=1e-13)
+
+
 def car_width(car) -> float:
     """Overall width [m] of the car's collision geometry (lateral extent at q = 0)."""
     robot = car.robot

@@ -97,7 +97,7 @@ def test_entry_signatures_cover_every_specialisation_runs_create(tmp_path):
 def _fake_build(tmp_path) -> Path:
     """A build's ``_compiled`` folder made from this process's cache (precompiled here)."""
     kernels.precompile()
-    sub = compile_cache.cache_subfolder(kernels.__file__)
+    sub = compile_cache.cache_subfolder(kernels.SOURCES)
     packaged = tmp_path / "_compiled"
     shutil.copytree(Path(kernels.CACHE_DIR) / sub, packaged / sub)
     (packaged / compile_cache.BUILD_INFO).write_text(json.dumps(compile_cache.build_info()))
@@ -106,14 +106,14 @@ def _fake_build(tmp_path) -> Path:
 
 def test_seed_copies_each_function_once_and_a_run_then_compiles_nothing(tmp_path):
     packaged = _fake_build(tmp_path)
-    sub = compile_cache.cache_subfolder(kernels.__file__)
+    sub = compile_cache.cache_subfolder(kernels.SOURCES)
     n_index = len(list((packaged / sub).glob("*.nbi")))
     cache = tmp_path / "user-cache"
-    assert compile_cache.seed(cache, kernels.__file__, packaged) == n_index > 10
+    assert compile_cache.seed(cache, kernels.SOURCES, packaged) == n_index > 10
     assert sorted(p.name for p in (cache / sub).iterdir()) == sorted(
         p.name for p in (packaged / sub).iterdir()
     )
-    assert compile_cache.seed(cache, kernels.__file__, packaged) == 0  # nothing overwritten
+    assert compile_cache.seed(cache, kernels.SOURCES, packaged) == 0  # nothing overwritten
     data = absolute_run(CONFIGS / "ball_planning.yaml", {"steps": 40, "task.max_iterations": 3})
     data["output"] = {"animation": False, "plots": False}
     run = tmp_path / "run.yaml"
@@ -133,28 +133,49 @@ def test_seed_refuses_another_build_and_missing_folders(tmp_path):
     info = compile_cache.build_info()
     other = dict(info, numba="0.0.1")
     (packaged / compile_cache.BUILD_INFO).write_text(json.dumps(other))
-    assert compile_cache.seed(tmp_path / "c1", kernels.__file__, packaged) == 0
+    assert compile_cache.seed(tmp_path / "c1", kernels.SOURCES, packaged) == 0
     (packaged / compile_cache.BUILD_INFO).write_text("{not json")
-    assert compile_cache.seed(tmp_path / "c2", kernels.__file__, packaged) == 0
-    assert compile_cache.seed(None, kernels.__file__, packaged) == 0
-    assert compile_cache.seed(tmp_path / "c3", kernels.__file__, tmp_path / "absent") == 0
-    # another source (an edited kernels.py) has another sub-folder: nothing of this build fits
-    edited = tmp_path / "systems" / "kernels.py"
-    edited.parent.mkdir()
-    edited.write_text(Path(kernels.__file__).read_text() + "\n# edited\n")
+    assert compile_cache.seed(tmp_path / "c2", kernels.SOURCES, packaged) == 0
+    assert compile_cache.seed(None, kernels.SOURCES, packaged) == 0
+    assert compile_cache.seed(tmp_path / "c3", kernels.SOURCES, tmp_path / "absent") == 0
+    # other sources (any kernel file edited) have another sub-folder: nothing of this build fits
+    edited = tmp_path / "edited" / "kernels"
+    shutil.copytree(kernels.SOURCES, edited, ignore=shutil.ignore_patterns("__pycache__"))
+    maps = edited / "maps.py"
+    maps.write_text(maps.read_text() + "\n# edited\n")
     (packaged / compile_cache.BUILD_INFO).write_text(json.dumps(info))
-    assert compile_cache.cache_subfolder(edited) != compile_cache.cache_subfolder(kernels.__file__)
+    assert compile_cache.cache_subfolder(edited) != compile_cache.cache_subfolder(kernels.SOURCES)
     assert compile_cache.seed(tmp_path / "c4", edited, packaged) == 0
 
 
-def test_cache_folder_is_keyed_on_the_source_not_its_path(tmp_path):
-    copy = tmp_path / "elsewhere" / "systems" / "kernels.py"
-    copy.parent.mkdir(parents=True)
-    shutil.copyfile(kernels.__file__, copy)
-    assert compile_cache.cache_subfolder(copy) == compile_cache.cache_subfolder(kernels.__file__)
-    sub = compile_cache.cache_subfolder(kernels.__file__)
-    assert sub == f"systems-{compile_cache.source_digest(kernels.__file__)}"
-    assert Path(kernels.rollout._cache._cache_path).name == sub
+def test_cache_folder_is_keyed_on_the_sources_not_their_path(tmp_path):
+    copy = tmp_path / "elsewhere" / "kernels"
+    shutil.copytree(kernels.SOURCES, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    assert compile_cache.cache_subfolder(copy) == compile_cache.cache_subfolder(kernels.SOURCES)
+    sub = compile_cache.cache_subfolder(kernels.SOURCES)
+    assert sub == f"kernels-{compile_cache.source_digest(kernels.SOURCES)}"
+    # one folder for every kernel, whichever file defines it
+    for name in ("rollout", "tree_metric", "fixed_plan", "compiled_ackermann", "car"):
+        assert Path(getattr(kernels, name)._cache._cache_path).name == sub, name
+
+
+def test_cache_key_covers_every_kernel_file(tmp_path):
+    """A kernel inlines kernels of other files (the rollout the kinds' kinematics, the car's
+    map the Ackermann formula): an edit of any one file is a new key for all."""
+    base = compile_cache.source_digest(kernels.SOURCES)
+    files = sorted(p.name for p in Path(kernels.SOURCES).glob("*.py"))
+    assert {"kinds.py", "rk4.py", "ackermann.py", "maps.py", "__init__.py"} <= set(files)
+    copy = tmp_path / "kernels"
+    shutil.copytree(kernels.SOURCES, copy, ignore=shutil.ignore_patterns("__pycache__"))
+    assert compile_cache.source_digest(copy) == base
+    for name in files:
+        f = copy / name
+        text = f.read_text()
+        f.write_text(text + "\n")
+        assert compile_cache.source_digest(copy) != base, name
+        f.write_text(text)
+    (copy / "new.py").write_text("")
+    assert compile_cache.source_digest(copy) != base
 
 
 @pytest.mark.slow
@@ -173,8 +194,8 @@ def test_build_hook_compiles_into_the_package_copy(tmp_path):
     assert json.loads((packaged / compile_cache.BUILD_INFO).read_text()) == (
         compile_cache.build_info()
     )
-    sub = packaged / compile_cache.cache_subfolder(kernels.__file__)
-    assert list(sub.glob("kernels._fixed_plan-*.nbi")) and list(sub.glob("kernels._rollout-*.nbi"))
+    sub = packaged / compile_cache.cache_subfolder(kernels.SOURCES)
+    assert list(sub.glob("fixed_loop._fixed_plan-*.nbi")) and list(sub.glob("rk4._rollout-*.nbi"))
     home = tmp_path / "home"
     home.mkdir()
     env = {k: v for k, v in os.environ.items() if k not in ("NHPLAN_CACHE_DIR", "NUMBA_CACHE_DIR")}

@@ -8,8 +8,9 @@ Position limits (:class:`JointLimits`). For every state coordinate ``q_i`` that 
 The car's state ``delta`` is the bicycle's virtual steering angle, not a joint: the URDF limits
 the steering joints of the real front wheels, which turn by the Ackermann angles
 :math:`\delta_j(\delta) = \operatorname{atan2}(L \sin\delta,\ L\cos\delta - y_j \sin\delta)`
-(:mod:`nhplan.systems.car`). Their joint values :math:`\sigma_j \delta_j(\delta)`
-(:math:`\sigma_j = \pm 1` the axis sign) are bounded, with the exact derivative
+(:mod:`nhplan.systems.car`; the formula, once, in :mod:`nhplan.systems.kernels.ackermann`). Their
+joint values :math:`\sigma_j \delta_j(\delta)` (:math:`\sigma_j = \pm 1` the axis sign) are
+bounded, with the exact derivative
 :math:`d\delta_j / d\delta = L^2 / ((L \sin\delta)^2 + (L\cos\delta - y_j\sin\delta)^2)`; the
 inner wheel turns more than ``delta``, so ``|delta| <= 0.7`` follows from a 0.7 rad joint limit.
 
@@ -38,6 +39,7 @@ import warnings
 import numpy as np
 
 from ..exceptions import ConstraintError
+from ..systems.kernels.ackermann import ackermann, ackermann_rate_slope
 from .base import Constraint, ConstraintWarning, as_batch
 
 _BIG = 1e300  # Pinocchio's "no limit" is +-DBL_MAX
@@ -65,15 +67,12 @@ def _warn(system, what: str, missing, none: bool = False) -> None:
 def _ackermann(system, delta: np.ndarray):
     r"""Ackermann angles :math:`\delta_j(\delta)` ``(N, w)`` and :math:`d\delta_j/d\delta`,
     :math:`d^2\delta_j/d\delta^2` of the car's steered wheels (vectorised
-    ``Car.steering_angles`` / ``steering_rates``)."""
+    ``Car.steering_angles`` / ``steering_rates``, the same formula)."""
     L = system.wheelbase
     y = np.array([sw.y for sw in system.steered])[None, :]
     s, c = np.sin(delta)[:, None], np.cos(delta)[:, None]
-    angle = np.arctan2(L * s, L * c - y * s)
-    D = (L * s) ** 2 + (L * c - y * s) ** 2  # = L^2 + y^2 s^2 - 2 L y s c
-    rate = L * L / D
-    dD = 2.0 * y * y * s * c - 2.0 * L * y * (c * c - s * s)
-    return angle, rate, -L * L * dD / (D * D)
+    angle, rate = ackermann(L, y, s, c, np.arctan2)
+    return angle, rate, ackermann_rate_slope(L, y, s, c)
 
 
 def _is_car(system) -> bool:

@@ -20,7 +20,8 @@ angle; control ``u = (v, delta')``; output ``y = (x, y, theta)``:
 
 (no lateral slip of the rear axle and of the virtual front wheel). Each steered wheel ``i`` at
 lateral offset ``y_i`` turns by the Ackermann angle
-:math:`\delta_i = \operatorname{atan2}(L\sin\delta,\ L\cos\delta - y_i \sin\delta)`, so every
+:math:`\delta_i = \operatorname{atan2}(L\sin\delta,\ L\cos\delta - y_i \sin\delta)`
+(:func:`nhplan.systems.kernels.ackermann.ackermann`, the one form of it), so every
 wheel rolls without slipping about one instantaneous centre; all wheel spins and steering
 rates enter ``F = V^T M V`` (eq. (10)) from Pinocchio.
 
@@ -48,6 +49,7 @@ from . import kernels
 from .base import System
 from .inertia_tree import TreeMetric, build_tree
 from .joints import JointInfo, joint_infos, set_joint
+from .kernels.ackermann import ackermann
 from .wheels import (
     AXIS_TOL,
     GEOMETRY_TOL,
@@ -194,12 +196,12 @@ class Car(System):
     def steering_angles(self, delta: float) -> np.ndarray:
         """Ackermann angle of each steered wheel [rad] for the bicycle angle ``delta``."""
         L, s, c = self.wheelbase, math.sin(delta), math.cos(delta)
-        return np.array([math.atan2(L * s, L * c - sw.y * s) for sw in self.steered])
+        return np.array([ackermann(L, sw.y, s, c)[0] for sw in self.steered])
 
     def steering_rates(self, delta: float) -> np.ndarray:
         r""":math:`d\delta_i / d\delta = L^2 / ((L s)^2 + (L c - y_i s)^2)`."""
         L, s, c = self.wheelbase, math.sin(delta), math.cos(delta)
-        return np.array([L * L / ((L * s) ** 2 + (L * c - sw.y * s) ** 2) for sw in self.steered])
+        return np.array([ackermann(L, sw.y, s, c)[1] for sw in self.steered])
 
     def limit_violations(self, Q, tol: float = 1e-9) -> list[str]:
         """The steered wheels' Ackermann angles against their steering joints' URDF limits."""
@@ -281,15 +283,21 @@ class Car(System):
     def tree_metric_kernel(self):
         """``F`` compiled over the reduced body tree, the Ackermann angles and ``V(delta)``
         from :data:`~nhplan.systems.kernels.MAP_CAR` (the same formulas as
-        :meth:`steering_angles`, :meth:`steering_rates` and :meth:`pin_velocity_map`)."""
+        :meth:`steering_angles`, :meth:`steering_rates` and :meth:`pin_velocity_map`), with
+        its parameters from :func:`~nhplan.systems.kernels.car_map_params`."""
         nv = self.robot.model.nv
         moving = {sw.steer.index: i for i, sw in enumerate(self.steered)}
         rows = set(np.flatnonzero(np.any(self._V_rear != 0.0, axis=1)).tolist())
-        prm = [self.wheelbase, *self.base.forward, *self.base.left, nv, *self._V_rear.ravel()]
         for sw in self.steered:
             rows |= {sw.steer.idx_v, sw.wheel.idx_v}
-            prm += [sw.y, sw.sign, sw.radius, sw.steer.idx_v, sw.wheel.idx_v, *sw.axis0]
-        prm, V0 = np.array(prm, dtype=float), np.zeros((nv, 2))
+        wheels = [
+            kernels.CarWheel(sw.y, sw.sign, sw.radius, sw.steer.idx_v, sw.wheel.idx_v, sw.axis0)
+            for sw in self.steered
+        ]
+        prm = kernels.car_map_params(
+            self.wheelbase, self.base.forward, self.base.left, self._V_rear, wheels
+        )
+        V0 = np.zeros((nv, 2))
         if self._M_const is not None:  # axisymmetric wheels: F changes through V only
             return TreeMetric(kernels.MAP_CAR, prm, V0, M_const=self._M_const, n_moving=len(moving))
         columns = np.zeros((nv, 2), dtype=bool)
