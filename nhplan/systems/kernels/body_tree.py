@@ -21,6 +21,8 @@ from .rows import copy_from
 
 
 def _tree_F(jv, V, parent, P_R, P_p, jtype, axis, qsrc, vrow, ncol, Ib, F, vel):
+    # one function for its whole length: it runs at every grid node of the metric, where a
+    # call between kernels passing arrays costs ~70 ns unless LLVM inlines it (as in rk4)
     # vel: (B, 6, m) scratch; writes F (m, m). Body b moves with the controls 0..ncol[b]-1
     # only (the columns of its ancestors' rows of V): the other columns are skipped
     B = parent.shape[0]

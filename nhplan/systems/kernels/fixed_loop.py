@@ -22,6 +22,7 @@ from .rows import copy_row
 FIXED_CONVERGED, FIXED_MAX_ITER, FIXED_SINGULAR_METRIC, FIXED_SINGULAR_COND = 0, 1, 2, 3
 FIXED_SINGULAR_CHOL, FIXED_NONFINITE, FIXED_DIVERGED, FIXED_NONFINITE_START = 4, 5, 6, 7
 FIXED_CHUNK = 8
+_STEPPED = -1  # fixed_step: no stop, the trial point is set
 
 
 def _fixed_evaluate(
@@ -62,6 +63,64 @@ def _fixed_evaluate(
 
 
 fixed_evaluate = _jit(_fixed_evaluate)
+
+
+def _fixed_step(J, R, dc, y, goal, lam, gamma, cond_limit, LW, LD, X, D, e, trial, info):
+    # the step of one iteration from its evaluation (J, R, y): trial = lam - gamma J# (y - goal)
+    # with J# = W^-1 J^T (J W^-1 J^T)^-1, W = R (dc) or I; returns (status, cond(D)), the status
+    # _STEPPED or the singular stop. info gets (sigma_min, cond(D)). Called once per iteration
+    # (an evaluation's cost is a rollout's): apart from the loop for its length, not for speed.
+    r = J.shape[0]
+    s = J.shape[1]
+    # the right inverse: X = W^-1 J^T, D = J X
+    for a in range(r):
+        for b in range(s):
+            X[b, a] = J[a, b]
+    if dc:
+        if not cholesky(R, LW):
+            return FIXED_SINGULAR_METRIC, 0.0
+        cho_solve(LW, X)
+    for a in range(r):
+        for b in range(r):
+            acc = 0.0
+            for c in range(s):
+                acc += J[a, c] * X[c, b]
+            D[a, b] = acc
+    for a in range(r):
+        for b in range(a + 1, r):
+            d = 0.5 * (D[a, b] + D[b, a])
+            D[a, b] = d
+            D[b, a] = d
+    if np.isfinite(D.sum()):
+        lmin, lmax = sym_eig_range(D)
+    else:
+        lmin = math.nan
+        lmax = math.nan
+    if not np.isfinite(lmin) or lmax <= 0.0:
+        cond = math.inf
+        smin = 0.0
+    else:
+        smin = math.sqrt(max(lmin, 0.0))
+        cond = lmax / lmin if lmin > 0.0 else math.inf
+    info[0] = smin
+    info[1] = cond
+    if not cond <= cond_limit:
+        return FIXED_SINGULAR_COND, cond
+    if not np.isfinite(D.sum()) or not cholesky(D, LD):
+        return FIXED_SINGULAR_CHOL, cond
+    # direction X D^-1 e; the trial point lam - gamma direction
+    for a in range(r):
+        e[a, 0] = y[a] - goal[a]
+    cho_solve(LD, e)
+    for b in range(s):
+        acc = 0.0
+        for a in range(r):
+            acc += X[b, a] * e[a, 0]
+        trial[b] = lam[b] - gamma * acc
+    return _STEPPED, cond
+
+
+fixed_step = _jit(_fixed_step)
 
 
 def _fixed_plan(
@@ -133,52 +192,11 @@ def _fixed_plan(
             return FIXED_MAX_ITER, it, n_eval
         if it >= it_stop:
             return FIXED_CHUNK, it, n_eval
-        # the right inverse: X = W^-1 J^T, D = J X
-        for a in range(r):
-            for b in range(s):
-                X[b, a] = J[a, b]
-        if dc:
-            if not cholesky(R, LW):
-                return FIXED_SINGULAR_METRIC, it, n_eval
-            cho_solve(LW, X)
-        for a in range(r):
-            for b in range(r):
-                acc = 0.0
-                for c in range(s):
-                    acc += J[a, c] * X[c, b]
-                D[a, b] = acc
-        for a in range(r):
-            for b in range(a + 1, r):
-                d = 0.5 * (D[a, b] + D[b, a])
-                D[a, b] = d
-                D[b, a] = d
-        if np.isfinite(D.sum()):
-            lmin, lmax = sym_eig_range(D)
-        else:
-            lmin = math.nan
-            lmax = math.nan
-        if not np.isfinite(lmin) or lmax <= 0.0:
-            cond = math.inf
-            smin = 0.0
-        else:
-            smin = math.sqrt(max(lmin, 0.0))
-            cond = lmax / lmin if lmin > 0.0 else math.inf
-        info[0] = smin
-        info[1] = cond
-        if not cond <= cond_limit:
-            return FIXED_SINGULAR_COND, it, n_eval
-        if not np.isfinite(D.sum()) or not cholesky(D, LD):
-            return FIXED_SINGULAR_CHOL, it, n_eval
+        status, cond = fixed_step(J, R, dc, y, goal, lam, gamma, cond_limit, LW, LD, X, D, e,
+                                  trial, info)  # fmt: skip
+        if status != _STEPPED:
+            return status, it, n_eval
         conds[it] = cond
-        # direction X D^-1 e; the trial point lam - gamma direction
-        for a in range(r):
-            e[a, 0] = y[a] - goal[a]
-        cho_solve(LD, e)
-        for b in range(s):
-            acc = 0.0
-            for a in range(r):
-                acc += X[b, a] * e[a, 0]
-            trial[b] = lam[b] - gamma * acc
 
 
 fixed_plan = _jit(_fixed_plan)
