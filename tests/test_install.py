@@ -61,7 +61,7 @@ def test_a_run_writes_nothing_inside_the_package(two_cold_runs):
     assert not changed, f"files written under {PACKAGE}: {sorted(changed)[:5]}"
     cached = list((r["home"] / ".cache" / "nhplan" / "numba").rglob("*.nbi"))
     assert cached, "no numba index under the user cache folder"
-    assert any(p.name.startswith("kernels._rollout") for p in cached)
+    assert any(p.name.startswith("rk4._rollout") for p in cached)
 
 
 @pytest.mark.slow
