@@ -19,9 +19,8 @@ The moving joints' values and ``V(q)`` come from the kind through a small compil
 is ``q[3 + i]``, ``V`` constant; :data:`~nhplan.systems.kernels.MAP_CAR`: the Ackermann angles
 and ``V(delta)`` of :class:`~nhplan.systems.car.Car`). :func:`build_tree` refuses (returns
 None) a joint it does not know (only 1-DoF revolute/prismatic joints and a planar root), and
-the kind's
-:meth:`~nhplan.systems.System.numba_tree_metric` checks the compiled ``F`` against the NumPy
-one (``V^T M V`` with Pinocchio's ``crba``) at seeded states before using it.
+the kind's :meth:`~nhplan.systems.System.numba_tree_metric` checks the compiled ``F`` against
+the NumPy one (``V^T M V`` with Pinocchio's ``crba``) at seeded states before using it.
 """
 
 from __future__ import annotations
