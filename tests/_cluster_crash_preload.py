@@ -4,15 +4,15 @@
 import os
 import signal
 
-import nhplan.cluster
+import nhplan.batch.cluster
 
-_run_case = nhplan.cluster.run_case
+_run_case = nhplan.batch.cluster.run_case
 
 
 def _run_case_or_die(job, *args, **kwargs):
-    if job["data"].get("steps") == 77:
+    if job.data.get("steps") == 77:
         os.kill(os.getpid(), signal.SIGKILL)
     return _run_case(job, *args, **kwargs)
 
 
-nhplan.cluster.run_case = _run_case_or_die
+nhplan.batch.cluster.run_case = _run_case_or_die

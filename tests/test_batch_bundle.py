@@ -150,31 +150,21 @@ def test_a_case_sends_no_file_and_the_robot_goes_once_for_every_case(tmp_path):
 
     from conftest import CONFIGS
 
-    from nhplan.cluster import _prepare
+    from nhplan.batch import Job
+    from nhplan.batch.cluster import _prepare
     from nhplan.config import load_batch
 
     batch = load_batch(CONFIGS / "batch_ball_goals.yaml")
-    jobs = [
-        {
-            "index": c.index,
-            "name": c.name,
-            "overrides": c.overrides,
-            "data": c.data,
-            "base_dir": batch.base_dir,
-            "source": f"{batch.source} (case {c.name})",
-            "out_dir": str(tmp_path),
-        }
-        for c in batch.cases
-    ]
+    jobs = [Job.for_case(batch, c) for c in batch.cases]
     told = []
     ready, bundles = _prepare(jobs, tmp_path, lambda job, rows: told.append(rows))
     assert not told and len(ready) == len(jobs) == 50
     [bundle] = bundles.values()  # one robot for the 50 cases
     urdf = (CONFIGS.parent / "urdf" / "rolling_ball.urdf").resolve()
     assert bundle.files[bundle.urdf] == urdf.read_bytes()
-    for _, wire in ready:
-        assert wire["robot_digest"] == bundle.digest and wire["robot_urdf"] == str(urdf)
-        assert "out_dir" not in wire and "base_dir" not in wire
+    for wire in ready:
+        assert wire.robot.digest == bundle.digest and wire.robot.urdf == str(urdf)
+        assert wire.job.base_dir is None  # no client folder
         assert len(pickle.dumps(wire)) < 2000  # the run mapping, not the robot's bytes
 
 
@@ -192,23 +182,17 @@ def _published_arm(robots: Path, refs: list[str]) -> Path:
     return robots / "arm.urdf"
 
 
-def _arm_job(tmp_path: Path, urdf: Path, base_dir: Path, package_dirs: list[str]) -> dict:
+def _arm_job(tmp_path: Path, urdf: Path, base_dir: Path, package_dirs: list[str]):
     """A short immobilization of the arm as a batch case (what cluster._prepare takes)."""
     from conftest import CONFIGS, absolute_run
+
+    from nhplan.batch import Job
 
     data = absolute_run(CONFIGS / "arm3r_immobilization.yaml", {"task.duration": 0.5})
     data["robot"] = dict(data["robot"], urdf=str(urdf), package_dirs=package_dirs)
     data["task"]["inverse"] = ["dc"]
     data["output"] = {"animation": False, "plots": False}
-    return {
-        "index": 0,
-        "name": "arm",
-        "overrides": {},
-        "data": data,
-        "base_dir": base_dir,
-        "source": "batch.yaml (case arm)",
-        "out_dir": str(tmp_path / "out"),
-    }
+    return Job(0, "arm", overrides={}, data=data, source="batch.yaml (case arm)", base_dir=base_dir)
 
 
 def test_package_meshes_found_through_package_dirs_and_ros_package_path_reach_the_worker(
@@ -222,8 +206,8 @@ def test_package_meshes_found_through_package_dirs_and_ros_package_path_reach_th
 
     import yaml
 
-    from nhplan.batch import run_case
-    from nhplan.cluster import _prepare
+    from nhplan.batch import WorkerRobot, run_case
+    from nhplan.batch.cluster import _prepare
     from nhplan.config import parse_run
     from nhplan.run import load_system_for
 
@@ -247,22 +231,22 @@ def test_package_meshes_found_through_package_dirs_and_ros_package_path_reach_th
     told = []
     ready, bundles = _prepare([job], tmp_path / "out", lambda job, rows: told.append(rows))
     assert not told
-    [(_, wire)] = ready
+    [wire] = ready
     [bundle] = bundles.values()
     assert bundle.missing == () and sorted(bundle.files) == [
         "arm.urdf",
         "mypkg/meshes/a.stl",
         "rospkg/meshes/b.stl",
     ]
-    assert wire["data"]["robot"]["package_dirs"] == ["."]  # no client folder goes to the worker
-    assert str(client) not in repr(wire["data"]["robot"]["package_dirs"])
-    assert wire["robot_package_dirs"] == (str((client / "pkgs").resolve()),)
+    assert wire.job.data["robot"]["package_dirs"] == ["."]  # no client folder goes to the worker
+    assert str(client) not in repr(wire.job.data["robot"]["package_dirs"])
+    assert wire.robot.package_dirs == (str((client / "pkgs").resolve()),)
     assert str(tmp_path) not in pickle.dumps(bundle).decode("latin-1")
 
     client.rename(tmp_path / "gone")  # the worker sees none of the client's files
     local = unpack(pickle.loads(pickle.dumps(bundle)), tmp_path / "worker")
-    data = dict(wire["data"], robot=dict(wire["data"]["robot"], urdf=str(local)))
-    config = parse_run(data, source=wire["source"], base_dir=local.parent)  # as run_case does
+    data = dict(wire.job.data, robot=dict(wire.job.data["robot"], urdf=str(local)))
+    config = parse_run(data, source=wire.job.source, base_dir=local.parent)  # as run_case does
     theirs = load_system_for(config).robot
     assert [Path(p).read_bytes() for p in _mesh_paths(theirs)] == expected
     assert all(Path(p).is_relative_to(tmp_path / "worker") for p in _mesh_paths(theirs))
@@ -270,8 +254,8 @@ def test_package_meshes_found_through_package_dirs_and_ros_package_path_reach_th
 
     folder = tmp_path / "case"
     folder.mkdir()
-    [row] = run_case(wire, folder, robot_urdf=str(local))
-    assert row["status"] == "done", row
+    [row] = run_case(wire.job, folder, WorkerRobot(str(local), wire.robot))
+    assert row.status == "done", row
     written = yaml.safe_load((folder / "config.yaml").read_text())["robot"]
     assert written["urdf"] == str(urdf)  # the client's paths, as a local run writes them
     assert written["package_dirs"] == [str((client / "pkgs").resolve())]
@@ -279,7 +263,7 @@ def test_package_meshes_found_through_package_dirs_and_ros_package_path_reach_th
 
 def test_a_package_mesh_missing_at_the_client_gives_the_worker_the_same_warning(tmp_path):
     pytest.importorskip("dask.distributed")
-    from nhplan.cluster import _prepare
+    from nhplan.batch.cluster import _prepare
     from nhplan.config import parse_run
     from nhplan.run import load_system_for
 
@@ -294,15 +278,15 @@ def test_a_package_mesh_missing_at_the_client_gives_the_worker_the_same_warning(
     with pytest.warns(MeshWarning) as at_client:  # the client says it too, as a local run would
         ready, bundles = _prepare([job], tmp_path / "out", lambda job, rows: None)
     assert [str(w.message) for w in at_client] == [str(w.message) for w in mine]
-    [(_, wire)] = ready
+    [wire] = ready
     [bundle] = bundles.values()
     assert bundle.missing == ("package://gone/meshes/b.stl",)
     assert sorted(bundle.files) == ["arm.urdf", "mypkg/meshes/a.stl"]
 
     shutil.rmtree(client)
     local = unpack(bundle, tmp_path / "worker")
-    data = dict(wire["data"], robot=dict(wire["data"]["robot"], urdf=str(local)))
-    config = parse_run(data, source=wire["source"], base_dir=local.parent)
+    data = dict(wire.job.data, robot=dict(wire.job.data["robot"], urdf=str(local)))
+    config = parse_run(data, source=wire.job.source, base_dir=local.parent)
     with pytest.warns(MeshWarning) as theirs:
         robot = load_system_for(config).robot
     assert len(mine) == len(theirs) == 1

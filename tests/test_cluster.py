@@ -338,18 +338,20 @@ def test_a_worker_killed_mid_batch_loses_nothing(cluster, tmp_path):
 
 def test_a_case_whose_workers_died_three_times_is_crashed(cluster):
     """The fourth start of a case finds three tries in the scheduler's metadata."""
-    from nhplan.cluster import MAX_TRIES, run_remote
+    from nhplan.batch import ClientRobot, Job, RemoteJob
+    from nhplan.batch.cluster import MAX_TRIES, RobotFiles, run_remote
 
-    job = {"index": 0, "name": "0000_x", "overrides": {}}
+    job = Job(index=0, name="0000_x", overrides={}, data={}, source="x", base_dir=None)
+    remote = RemoteJob(job, ClientRobot("0" * 64, "/x.urdf", "x.urdf", None))
     with cluster.client() as client:
-        client.register_plugin(__import__("nhplan.cluster").cluster.RobotFiles({}), name="p")
+        client.register_plugin(RobotFiles({}), name="p")
         tried = [f"tcp://127.0.0.1:{i}" for i in range(MAX_TRIES)]
-        client.set_metadata(["topic", job["name"]], tried)
-        result = client.submit(run_remote, job, "p", "topic", None, pure=False).result(60)
-    assert result["files"] == {}
-    [row] = result["rows"]
-    assert row["status"] == "crashed" and row["converged"] is False
-    assert f"died {MAX_TRIES} times" in row["message"] and tried[-1] in row["message"]
+        client.set_metadata(["topic", job.name], tried)
+        result = client.submit(run_remote, remote, "p", "topic", None, pure=False).result(60)
+    assert result.files == {}
+    [row] = result.rows
+    assert row.status == "crashed" and row.converged is False
+    assert f"died {MAX_TRIES} times" in row.message and tried[-1] in row.message
 
 
 SLOW = {"task.mode": "fixed", "task.tolerance": 1e-300, "task.max_iterations": 10**7}

@@ -1,4 +1,4 @@
-"""The client side of a Dask batch before anything is sent (nhplan.cluster._prepare): a robot
+"""The client side of a Dask batch before anything is sent (nhplan.batch.cluster._prepare): a robot
 whose meshes do not resolve at the client is warned about there, once, as a local run warns;
 no scheduler is needed for this."""
 
@@ -8,13 +8,12 @@ import warnings
 
 from conftest import CONFIGS, absolute_run
 
-from nhplan import cluster
+from nhplan.batch import Job, cluster
 from nhplan.exceptions import MeshWarning
 
 
 def _job(i, data, tmp_path):
-    return {"index": i, "name": f"{i:04d}_case", "overrides": {}, "data": data,
-            "source": "batch.yaml", "base_dir": tmp_path}  # fmt: skip
+    return Job(i, f"{i:04d}_case", overrides={}, data=data, source="batch.yaml", base_dir=tmp_path)
 
 
 def test_missing_meshes_warned_once_per_robot_at_the_client(tmp_path):

@@ -1,0 +1,80 @@
+"""The batch folder on disk: case folders published atomically, ``case.json`` read back, the
+summary written.
+
+A case is written into ``DIR/.tmp/`` and renamed into place as ``DIR/<case>/`` only when it is
+complete, so an interrupted batch never leaves a half-written case.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+import shutil
+from pathlib import Path
+
+from ..atomic import write_json, write_text
+from ..bundle import unpack_files
+from .jobs import FIELDS, Row
+
+#: the folder of cases being written
+TMP = ".tmp"
+
+
+def _publish(tmp: Path, final: Path) -> None:
+    """Move a complete case folder into place (replacing an older one)."""
+    if final.exists():
+        trash = final.parent / TMP / f"old-{final.name}-{os.getpid()}"
+        os.replace(final, trash)
+        shutil.rmtree(trash, ignore_errors=True)
+    os.replace(tmp, final)
+
+
+def publish_case(
+    out: Path,
+    name: str,
+    rows: list[Row],
+    files: dict[str, bytes] | None = None,
+    tmp: Path | None = None,
+) -> None:
+    """Move a finished case into place as ``out/name``, atomically.
+
+    ``tmp`` is a folder under ``out/.tmp`` already holding the case's files (local workers);
+    otherwise one is made and ``files`` (relative names -> bytes, sent back by a cluster
+    worker) are written into it. ``case.json`` (``rows``) is added last.
+    """
+    if tmp is None:
+        tmp = out / TMP / f"{name}-client"
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+    if files:
+        unpack_files(files, tmp)
+    write_json(tmp / "case.json", {"rows": [row.as_dict() for row in rows]})
+    _publish(tmp, out / name)
+
+
+def load_case_rows(out: Path, name: str) -> list[dict] | None:
+    """The rows of ``out/name/case.json`` as written, or None when there is none."""
+    path = out / name / "case.json"
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))["rows"]
+    except (OSError, ValueError, KeyError):
+        return None
+
+
+def _csv_value(v):
+    if isinstance(v, dict | list):
+        return json.dumps(v, sort_keys=True)
+    return "" if v is None else v
+
+
+def write_summary(out: Path, rows: list[dict]) -> None:
+    """``summary.json`` and ``summary.csv``, atomically."""
+    write_json(out / "summary.json", {"rows": rows})
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=FIELDS, lineterminator="\n")
+    w.writeheader()
+    for r in rows:
+        w.writerow({k: _csv_value(r.get(k)) for k in FIELDS})
+    write_text(out / "summary.csv", buf.getvalue())

@@ -1,0 +1,162 @@
+"""The local executor: long-lived worker processes, each running one case at a time.
+
+When a worker dies (killed, out of memory, a crash in compiled code) its case is recorded as
+``crashed`` with the exit code and a fresh worker takes its place. With ``case_time_limit`` a
+case running longer is killed and recorded as ``timeout``. Workers ignore SIGINT: the parent
+stops them on Ctrl-C / SIGTERM.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+import shutil
+import signal
+import time
+from collections.abc import Callable, Sequence
+from multiprocessing.connection import wait as mp_wait
+from pathlib import Path
+
+from .case import run_case
+from .folder import TMP, publish_case
+from .jobs import Ending, Job, OnRows, Row, failure_rows
+
+
+def run_job(job: Job, out: Path) -> list[Row]:
+    """Run one case and publish its folder as ``out/<name>``; never raises for a case's own
+    failure."""
+    tmp = out / TMP / f"{job.name}-{os.getpid()}"
+    if tmp.exists():
+        shutil.rmtree(tmp)
+    tmp.mkdir(parents=True)
+    rows = run_case(job, tmp)
+    publish_case(out, job.name, rows, tmp=tmp)
+    return rows
+
+
+def _worker_main(conn, out: str) -> None:
+    """A local worker: run jobs from ``conn`` into ``out`` until told to stop (``None``)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when to stop
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    while True:
+        try:
+            job = conn.recv()
+        except EOFError:
+            return
+        if job is None:
+            return
+        conn.send(run_job(job, Path(out)))
+
+
+class _Worker:
+    """One worker process and the job it runs (None when idle)."""
+
+    def __init__(self, ctx, out: Path):
+        parent, child = ctx.Pipe()
+        self.conn = parent
+        self.process = ctx.Process(target=_worker_main, args=(child, str(out)), daemon=True)
+        self.process.start()
+        child.close()
+        self.job: Job | None = None
+        self.started = 0.0
+
+    def give(self, job: Job) -> None:
+        self.job = job
+        self.started = time.monotonic()
+        self.conn.send(job)
+
+    def stop(self, kill: bool = False) -> None:
+        try:
+            if kill:
+                self.process.kill()
+            else:
+                self.conn.send(None)
+        except (OSError, BrokenPipeError):
+            pass
+        self.process.join(timeout=5)
+        if self.process.is_alive():
+            self.process.kill()
+            self.process.join(timeout=5)
+        self.conn.close()
+
+
+def _record_failure(out: Path, job: Job, status: str, message: str) -> list[Row]:
+    """Write the case folder of a case whose worker died or was killed."""
+    rows = failure_rows(job, status, message)
+    publish_case(out, job.name, rows)
+    return rows
+
+
+class ProcessPool:
+    """The :class:`~nhplan.batch.jobs.Executor` of local processes (``spawn``) that survives
+    dying workers.
+
+    Args:
+        workers: processes (at most one per job).
+        case_time_limit: kill a case's worker after this many seconds (``timeout``).
+    """
+
+    def __init__(self, workers: int, case_time_limit: float | None = None):
+        self.workers = workers
+        self.case_time_limit = case_time_limit
+
+    def run(
+        self, jobs: Sequence[Job], out: Path, on_rows: OnRows, stop: Callable[[], bool]
+    ) -> Ending:
+        """Run ``jobs``; interrupted when ``stop()`` turns true or on KeyboardInterrupt."""
+        out = out.resolve()
+        ctx = mp.get_context("spawn")
+        pending = list(jobs)
+        pool = [_Worker(ctx, out) for _ in range(min(self.workers, len(pending)))]
+        interrupted = False
+        stopped: set[str] = set()
+        try:
+            while True:
+                for w in pool:
+                    if w.job is None and pending and not stop():
+                        w.give(pending.pop(0))
+                busy = [w for w in pool if w.job is not None]
+                if not busy:
+                    break
+                if stop():
+                    interrupted = True
+                    break
+                ready = mp_wait([w.conn for w in busy] + [w.process.sentinel for w in busy], 0.2)
+                now = time.monotonic()
+                for i, w in enumerate(pool):
+                    if w.job is not None:
+                        pool[i] = self._check(w, ready, now, ctx, out, on_rows)
+        except KeyboardInterrupt:
+            interrupted = True
+        finally:
+            for w in pool:
+                if interrupted and w.job is not None:
+                    stopped.add(w.job.name)
+                w.stop(kill=interrupted or w.job is not None)
+        return Ending(interrupted, frozenset(stopped))
+
+    def _check(self, w: _Worker, ready, now: float, ctx, out: Path, on_rows: OnRows) -> _Worker:
+        """Report ``w``'s case when it is finished, its worker died or it is over the time
+        limit; returns the worker to keep (a fresh one in place of a dead or killed one)."""
+        job = w.job
+        if w.conn in ready:
+            try:
+                rows = w.conn.recv()
+            except (EOFError, OSError):
+                rows = None
+            if rows is not None:
+                w.job = None
+                on_rows(job, rows)
+                return w
+        limit = self.case_time_limit
+        if not w.process.is_alive():
+            w.process.join(timeout=1)
+            code = w.process.exitcode
+            on_rows(job, _record_failure(out, job, "crashed", f"worker died (exit code {code})"))
+        elif limit is not None and now - w.started > limit:
+            message = f"killed after the case time limit {limit} s"
+            on_rows(job, _record_failure(out, job, "timeout", message))
+        else:
+            return w
+        w.stop(kill=True)
+        return _Worker(ctx, out)
