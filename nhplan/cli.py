@@ -1,4 +1,4 @@
-"""The ``nhplan`` command: ``run``, ``batch``, ``view``, ``inspect`` (SPEC sec. 5).
+"""The ``nhplan`` command: ``run``, ``batch``, ``view``, ``inspect`` (README).
 
 Exit codes: 0 done (every plan converged), 1 a plan did not converge, an immobilization
 stopped early at a singular configuration, or a batch case failed,
@@ -114,7 +114,7 @@ def _parser() -> argparse.ArgumentParser:
     return p
 
 
-# -- the robot: options of inspect (SPEC sec. 6), one flag per YAML robot: key -----------------
+# -- the robot: options of inspect, one flag per YAML robot: key -------------------------------
 #: YAML robot key -> inspect flag, for messages
 _ROBOT_FLAGS = {
     "system": "--system",
@@ -225,7 +225,8 @@ def _cmd_run(args, rep: _Reporter) -> int:
     from .compile_cache import warm_up_in_background
 
     warm_up_in_background()  # numba loads/compiles the kernels while the robot loads
-    from .run import execute_run, load_run
+    from .config import load_run
+    from .run import execute_run
 
     config = load_run(args.config)
     out = _out_folder(args.out, Path("out") / config.name)
@@ -237,25 +238,10 @@ def _cmd_run(args, rep: _Reporter) -> int:
     def report(o) -> None:  # as soon as an inverse is solved, before its plots
         nonlocal code
         bar.close()
-        rec = o.record
-        if rec["task"] == "plan":
-            state = "converged" if rec["converged"] else f"NOT converged ({o.reason})"
-            rep.line(
-                f"[{o.inverse}] {state}: error {rec['error']:.3e} after {rec['iterations']} "
-                f"iterations, {rec['jacobian_evaluations']} Jacobians, {rec['wall_time_s']:.2f} s"
-            )
-            if "constraints" in rec:
-                rep.line(_constraints_line(o.inverse, rec["constraints"]))
-            if not rec["converged"]:
-                code = EXIT_NOT_CONVERGED
-        else:
-            state = "" if o.completed else f" -- NOT completed ({o.reason})"
-            rep.line(
-                f"[{o.inverse}] max drift {rec['max_drift']:.3e} over theta in "
-                f"[0, {rec['theta'][-1]:.4g}], {rec['wall_time_s']:.2f} s{state}"
-            )
-            if not o.completed:
-                code = EXIT_NOT_CONVERGED
+        for line in config.task.result_lines(o.inverse, o.record, o.completed, o.reason):
+            rep.line(line)
+        if not config.task.succeeded(o.record, o.completed):
+            code = EXIT_NOT_CONVERGED
         for w in o.warnings:
             rep.line(f"[{o.inverse}] warning: {w}")
 
@@ -270,16 +256,6 @@ def _cmd_run(args, rep: _Reporter) -> int:
 def _warning_line(text: str) -> None:
     """A warning of the run (shown even with ``--quiet``): one line on stderr."""
     print(f"nhplan run: warning: {text}", file=sys.stderr, flush=True)
-
-
-def _constraints_line(inverse: str, block: dict) -> str:
-    """SPEC sec. 7 per inverse: the least clearance and the largest limit violation."""
-    state = "hold" if block["satisfied"] else "VIOLATED"
-    clear = block["min_clearance"]
-    clear_txt = "no obstacles" if clear is None else f"least clearance {clear:.4g} m"
-    viol = block["max_limit_violation"]
-    viol_txt = "not finite" if viol is None else f"{viol:.3g}"
-    return f"[{inverse}] constraints {state}: {clear_txt}, largest limit violation {viol_txt}"
 
 
 def _cmd_batch(args, rep: _Reporter) -> int:

@@ -21,20 +21,13 @@ from pathlib import Path
 from typing import Any
 
 from ..exceptions import ConfigError, NhplanError
-from .schema import (
-    BASIS_KEYS,
-    OUTPUT_KEYS,
-    ROBOT_KEYS,
-    RUN_KEYS,
-    TASK_COMMON,
-    TASK_IMM,
-    TASK_PLAN,
-    resolve_urdf,
-)
+from .keys import BATCH_KEYS as _BATCH_TABLE
+from .keys import numeric_paths, override_paths
+from .schema import resolve_urdf
 from .yaml_io import Checker, did_you_mean, parse_number_text, read_yaml
 
-BATCH_KEYS = {"name", "base", "common", "sweep", "cases"}
-_BATCH_KEYS = BATCH_KEYS
+#: the keys of a batch file (the key table's)
+BATCH_KEYS = {k.path for k in _BATCH_TABLE}
 
 
 @dataclass(frozen=True)
@@ -79,13 +72,7 @@ def _flatten(overrides: dict, prefix: str = "") -> dict:
     return flat
 
 
-_KNOWN_PATHS = (
-    {k for k in RUN_KEYS if k not in ("robot", "task", "basis", "output")}
-    | {f"robot.{k}" for k in ROBOT_KEYS}
-    | {f"task.{k}" for k in TASK_COMMON | TASK_PLAN | TASK_IMM}
-    | {f"basis.{k}" for k in BASIS_KEYS}
-    | {f"output.{k}" for k in OUTPUT_KEYS}
-)
+_KNOWN_PATHS = override_paths()
 
 
 def _check_key_path(c: Checker, where: str, key: str) -> None:
@@ -115,8 +102,6 @@ def parse_overrides(overrides: dict) -> dict:
     once as numbers, so the case's run and its row in ``summary.csv`` hold ``-1.5707963...``
     where the batch file wrote ``-pi/2``. The same float the schema would read: results do
     not change."""
-    from .schema_doc import numeric_paths
-
     numeric = numeric_paths()
     return {k: (_numbers(v) if k in numeric else v) for k, v in overrides.items()}
 
@@ -156,7 +141,7 @@ def load_batch(path: str | Path) -> BatchConfig:
     if not isinstance(data, dict):
         raise c.fail("<root>", "a mapping with base and sweep or cases", type(data).__name__)
     c.mapping(data, "<root>")
-    c.keys(data, "", _BATCH_KEYS)
+    c.keys(data, "", BATCH_KEYS)
     base_dir = path.resolve().parent
     if "base" not in data:
         raise c.fail("base", "a run file path or a run mapping", "nothing")

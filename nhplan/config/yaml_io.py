@@ -166,7 +166,7 @@ class Checker:
 
 
 def did_you_mean(word: str, valid) -> str:
-    """``"; did you mean 'tolerance'?"`` for the valid name nearest ``word`` (:mod:`difflib`),
+    """``"; did you mean 'horizon'?"`` for the valid name nearest ``word`` (:mod:`difflib`),
     or ``""`` when none is near."""
     import difflib
 

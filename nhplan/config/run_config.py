@@ -1,0 +1,177 @@
+"""A validated run: frozen dataclasses, sequences as tuples, paths absolute.
+
+:class:`RunConfig` is what :func:`nhplan.config.parse_run` returns; its ``task`` is the task
+object (:mod:`nhplan.tasks`) chosen where the file was parsed. :meth:`RunConfig.to_dict` is
+the resolved run (``config.yaml``: every default filled in), its keys read from the key table
+(:mod:`nhplan.config.keys`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from ..tasks import Task
+from .keys import RUN_KEYS
+
+
+@dataclass(frozen=True)
+class RobotConfig:
+    """``robot:`` -- the URDF (absolute path) and the system kind with its options."""
+
+    urdf: str
+    system: str
+    frame: str | None = None
+    joints: tuple[str, ...] | None = None
+    fixed: tuple[tuple[str, float], ...] | None = None
+    wheels: tuple[str, str] | None = None
+    heading: bool | None = None
+    urdf_spec: str = ""  # as written in the file (e.g. "erd:..."), for the resolved config
+    wheel_radius: float | None = None
+    package_dirs: tuple[str, ...] | None = None  # absolute
+
+    def options(self) -> dict:
+        """Keyword options for :func:`nhplan.load_system` (the YAML robot keys)."""
+        opts: dict[str, Any] = {}
+        if self.frame is not None:
+            opts["frame"] = self.frame
+        if self.joints is not None:
+            opts["joints"] = list(self.joints)
+        if self.fixed is not None:
+            opts["fixed"] = dict(self.fixed)
+        if self.wheels is not None:
+            opts["wheels"] = list(self.wheels)
+        if self.heading is not None:
+            opts["heading"] = self.heading
+        if self.wheel_radius is not None:
+            opts["wheel_radius"] = self.wheel_radius
+        if self.package_dirs is not None:
+            opts["package_dirs"] = list(self.package_dirs)
+        return opts
+
+
+@dataclass(frozen=True)
+class BasisConfig:
+    kind: str = "trigonometric"
+    harmonics: int = 3
+
+
+@dataclass(frozen=True)
+class OutputConfig:
+    animation: bool = True
+    plots: bool = True
+
+
+@dataclass(frozen=True)
+class ObstacleConfig:
+    """One entry of ``world.obstacles``: a disc (``radius``) or a box (``size``, ``yaw``)."""
+
+    kind: str
+    center: tuple[float, float]
+    radius: float | None = None
+    size: tuple[float, float] | None = None
+    yaw: float = 0.0
+
+    def build(self):
+        """The constraint layer's :class:`~nhplan.constraints.Disc` or ``Box``."""
+        from ..constraints import Box, Disc
+
+        if self.kind == "disc":
+            return Disc(self.center, self.radius)
+        return Box(self.center, self.size, self.yaw)
+
+    def to_dict(self) -> dict:
+        out: dict[str, Any] = {"kind": self.kind, "center": list(self.center)}
+        if self.kind == "disc":
+            out["radius"] = self.radius
+        else:
+            out.update(size=list(self.size or ()), yaw=self.yaw)
+        return out
+
+
+@dataclass(frozen=True)
+class ConstraintsConfig:
+    """``task.constraints``: which URDF limits to enforce and the obstacle margin [m]."""
+
+    limits: bool = True
+    velocity_limits: bool = False
+    clearance: float = 0.0
+
+
+@dataclass(frozen=True)
+class RunConfig:
+    """A validated run (docs/schema.md). Sequences are tuples; paths are absolute."""
+
+    name: str
+    robot: RobotConfig
+    q0: tuple[float, ...]
+    task: Task
+    horizon: float | None = None
+    basis: BasisConfig = field(default_factory=BasisConfig)
+    lambda0: tuple[float, ...] | None = None
+    steps: int = 200
+    output: OutputConfig = field(default_factory=OutputConfig)
+    source: str | None = None
+    # world.obstacles, task.constraints, robot.footprint (none: an unconstrained run)
+    obstacles: tuple[ObstacleConfig, ...] = ()
+    constraints: ConstraintsConfig | None = None
+    footprint: tuple[tuple[float, float, float], ...] | None = None
+
+    @property
+    def constrained(self) -> bool:
+        """The run has obstacles or ``task.constraints`` (docs/constraints.md)."""
+        return bool(self.obstacles) or self.constraints is not None
+
+    @property
+    def holonomic_immobilization(self) -> bool:
+        """True for eq. (41): a manipulator immobilized in time, without an endogenous space."""
+        return not self.task.in_space
+
+    def to_dict(self) -> dict:
+        """The resolved run as plain YAML-able data (defaults filled in, paths absolute)."""
+        robot: dict[str, Any] = {"urdf": self.robot.urdf, "system": self.robot.system}
+        robot.update(self.robot.options())
+        out: dict[str, Any] = {"name": self.name, "robot": robot, "q0": list(self.q0)}
+        if self.task.in_space:
+            out["horizon"] = self.horizon
+            out["basis"] = asdict(self.basis)
+            out["lambda0"] = list(self.lambda0 or ())
+            out["steps"] = self.steps
+        task = {"kind": self.task.kind, "inverse": list(self.task.inverse)}
+        out["task"] = {**task, **section_values(self, "task")}
+        out["output"] = asdict(self.output)
+        if self.footprint is not None:
+            out["robot"]["footprint"] = {"discs": [list(d) for d in self.footprint]}
+        if self.constraints is not None:
+            out["task"]["constraints"] = section_values(self, "task.constraints")
+        if self.obstacles:
+            out["world"] = {"obstacles": [ob.to_dict() for ob in self.obstacles]}
+        return out
+
+
+def _plain(value: Any) -> Any:
+    return list(value) if isinstance(value, tuple) else value
+
+
+def section_values(config: RunConfig, section: str) -> dict:
+    """The resolved values of the table's keys under ``section`` that the run's task takes,
+    in the table's order; a key left out when None (``omit_none``) comes after the others."""
+    holders = {
+        "run": config,
+        "basis": config.basis,
+        "output": config.output,
+        "task": config.task,
+        "options": config.task.options,
+        "constraints": config.constraints,
+    }
+    first: dict[str, Any] = {}
+    last: dict[str, Any] = {}
+    for k in RUN_KEYS:
+        if k.section != section or k.owner not in holders or not k.takes(type(config.task)):
+            continue
+        value = _plain(getattr(holders[k.owner], k.attribute))
+        if not k.omit_none:
+            first[k.name] = value
+        elif value is not None:
+            last[k.name] = value
+    return {**first, **last}
