@@ -30,13 +30,12 @@ from .atomic import write_json, write_npz, write_text
 from .config.load import check_against, load_run, load_system_for
 from .config.run_config import RunConfig
 from .exceptions import ConfigError, InputError, RolloutError
-from .tasks import build_constraints, build_space
+from .tasks import build_space
 from .tasks.base import Progress
 
 __all__ = [
     "Outcome",
     "Progress",
-    "build_constraints",
     "build_space",
     "execute_run",
     "load_run",

@@ -118,8 +118,10 @@ def test_defaults_and_resolved_config_roundtrip():
     del data["task"]["max_iterations"]
     cfg = parse_run(data, base_dir=ROOT)
     assert cfg.task.inverse == ("dc",)
-    assert cfg.task.gamma == 0.02 and cfg.task.tolerance == 1e-4
-    assert cfg.task.max_iterations == 5000 and cfg.task.mode == "fixed"
+    opts = cfg.task.options
+    assert opts.gamma == 0.02 and opts.tol == 1e-4
+    assert opts.max_iterations == 5000 and opts.mode == "fixed"
+    assert cfg.task.tolerance == opts.tol  # the run file's names read the options too
     again = parse_run(yaml.safe_load(yaml.safe_dump(cfg.to_dict())), base_dir="/")
     assert again.to_dict() == cfg.to_dict()
 
@@ -134,10 +136,10 @@ def test_holonomic_immobilization_refuses_space_keys():
 def test_f0_length_checked_against_s():
     data = absolute_run(CONFIGS / "pioneer_immobilization.yaml", {"task.f0": [0.0] * 17})
     cfg = parse_run(data, base_dir=ROOT)
-    from nhplan.run import check_dimensions, load_system_for
+    from nhplan.config import load_system_for
 
     with pytest.raises(ConfigError) as info:
-        check_dimensions(cfg, load_system_for(cfg))
+        cfg.task.check(cfg, load_system_for(cfg))
     assert info.value.path == "task.f0" and "18" in str(info.value)
 
 
@@ -204,3 +206,71 @@ def test_vectors_are_floats():
     cfg = parse_run(pioneer_plan(), base_dir=ROOT)
     assert all(isinstance(v, float) for v in cfg.lambda0)
     assert np.allclose(cfg.task.goal, [0.5, 0.2, 0.3])
+
+
+# -- the task objects, chosen where the file is parsed -----------------------------------------
+def test_parser_chooses_the_task_object_once():
+    from nhplan.tasks import (
+        EndogenousImmobilization,
+        HolonomicImmobilization,
+        PlanTask,
+        for_record,
+    )
+
+    plan = parse_run(pioneer_plan(), base_dir=ROOT)
+    endo = parse_run(absolute_run(CONFIGS / "pioneer_immobilization.yaml"), base_dir=ROOT)
+    holo = parse_run(absolute_run(CONFIGS / "arm3r_immobilization.yaml"), base_dir=ROOT)
+    assert type(plan.task) is PlanTask and plan.task.kind == "plan"
+    assert type(endo.task) is EndogenousImmobilization and endo.task.kind == "immobilize"
+    assert type(holo.task) is HolonomicImmobilization and holo.task.kind == "immobilize"
+    assert holo.holonomic_immobilization and not endo.holonomic_immobilization
+    assert holo.task.duration == holo.task.options.duration  # the run file's names
+    for cfg in (plan, endo, holo):  # a record read back gives the same class
+        assert for_record({"task": cfg.task.kind, "system": cfg.robot.system}) is type(cfg.task)
+    with pytest.raises(AttributeError):
+        endo.task.tolerance  # noqa: B018 -- not a key of an immobilization
+
+
+def test_task_summary_fields_from_a_record():
+    from nhplan.tasks import for_record
+
+    plan = {"task": "plan", "system": "rolling_ball", "converged": False, "iterations": 7,
+            "error": 0.5, "wall_time_s": 1.0}  # fmt: skip
+    fields = for_record(plan).summary_fields(plan, True, "max_iterations (7)")
+    assert fields == {
+        "status": "not_converged", "converged": False, "iterations": 7, "error": 0.5,
+        "wall_time_s": 1.0, "message": "max_iterations (7)",
+    }  # fmt: skip
+    imm = {"task": "immobilize", "system": "manipulator", "max_drift": 1e-9, "wall_time_s": 2.0}
+    assert for_record(imm).summary_fields(imm, False, "singular") == {
+        "status": "incomplete", "max_drift": 1e-9, "wall_time_s": 2.0, "message": "singular",
+    }  # fmt: skip
+    assert not for_record(imm).succeeded(imm, False) and for_record(imm).succeeded(imm, True)
+
+
+# -- the key table -----------------------------------------------------------------------------
+def test_key_table_is_the_schema():
+    from nhplan.config import keys
+    from nhplan.endogenous.options import PlanOptions
+    from nhplan.systems import KINDS
+
+    assert keys.SYSTEM_KINDS == tuple(KINDS)
+    fields = {f.name for f in __import__("dataclasses").fields(PlanOptions)}
+    for key in keys.option_keys(keys.PlanTask):  # every solver key names a field of the options
+        assert key.attribute in fields, key.path
+    assert keys.yaml_names(keys.PlanTask)["tolerance"] == "tol"
+    assert "task.goal" in keys.override_paths() and "world.obstacles" not in keys.override_paths()
+
+
+def test_system_cache_is_bounded_and_reuses():
+    from nhplan.config import SystemCache
+
+    cache = SystemCache(size=1)
+    plan = parse_run(pioneer_plan(), base_dir=ROOT)
+    first = cache.get(plan)
+    assert cache.get(plan) is first and len(cache) == 1  # reused
+    ball = parse_run(absolute_run(CONFIGS / "ball_planning.yaml"), base_dir=ROOT)
+    cache.get(ball)
+    assert len(cache) == 1 and cache.get(plan) is not first  # the oldest went out
+    with pytest.raises(ValueError):
+        SystemCache(size=0)

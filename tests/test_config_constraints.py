@@ -17,10 +17,10 @@ from helpers import pioneer_run
 
 import nhplan
 from nhplan.cli import main
-from nhplan.config import load_run, parse_run
+from nhplan.config import load_run, load_system_for, parse_run
 from nhplan.constraints import JointLimits, Obstacles, footprint_from_system
 from nhplan.exceptions import ConfigError
-from nhplan.run import build_constraints, load_system_for
+from nhplan.tasks import build_constraints
 
 PIONEER = str(ROOT / "urdf" / "pioneer2dx.urdf")
 CAR = str(ROOT / "urdf" / "car.urdf")

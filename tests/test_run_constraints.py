@@ -14,8 +14,9 @@ from conftest import ROOT
 
 import nhplan
 from nhplan.cli import main
-from nhplan.config import load_run
-from nhplan.run import build_constraints, load_system_for, solve
+from nhplan.config import load_run, load_system_for
+from nhplan.run import solve
+from nhplan.tasks import build_constraints
 from nhplan.viz import meshcat_export, plots
 
 PIONEER_SHORT = {"steps": 60, "output.animation": False}
