@@ -1,4 +1,4 @@
-"""Write docs/schema.md from the schema code (nhplan.config.schema_doc).
+"""Write docs/schema.md from the key table (nhplan.config.keys, via nhplan.config.schema_doc).
 
 python scripts/gen_schema_docs.py          # rewrite docs/schema.md
 python scripts/gen_schema_docs.py --check  # exit 1 when docs/schema.md is out of date

@@ -117,123 +117,118 @@ class Key:
         return getattr(c, self.check)(value, self.path)
 
 
-def _key(path: str, type_: str, doc: str, **kw) -> Key:
-    return Key(path, type_, doc, **kw)
-
-
-_RUN = "run"
 RUN_KEYS: tuple[Key, ...] = (
-    _key("name", "string", "the run's name (output folder `out/<name>`)",
-         default="the file's stem", check="string"),
-    _key("robot", "mapping", "the robot: its URDF and the system kind",
-         required="a robot mapping with urdf and system"),
-    _key("robot.urdf", "path", "the URDF: relative to the YAML file, absolute, or `erd:<path>` "
-         "inside example-robot-data's robots/ folder (e.g. "
-         "`erd:tiago_description/robots/tiago_no_hand.urdf`)"),
-    _key("robot.system", "choice", "{choices}", check="choice", choices=SYSTEM_KINDS),
-    _key("robot.frame", "string", "manipulator, mobile_manipulator: the output frame",
-         check="string"),
-    _key("robot.joints", "list of strings", "mobile_manipulator: the arm joints that move"),
-    _key("robot.fixed", "mapping joint -> number",
-         "mobile_manipulator: values of the joints held still"),
-    _key("robot.wheels", "list of two strings", "differential_drive, mobile_manipulator: the "
-         "driven pair [left, right] when the URDF has several"),
-    _key("robot.heading", "boolean", "mobile_manipulator: output also the base heading",
-         check="boolean"),
-    _key("robot.wheel_radius", "number",
-         "kinds with wheels: the radius [m] > 0 of wheels drawn only as meshes"),
-    _key("robot.package_dirs", "list of paths", "where `package://NAME/...` is looked up first "
-         "(relative to the YAML file), then ROS_PACKAGE_PATH"),
-    _key("robot.footprint", "mapping",
-         "plans with obstacles: the robot's footprint in the base frame",
-         default="from the base's collision geometry"),
-    _key("robot.footprint.discs", "list of [x, y, r]", "covering discs [m] in the base frame"),
-    _key("q0", "list of numbers", "the initial state, n numbers; a number may also be written "
-         "`pi/2`, `-pi`, `2*pi/3`, `1e-4`", check="vector",
-         required="a list of numbers (the initial state)"),
-    _key("horizon", "number",
-         "T [s] > 0, the control horizon; not for a holonomic immobilization",
-         check="positive", space=True, required="a number > 0 (the control horizon T [s])"),
-    _key("basis", "mapping", "the control basis", space=True),
-    _key("basis.kind", "choice", "{choices}", default=OWNER, owner="basis", check="choice",
-         choices=BASIS_KINDS),
-    _key("basis.harmonics", "integer", "H >= 0 harmonics per input: s = m (2H + 1) "
-         "coefficients", default=OWNER, owner="basis", check="integer", minimum=0),
-    _key("lambda0", "list of numbers",
-         "the initial coefficients, s numbers; not for a holonomic immobilization",
-         check="vector", space=True, required="a list of numbers (the initial coefficients)"),
-    _key("steps", "integer", "RK4 steps >= 1 on [0, T]; a run whose arrays would not fit in "
-         "the machine's memory is refused before it starts", default=OWNER, owner=_RUN,
-         check="integer", minimum=1, space=True),
-    _key("task", "mapping", "what to do", required="a task mapping"),
-    _key("task.kind", "choice", "{choices}", check="choice", choices=TASK_KINDS,
-         required=f"one of {list(TASK_KINDS)}"),
-    _key("task.inverse", "choice or list of choices",
-         "{choices}, or a list of them (one motion each)", default="'dc'", choices=INVERSES),
-    _key("task.goal", "list of numbers", "plan: the desired output, r numbers", owner="task",
-         check="vector", tasks=_PLAN, required="a list of numbers (the desired output)"),
+    Key("name", "string", "the run's name (output folder `out/<name>`)",
+        default="the file's stem", check="string"),
+    Key("robot", "mapping", "the robot: its URDF and the system kind",
+        required="a robot mapping with urdf and system"),
+    Key("robot.urdf", "path", "the URDF: relative to the YAML file, absolute, or `erd:<path>` "
+        "inside example-robot-data's robots/ folder (e.g. "
+        "`erd:tiago_description/robots/tiago_no_hand.urdf`)"),
+    Key("robot.system", "choice", "{choices}", check="choice", choices=SYSTEM_KINDS),
+    Key("robot.frame", "string", "manipulator, mobile_manipulator: the output frame",
+        check="string"),
+    Key("robot.joints", "list of strings", "mobile_manipulator: the arm joints that move"),
+    Key("robot.fixed", "mapping joint -> number",
+        "mobile_manipulator: values of the joints held still"),
+    Key("robot.wheels", "list of two strings", "differential_drive, mobile_manipulator: the "
+        "driven pair [left, right] when the URDF has several"),
+    Key("robot.heading", "boolean", "mobile_manipulator: output also the base heading",
+        check="boolean"),
+    Key("robot.wheel_radius", "number",
+        "kinds with wheels: the radius [m] > 0 of wheels drawn only as meshes"),
+    Key("robot.package_dirs", "list of paths", "where `package://NAME/...` is looked up first "
+        "(relative to the YAML file), then ROS_PACKAGE_PATH"),
+    Key("robot.footprint", "mapping",
+        "plans with obstacles: the robot's footprint in the base frame",
+        default="from the base's collision geometry"),
+    Key("robot.footprint.discs", "list of [x, y, r]", "covering discs [m] in the base frame"),
+    Key("q0", "list of numbers", "the initial state, n numbers; a number may also be written "
+        "`pi/2`, `-pi`, `2*pi/3`, `1e-4`", check="vector",
+        required="a list of numbers (the initial state)"),
+    Key("horizon", "number",
+        "T [s] > 0, the control horizon; not for a holonomic immobilization",
+        check="positive", space=True, required="a number > 0 (the control horizon T [s])"),
+    Key("basis", "mapping", "the control basis", space=True),
+    Key("basis.kind", "choice", "{choices}", default=OWNER, owner="basis", check="choice",
+        choices=BASIS_KINDS),
+    Key("basis.harmonics", "integer", "H >= 0 harmonics per input: s = m (2H + 1) "
+        "coefficients", default=OWNER, owner="basis", check="integer", minimum=0),
+    Key("lambda0", "list of numbers",
+        "the initial coefficients, s numbers; not for a holonomic immobilization",
+        check="vector", space=True, required="a list of numbers (the initial coefficients)"),
+    Key("steps", "integer", "RK4 steps >= 1 on [0, T]; a run whose arrays would not fit in "
+        "the machine's memory is refused before it starts", default=OWNER, owner="run",
+        check="integer", minimum=1, space=True),
+    Key("task", "mapping", "what to do", required="a task mapping"),
+    Key("task.kind", "choice", "{choices}", check="choice", choices=TASK_KINDS,
+        required=f"one of {list(TASK_KINDS)}"),
+    Key("task.inverse", "choice or list of choices",
+        "{choices}, or a list of them (one motion each)", default="'dc'", choices=INVERSES),
+    Key("task.goal", "list of numbers", "plan: the desired output, r numbers", owner="task",
+        check="vector", tasks=_PLAN, required="a list of numbers (the desired output)"),
     # the solver's options (owner "options"): their defaults and ranges are the solver's
-    _key("task.mode", "choice", "plan: {choices}", default=OWNER, owner="options",
-         check="choice", choices=MODES, tasks=_PLAN),
-    _key("task.gamma", "number", "plan: the step, in (0, 1] in fixed mode, > 0 in adaptive "
-         "mode", default=OWNER, owner="options", check="number", tasks=_PLAN),
-    _key("task.tolerance", "number", "plan: stop when the error is below it (> 0)",
-         default=OWNER, owner="options", field="tol", check="number", tasks=_PLAN),
-    _key("task.max_iterations", "integer", "plan: at most this many iterations (>= 1)",
-         default=OWNER, owner="options", check="integer", minimum=1, tasks=_PLAN),  # API: 0
-    _key("task.time_limit_s", "number",
-         "plan (nhplan extension): wall-clock limit per plan [s], > 0", default=OWNER,
-         owner="options", check="number", nullable=True, omit_none=True, tasks=_PLAN),
-    _key("task.damping", "number", "plan (nhplan extension): damped step allowed near "
-         "singularities, >= 0 (0: none)", default=OWNER, owner="options", check="number",
-         tasks=_PLAN),
-    _key("task.constraints", "mapping", "plan: constraints on the motion", tasks=_PLAN),
-    _key("task.constraints.limits", "boolean", "the URDF's joint position limits",
-         default=OWNER, owner="constraints", check="boolean"),
-    _key("task.constraints.velocity_limits", "boolean", "the URDF's joint velocity limits",
-         default=OWNER, owner="constraints", check="boolean"),
-    _key("task.constraints.clearance", "number", "least footprint-obstacle distance [m], >= 0",
-         default="0", owner="constraints", check="number"),
-    _key("task.constraints.margin", "number", "nhplan extension: the solver's "
-         "constraint_margin (penalised: g + margin <= 0), >= 0", default=OWNER,
-         owner="options", field="constraint_margin", check="number", tasks=_PLAN),
-    _key("task.constraints.form", "choice",
-         "nhplan extension: the solver's constraint_form, {choices}", default=OWNER,
-         owner="options", field="constraint_form", check="string", choices=CONSTRAINT_FORMS,
-         tasks=_PLAN),
-    _key("task.constraints.windows", "integer or null", "nhplan extension: the solver's "
-         "constraint_windows, >= 1 (null: one per RK4 step)", default=OWNER, owner="options",
-         field="constraint_windows", check="integer", minimum=1, nullable=True, tasks=_PLAN),
-    _key("task.f0", "list of numbers",
-         "immobilize: the internal force, s numbers (n for a holonomic system)", owner="task",
-         check="vector", tasks=_IMMOBILIZE, required="a list of numbers (the internal force)"),
-    _key("task.theta_end", "number", "immobilize, non-holonomic (nhplan extension): end of "
-         "the continuation, > 0", default=OWNER, owner="options", check="number",
-         tasks=(EndogenousImmobilization,)),
-    _key("task.duration", "number", "immobilize, holonomic (manipulator; nhplan extension): "
-         "time span [s], > 0", owner="options", check="number", fill=DEFAULT_DURATION,
-         tasks=(HolonomicImmobilization,)),
-    _key("world", "mapping", "plans: obstacles in the base's plane", tasks=_PLAN),
-    _key("world.obstacles", "list of mappings", "`{kind: disc, center: [x, y], radius: r >= "
-         "0}` or `{kind: box, center: [x, y], size: [a, b] > 0, yaw: number}` (yaw default 0) "
-         "[m, rad]"),
-    _key("output", "mapping", "which files to write"),
-    _key("output.animation", "boolean", "write animation.html (nhplan extension)",
-         default=OWNER, owner="output", check="boolean"),
-    _key("output.plots", "boolean", "write the PNG plots (nhplan extension)", default=OWNER,
-         owner="output", check="boolean"),
+    Key("task.mode", "choice", "plan: {choices}", default=OWNER, owner="options",
+        check="choice", choices=MODES, tasks=_PLAN),
+    Key("task.gamma", "number", "plan: the step, in (0, 1] in fixed mode, > 0 in adaptive "
+        "mode", default=OWNER, owner="options", check="number", tasks=_PLAN),
+    Key("task.tolerance", "number", "plan: stop when the error is below it (> 0)",
+        default=OWNER, owner="options", field="tol", check="number", tasks=_PLAN),
+    Key("task.max_iterations", "integer", "plan: at most this many iterations (>= 1)",
+        default=OWNER, owner="options", check="integer", minimum=1, tasks=_PLAN),  # API: 0
+    Key("task.time_limit_s", "number",
+        "plan (nhplan extension): wall-clock limit per plan [s], > 0", default=OWNER,
+        owner="options", check="number", nullable=True, omit_none=True, tasks=_PLAN),
+    Key("task.damping", "number", "plan (nhplan extension): damped step allowed near "
+        "singularities, >= 0 (0: none)", default=OWNER, owner="options", check="number",
+        tasks=_PLAN),
+    Key("task.constraints", "mapping", "plan: constraints on the motion", tasks=_PLAN),
+    Key("task.constraints.limits", "boolean", "the URDF's joint position limits",
+        default=OWNER, owner="constraints", check="boolean"),
+    Key("task.constraints.velocity_limits", "boolean", "the URDF's joint velocity limits",
+        default=OWNER, owner="constraints", check="boolean"),
+    Key("task.constraints.clearance", "number", "least footprint-obstacle distance [m], >= 0",
+        default="0", owner="constraints", check="number"),
+    Key("task.constraints.margin", "number", "nhplan extension: the solver's "
+        "constraint_margin (penalised: g + margin <= 0), >= 0", default=OWNER,
+        owner="options", field="constraint_margin", check="number", tasks=_PLAN),
+    Key("task.constraints.form", "choice",
+        "nhplan extension: the solver's constraint_form, {choices}", default=OWNER,
+        owner="options", field="constraint_form", check="string", choices=CONSTRAINT_FORMS,
+        tasks=_PLAN),
+    Key("task.constraints.windows", "integer or null", "nhplan extension: the solver's "
+        "constraint_windows, >= 1 (null: one per RK4 step)", default=OWNER, owner="options",
+        field="constraint_windows", check="integer", minimum=1, nullable=True, tasks=_PLAN),
+    Key("task.f0", "list of numbers",
+        "immobilize: the internal force, s numbers (n for a holonomic system)", owner="task",
+        check="vector", tasks=_IMMOBILIZE, required="a list of numbers (the internal force)"),
+    Key("task.theta_end", "number", "immobilize, non-holonomic (nhplan extension): end of "
+        "the continuation, > 0", default=OWNER, owner="options", check="number",
+        tasks=(EndogenousImmobilization,)),
+    Key("task.duration", "number", "immobilize, holonomic (manipulator; nhplan extension): "
+        "time span [s], > 0", owner="options", check="number", fill=DEFAULT_DURATION,
+        tasks=(HolonomicImmobilization,)),
+    Key("world", "mapping", "plans: obstacles in the base's plane", tasks=_PLAN),
+    Key("world.obstacles", "list of mappings", "`{kind: disc, center: [x, y], radius: r >= "
+        "0}` or `{kind: box, center: [x, y], size: [a, b] > 0, yaw: number}` (yaw default 0) "
+        "[m, rad]"),
+    Key("output", "mapping", "which files to write"),
+    Key("output.animation", "boolean", "write animation.html (nhplan extension)",
+        default=OWNER, owner="output", check="boolean"),
+    Key("output.plots", "boolean", "write the PNG plots (nhplan extension)", default=OWNER,
+        owner="output", check="boolean"),
 )  # fmt: skip
 
 BATCH_KEYS: tuple[Key, ...] = (
-    _key("name", "string", "the batch's name (output folder `out/<name>`)",
-         default="the file's stem"),
-    _key("base", "path or mapping", "the run every case starts from (a run file or a run)"),
-    _key("common", "mapping key.path -> value",
-         "overrides applied to every case (not part of its name)"),
-    _key("sweep", "mapping key.path -> list of values",
-         "a grid over one or more key paths (exactly one of sweep or cases)"),
-    _key("cases", "list of mappings",
-         "a list of partial overrides, nested or dotted (exactly one of sweep or cases)"),
+    Key("name", "string", "the batch's name (output folder `out/<name>`)",
+        default="the file's stem"),
+    Key("base", "path or mapping", "the run every case starts from (a run file or a run)"),
+    Key("common", "mapping key.path -> value",
+        "overrides applied to every case (not part of its name)"),
+    Key("sweep", "mapping key.path -> list of values",
+        "a grid over one or more key paths (exactly one of sweep or cases)"),
+    Key("cases", "list of mappings",
+        "a list of partial overrides, nested or dotted (exactly one of sweep or cases)"),
 )  # fmt: skip
 
 BY_PATH: dict[str, Key] = {k.path: k for k in RUN_KEYS}
