@@ -1,4 +1,4 @@
-"""Every shipped config runs from the command line and writes SPEC sec. 4's files; result.json
+"""Every shipped config runs from the command line and writes its result files; result.json
 holds the numbers the Python API computes for the same run; view serves on 127.0.0.1 only."""
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ RUNS = sorted(p.stem for p in CONFIGS.glob("*.yaml") if "base" not in yaml.safe_
 
 
 def api_constraints(cfg, system) -> dict:
-    """SPEC sec. 7: the run's constraints built with the public API (no faces code)."""
+    """The run's constraints built with the public API (no faces code)."""
     from nhplan.constraints import footprint_from_system
 
     if not cfg.constrained:
@@ -54,14 +54,16 @@ def api_constraints(cfg, system) -> dict:
 
 
 def api_results(cfg):
-    """The same run through the Python API of SPEC sec. 2 (no faces code)."""
+    """The same run through the Python API (no faces code)."""
     system = nhplan.load_system(cfg.robot.urdf, kind=cfg.robot.system, **cfg.robot.options())
     t = cfg.task
     extra = api_constraints(cfg, system)
     out = {}
     for inv in t.inverse:
         if cfg.holonomic_immobilization:
-            out[inv] = nhplan.immobilize(system, cfg.q0, t.f0, inverse=inv, duration=t.duration)
+            out[inv] = nhplan.immobilize(
+                system, cfg.q0, t.f0, inverse=inv, duration=t.options.duration
+            )
             continue
         space = nhplan.EndogenousSpace(
             system, cfg.q0, horizon=cfg.horizon,
@@ -69,12 +71,12 @@ def api_results(cfg):
         )  # fmt: skip
         if t.kind == "plan":
             out[inv] = nhplan.plan_motion(
-                space, cfg.lambda0, t.goal, inverse=inv, gamma=t.gamma, tol=t.tolerance,
-                mode=t.mode, max_iterations=t.max_iterations, **extra,
+                space, cfg.lambda0, t.goal, inverse=inv, gamma=t.options.gamma, tol=t.options.tol,
+                mode=t.options.mode, max_iterations=t.options.max_iterations, **extra,
             )  # fmt: skip
         else:
             out[inv] = nhplan.immobilize(
-                space, cfg.lambda0, t.f0, inverse=inv, theta_end=t.theta_end
+                space, cfg.lambda0, t.f0, inverse=inv, theta_end=t.options.theta_end
             )
     return out
 
@@ -102,7 +104,7 @@ def test_config_runs_and_writes_spec_files(stem, short_run, tmp_path, capsys):
         res = api[inv]
         if cfg.task.kind == "plan":
             assert set(rec) == PLAN_KEYS | ({"constraints"} if cfg.constrained else set())
-            if res.constraints is not None:  # SPEC sec. 7
+            if res.constraints is not None:
                 block = rec["constraints"]
                 assert block["satisfied"] == res.constraints.satisfied
                 assert block["max_limit_violation"] == res.constraints.max_limit_violation

@@ -258,7 +258,8 @@ def test_key_table_is_the_schema():
     fields = {f.name for f in __import__("dataclasses").fields(PlanOptions)}
     for key in keys.option_keys(keys.PlanTask):  # every solver key names a field of the options
         assert key.attribute in fields, key.path
-    assert keys.yaml_names(keys.PlanTask)["tolerance"] == "tol"
+    by_name = {k.name: k.attribute for k in keys.option_keys(keys.PlanTask) if k.section == "task"}
+    assert by_name["tolerance"] == "tol"
     assert "task.goal" in keys.override_paths() and "world.obstacles" not in keys.override_paths()
 
 

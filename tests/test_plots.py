@@ -62,7 +62,7 @@ def test_error_plot_drops_non_finite():
 
 
 def test_comparison_has_one_column_per_inverse(tmp_path):
-    fig = plots.compare(FAKE, [plan("dc"), plan("pinv")], "plan", title="t")
+    fig = plots.compare_plans(FAKE, [plan("dc"), plan("pinv")], title="t")
     assert len(fig.axes) == 2 * (1 + 3)  # per inverse: the path, then one panel per state
     path = fig.axes[0].get_lines()[0]
     np.testing.assert_allclose(path.get_xdata(), unicycle_trajectory().q[:, 0])

@@ -91,7 +91,7 @@ def test_no_marker_for_a_system_without_any(pioneer):
 
 
 def test_comparison_has_a_panel_per_state_on_a_shared_scale(ball):
-    fig = plots.compare(ball, [_plan(ball, "dc"), _plan(ball, "pinv", 2.0)], "plan", title="b")
+    fig = plots.compare_plans(ball, [_plan(ball, "dc"), _plan(ball, "pinv", 2.0)], title="b")
     assert len(fig.axes) == 2 * (1 + ball.n)
     panels = [ax for ax in fig.axes if ax.get_xlabel() != "x [m]"]  # not the XY paths
     for name in ball.state_names:

@@ -1,4 +1,4 @@
-"""A constrained run end to end (SPEC sec. 7): the ``constraints`` block of ``result.json`` and
+"""A constrained run end to end: the ``constraints`` block of ``result.json`` and
 the ``nhplan run`` lines against an independent check of the written trajectory, the warning
 line of limits a URDF does not have, the obstacles and limit bands in the plots, the obstacles
 in the animation's scene, and unchanged results for a run without constraints."""
@@ -119,7 +119,7 @@ def test_path_and_comparison_draw_the_obstacles(tmp_path, write_run):
     np.testing.assert_allclose(feet[0].center, cons[0].footprint[0, :2], atol=1e-15)
     plots.save(fig, tmp_path / "path.png")
     assert (tmp_path / "path.png").stat().st_size > 5000
-    cmp = plots.compare(system, results, "plan", constraints=cons)
+    cmp = plots.compare_plans(system, results, constraints=cons)
     for top in cmp.axes[:2]:
         assert {p.get_gid() for p in top.patches} >= {"obstacle0", "obstacle1", "footprint"}
     bare = plots.plan_path(system, results[0])

@@ -175,8 +175,8 @@ def test_non_convergence_exits_1_with_everything_so_far(
     cfg = load_run(run)
     for inv in cfg.task.inverse:
         rec = _files_are_finite(out / inv)
-        assert rec["converged"] is False and rec["error"] > cfg.task.tolerance
-        assert rec["iterations"] <= cfg.task.max_iterations
+        assert rec["converged"] is False and rec["error"] > cfg.task.options.tol
+        assert rec["iterations"] <= cfg.task.options.max_iterations
         assert len(rec["lambda"]) == len(cfg.lambda0) and len(rec["y_final"]) == 3
         assert (out / inv / "error.png").is_file()
     assert (out / "config.yaml").is_file()

@@ -19,6 +19,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from ..exceptions import ConfigError, NhplanError
+from ..tasks import for_record
 from .jobs import Job, Row, WorkerRobot, failure_rows
 
 log = logging.getLogger(__name__)
@@ -75,27 +76,11 @@ def _load(job: Job, robot: WorkerRobot | None):
 
 
 def _outcome_row(job: Job, outcome) -> Row:
-    """The summary row of one inverse's outcome (:class:`nhplan.run.RunOutcome`)."""
+    """The summary row of one inverse's outcome (:class:`nhplan.run.Outcome`), its columns
+    chosen by the task that wrote the record."""
     rec = outcome.record
-    if rec["task"] == "plan":
-        return Row.of(
-            job,
-            inverse=outcome.inverse,
-            status="converged" if rec["converged"] else "not_converged",
-            converged=rec["converged"],
-            iterations=rec["iterations"],
-            error=rec["error"],
-            wall_time_s=rec["wall_time_s"],
-            message=outcome.reason,
-        )
-    return Row.of(
-        job,
-        inverse=outcome.inverse,
-        status="done" if outcome.completed else "incomplete",
-        max_drift=rec["max_drift"],
-        wall_time_s=rec["wall_time_s"],
-        message="" if outcome.completed else outcome.reason,
-    )
+    fields = for_record(rec).summary_fields(rec, outcome.completed, outcome.reason)
+    return Row.of(job, inverse=outcome.inverse, **fields)
 
 
 def run_case(

@@ -270,11 +270,6 @@ def option_keys(task: type) -> tuple[Key, ...]:
     return tuple(k for k in RUN_KEYS if k.owner == "options" and k.takes(task))
 
 
-def yaml_names(task: type) -> dict[str, str]:
-    """``{YAML name: options field}`` of the solver's keys directly under ``task``."""
-    return {k.name: k.attribute for k in option_keys(task) if k.section == "task"}
-
-
 def option_key(field: str) -> Key | None:
     """The key of the solver's option ``field``, if any (``constraint_margin`` ->
     ``task.constraints.margin``)."""

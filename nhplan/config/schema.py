@@ -28,7 +28,6 @@ from ..exceptions import GeometryError, OptionError
 from ..tasks import KINDS as TASKS
 from ..tasks import Task, task_class
 from .keys import BY_PATH, Key, names, option_key, option_keys, task_keys
-from .keys import yaml_names as _yaml_names
 from .run_config import (
     BasisConfig,
     ConstraintsConfig,
@@ -203,7 +202,7 @@ def parse_task(c: Checker, data: dict, system: str) -> Task:
         if key.owner == "task":  # the task's own input (a plan's goal, a force)
             inputs[key.name] = _required(c, d, key.path)
     options = solver_options(c, cls, inverse[0], d)
-    return cls(options, inverse, _yaml_names(cls), **inputs)
+    return cls(options, inverse, **inputs)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -335,7 +334,7 @@ def parse_world(c: Checker, data: dict, task: Task) -> dict:
     robot_d = data.get("robot") or {}
     if "world" in data and not BY_PATH["world"].takes(type(task)):  # (task.constraints: an
         # unknown key of the task there)
-        raise c.fail("world", "no world for task kind immobilize (SPEC sec. 7: plans)",
+        raise c.fail("world", "no world for task kind immobilize (worlds are for plans)",
                      "key 'world'")  # fmt: skip
     if "world" in data:
         out["obstacles"] = _obstacles(c, data)

@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
@@ -98,9 +98,6 @@ class Task:
     Attributes:
         options: the solver's options for the first inverse (a run replaces ``inverse``).
         inverse: the inverses, one motion each, e.g. ``("dc", "pinv")``.
-        yaml_names: the run file's name of each solver option the task was given by, e.g.
-            ``{"tolerance": "tol"}``, so that ``task.tolerance`` reads ``task.options.tol``
-            (filled by the parser from its key table; empty for a task built in Python).
     """
 
     kind: ClassVar[str]
@@ -109,13 +106,6 @@ class Task:
 
     options: Any
     inverse: tuple[str, ...] = ("dc",)
-    yaml_names: Mapping[str, str] = field(default_factory=dict, compare=False, repr=False)
-
-    def __getattr__(self, name: str):
-        names = self.__dict__.get("yaml_names") or {}
-        if name in names:
-            return getattr(self.__dict__["options"], names[name])
-        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def options_for(self, inverse: str):
         """The solver's options for one inverse."""
@@ -180,10 +170,7 @@ class Task:
 
     def comparison(self, system, results, title: str, constraints=()):
         """The side-by-side figure of the inverses (``comparison.png``)."""
-        from ..viz import plots
-
-        extra = {"constraints": constraints} if constraints else {}
-        return plots.compare(system, results, self.kind, title=title, **extra)
+        raise NotImplementedError
 
     # -- from a record (result.json) alone ---------------------------------------------------
     @classmethod

@@ -58,6 +58,11 @@ class Immobilization(Task):
 
         plots.write_immobilization_plots(folder, system, result)
 
+    def comparison(self, system, results, title: str, constraints=()):
+        from ..viz import plots
+
+        return plots.compare_immobilizations(system, results, title=title)
+
     @classmethod
     def succeeded(cls, record: dict, completed: bool) -> bool:
         return bool(completed)

@@ -112,6 +112,12 @@ class PlanTask(Task):
         tolerance = self.options.tol
         plots.write_plan_plots(folder, system, result, tolerance=tolerance, **extra)
 
+    def comparison(self, system, results, title: str, constraints=()):
+        from ..viz import plots
+
+        extra = {"constraints": constraints} if constraints else {}
+        return plots.compare_plans(system, results, title=title, **extra)
+
     @classmethod
     def succeeded(cls, record: dict, completed: bool) -> bool:
         return bool(record["converged"])

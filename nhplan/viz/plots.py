@@ -204,16 +204,9 @@ def _draw_immobilization_paths(ax, system, result):
     ax.legend(fontsize=7)
 
 
-def compare(system, results, task: str, title: str = "", constraints=None) -> Figure:
-    """Side by side, as in the paper: one column per inverse.
-
-    For plans: XY paths (top) and one panel per state below (:func:`_compare_plans`; for the
-    ball the angle ``q4`` whose zero, marked, is the representation singularity). For
-    immobilization: paths over theta (top) and the
-    output drift (bottom).
-    """
-    if task == "plan":
-        return _compare_plans(system, results, title, constraints)
+def compare_immobilizations(system, results, title: str = "") -> Figure:
+    """Immobilizations side by side, as in the paper: one column per inverse, the paths over
+    theta (top) and the output drift (bottom)."""
     ncol = len(results)
     fig, axes = plt.subplots(2, ncol, figsize=(5.2 * ncol, 8.5), squeeze=False)
     for c, res in enumerate(results):
@@ -234,8 +227,9 @@ def compare(system, results, task: str, title: str = "", constraints=None) -> Fi
     return fig
 
 
-def _compare_plans(system, results, title: str = "", constraints=None) -> Figure:
-    """Plans side by side: the XY path on top, then one panel per state (:func:`state_panel`,
+def compare_plans(system, results, title: str = "", constraints=None) -> Figure:
+    """Plans side by side, as in the paper (one column per inverse): the XY path on top, then
+    one panel per state (:func:`state_panel`,
     its unit on its axis, the same scale across the inverses); with ``constraints``, the
     obstacles in the paths and the limits as bands."""
     limits = state_limit_bands(system, constraints) if constraints else None
