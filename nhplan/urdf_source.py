@@ -1,4 +1,4 @@
-r"""URDFs as their makers publish them (SPEC sec. 6): what :mod:`nhplan.robot` tolerates and
+r"""URDFs as their makers publish them (docs/robots.md): what :mod:`nhplan.robot` tolerates and
 what it refuses before Pinocchio sees the file.
 
 * **xacro** left in a file (``xacro:`` elements, ``${...}``, ``$(...)`` in attributes) is

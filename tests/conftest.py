@@ -27,7 +27,7 @@ SHORT = {
     "tiago_reach": {"steps": 40},
     "car_parallel_park": {"steps": 60, "task.max_iterations": 20},
     "tiago_immobilization": {"steps": 40, "task.theta_end": 0.2},
-    # issue 12 (SPEC sec. 7): the constrained configs
+    # the constrained configs
     "pioneer_around_obstacle": {"steps": 60},
     "car_parallel_park_limited": {"steps": 60, "task.max_iterations": 20},
     "tiago_reach_limited": {"steps": 40},

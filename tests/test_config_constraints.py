@@ -1,4 +1,4 @@
-"""SPEC sec. 7 in the YAML: ``world.obstacles``, ``task.constraints`` and ``robot.footprint``.
+"""Worlds in YAML: ``world.obstacles``, ``task.constraints`` and ``robot.footprint``.
 
 Every bad input exits 2 from the command line with the key path on stderr and writes nothing;
 a good one builds the same constraint objects as the Python API, and survives the resolved
@@ -200,7 +200,7 @@ def test_resolved_config_round_trip(write_run, tmp_path):
 
 
 def test_no_world_no_keys(write_run):
-    """A run without SPEC sec. 7 keys resolves to exactly the keys it had before them."""
+    """A run without world or constraint keys resolves to exactly the keys it had before them."""
     cfg = load_run(write_run(pioneer()))
     d = cfg.to_dict()
     assert "world" not in d and "constraints" not in d["task"] and "footprint" not in d["robot"]

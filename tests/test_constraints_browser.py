@@ -1,4 +1,4 @@
-"""The animation of a run with obstacles (SPEC sec. 7) in a real browser: headless Debian
+"""The animation of a run with obstacles in a real browser: headless Debian
 Chromium driven by Playwright, the page opened from disk with every non-file request aborted.
 The obstacle nodes exist in the scene, lie flat on the floor where ``world.obstacles`` puts
 them, render (hiding them changes pixels), and the page still plays the motions offline."""

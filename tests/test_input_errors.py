@@ -117,7 +117,7 @@ URDF_CASES = [
      edited(BALL_TEXT, ('<geometry><sphere radius="0.1"/></geometry>',
                         '<geometry><box size="0.2 0.2 0.2"/></geometry>')),
      ConstraintError, "expected a <sphere>"),
-    # (a mesh that does not resolve is a warning, not a refusal: SPEC sec. 6,
+    # (a mesh that does not resolve is a warning, not a refusal (docs/robots.md),
     # tests/test_published_urdfs.py)
 ]  # fmt: skip
 

@@ -1,4 +1,4 @@
-"""Robots' own URDFs, as their makers publish them (issue 11, SPEC sec. 6).
+"""Robots' own URDFs, as their makers publish them.
 
 The corpus is tests/data/published/ (meshes not shipped) with manifest.yaml: for each file the
 kind, the options, and radius / track / wheelbase / mass / spin inertia read from the file by

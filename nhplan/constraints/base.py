@@ -176,7 +176,7 @@ def integrand(constraints, Q, U, pen: Penalty | None = None):
 
 
 class CheckResult(NamedTuple):
-    """The dense constraint check (SPEC sec. 7).
+    """The dense constraint check (docs/constraints.md).
 
     Attributes:
         max_violation: largest :math:`\\max(g, 0)` over every point and every ``"limit"``
@@ -198,7 +198,7 @@ class CheckResult(NamedTuple):
 
 def check(constraints, Q, U) -> CheckResult:
     r"""Check constraints at the given points (pass a grid at least as fine as the RK4 grid,
-    stage points included, as SPEC sec. 7 asks).
+    stage points included, as docs/constraints.md says).
 
     Returns:
         :class:`CheckResult` ``(max_violation, min_clearance, max_obstacle_violation)``.

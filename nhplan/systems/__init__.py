@@ -5,7 +5,7 @@ over the contract of :mod:`.base`; the pieces read from a URDF are in :mod:`.whe
 detection, axle, radius, track) and :mod:`.joints` (joint facts, ``joints``/``fixed``
 options, limits, labels); :mod:`.kernels` holds every compiled (numba) function.
 
-Use :func:`load_system`; the options are the YAML ``robot:`` keys of SPEC sec. 3.
+Use :func:`load_system`; the options are the YAML ``robot:`` keys (docs/schema.md).
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from ..exceptions import ConfigError
 from ..robot import load_robot
 from .base import ControlSystem, System, check_options
 
-#: options of every kind, for the URDF itself (SPEC sec. 6)
+#: options of every kind, for the URDF itself (docs/robots.md)
 ROBOT_OPTIONS = ("package_dirs",)
 
 #: kind -> (module, class, Pinocchio root joint)

@@ -89,7 +89,7 @@ class System(ABC):
 
     Attributes:
         robot: the :class:`~nhplan.robot.Robot` (Pinocchio model, read-only) it was built from.
-        kind: the system kind, as in SPEC (``"differential_drive"``, ``"rolling_ball"``, ...).
+        kind: the system kind (``"differential_drive"``, ``"rolling_ball"``, ...; docs/schema.md).
         options: the YAML ``robot:`` keys the kind accepts.
         n, m, r: state, control and output dimensions.
         state_names, control_names, output_names: labels with units, for plots and files.

@@ -1,4 +1,4 @@
-r"""The rolling ball of paper sec. 5.2 (SPEC sec. 1), from a URDF whose body is a sphere.
+r"""The rolling ball of paper sec. 5.2, from a URDF whose body is a sphere.
 
 State ``q = (x, y, phi, theta, psi)`` (``q1..q5``): contact point in the plane, spherical
 coordinates of the contact point on the ball, orientation angle; control

@@ -31,7 +31,7 @@ from ..robot import Robot
 from .joints import JointInfo, joint_infos
 
 GEOMETRY_TOL = 1e-6  # length tolerance [m] for reading a URDF's layout
-#: angle tolerance [rad]: published files round pi/2 (1.57, 1.5708, 1.570795), SPEC sec. 6
+#: angle tolerance [rad]: published files round pi/2 (1.57, 1.5708, 1.570795) (docs/robots.md)
 AXIS_TOL = 1e-3
 
 
