@@ -4,7 +4,9 @@ resume to the summary of an uninterrupted batch."""
 
 from __future__ import annotations
 
+import csv
 import json
+import math
 import os
 import signal
 import subprocess
@@ -14,6 +16,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from cli_helpers import ball_run, cli
 from conftest import CONFIGS, absolute_run
 
 from nhplan.batch import run_batch
@@ -257,3 +260,24 @@ def test_progress_is_one_live_line_on_a_terminal_and_plain_lines_otherwise(tmp_p
     assert "\r" not in err and "ETA" not in err  # not a terminal: no live line
     assert "[1/3] 0000_" in err and "[3/3] 0002_" in err
     assert "summary: converged 2, invalid 1" in err
+
+
+def test_summary_csv_keeps_numbers_as_numbers(tmp_path):
+    run = ball_run(tmp_path, **{"task.max_iterations": 2, "steps": 50})
+    batch = {
+        "base": str(run),
+        "common": {"task.inverse": "dc", "output": {"plots": False, "animation": False}},
+        "cases": [{"task.goal": [1, 0, "-pi/2"], "task.tolerance": "1e-3", "name": "pi/2"}],
+    }
+    path = tmp_path / "batch.yaml"
+    path.write_text(yaml.safe_dump(batch))
+    proc = cli("batch", path, "--out", tmp_path / "out", "--workers", "1", "--quiet")
+    assert proc.returncode in (0, 1), proc.stderr
+    with open(tmp_path / "out" / "summary.csv", newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    overrides = json.loads(rows[0]["overrides"])
+    assert overrides["task.goal"] == [1, 0, -math.pi / 2]
+    assert overrides["task.tolerance"] == 1e-3
+    assert overrides["name"] == "pi/2"  # a string key stays a string
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert summary["rows"][0]["overrides"]["task.goal"][2] == -math.pi / 2

@@ -4,7 +4,9 @@ holds the numbers the Python API computes for the same run; view serves on 127.0
 from __future__ import annotations
 
 import json
+import math
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -14,6 +16,7 @@ import urllib.request
 import numpy as np
 import pytest
 import yaml
+from cli_helpers import ROOT, cli
 from conftest import CONFIGS, SHORT
 
 import nhplan
@@ -256,3 +259,29 @@ def test_view_serves_on_loopback_and_stops(tmp_path):
 def test_view_without_animation_exits_2(tmp_path, capsys):
     assert main(["view", str(tmp_path)]) == 2
     assert "animation.html" in capsys.readouterr().err
+
+
+_MINUS_ZERO = re.compile(r"(?<![\w.])-0(?![\w.])|(?<![\w.])-0\.0+(?![\d])(?!e)")
+
+
+@pytest.mark.parametrize(
+    ("urdf", "kind"),
+    [("pioneer2dx.urdf", "differential_drive"), ("rolling_ball.urdf", "rolling_ball")],
+)
+def test_inspect_prints_zero_not_minus_zero(urdf, kind):
+    text = cli("inspect", ROOT / "urdf" / urdf, "--system", kind)
+    assert text.returncode == 0, text.stderr
+    assert not _MINUS_ZERO.findall(text.stdout), text.stdout
+    js = cli("inspect", ROOT / "urdf" / urdf, "--system", kind, "--json")
+    assert js.returncode == 0
+    assert "-0.0," not in js.stdout and "-0.0\n" not in js.stdout
+
+    def floats(v):
+        if isinstance(v, dict):
+            return [x for w in v.values() for x in floats(w)]
+        if isinstance(v, list):
+            return [x for w in v for x in floats(w)]
+        return [v] if isinstance(v, float) else []
+
+    zeros = [x for x in floats(json.loads(js.stdout)) if x == 0.0]
+    assert zeros and all(math.copysign(1.0, x) > 0 for x in zeros)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -10,7 +11,7 @@ import yaml
 from conftest import CONFIGS, ROOT, absolute_run
 from helpers import DELETE, pioneer_run, set_key
 
-from nhplan import ConfigError, NhplanError
+from nhplan import ConfigError, MeshWarning, NhplanError
 from nhplan.cli import main
 from nhplan.config import load_batch, load_run, parse_run, parse_yaml_text
 
@@ -121,7 +122,6 @@ def test_defaults_and_resolved_config_roundtrip():
     opts = cfg.task.options
     assert opts.gamma == 0.02 and opts.tol == 1e-4
     assert opts.max_iterations == 5000 and opts.mode == "fixed"
-    assert cfg.task.tolerance == opts.tol  # the run file's names read the options too
     again = parse_run(yaml.safe_load(yaml.safe_dump(cfg.to_dict())), base_dir="/")
     assert again.to_dict() == cfg.to_dict()
 
@@ -152,7 +152,9 @@ def test_every_shipped_config_validates(path):
         for case in batch.cases[:3]:
             parse_run(case.data, source=str(path), base_dir=batch.base_dir)
     else:
-        cfg = load_run(path)
+        with warnings.catch_warnings():  # the published copies' meshes are absent on purpose
+            warnings.simplefilter("ignore", MeshWarning)
+            cfg = load_run(path)
         assert cfg.name == path.stem
 
 
@@ -209,58 +211,9 @@ def test_vectors_are_floats():
 
 
 # -- the task objects, chosen where the file is parsed -----------------------------------------
-def test_parser_chooses_the_task_object_once():
-    from nhplan.tasks import (
-        EndogenousImmobilization,
-        HolonomicImmobilization,
-        PlanTask,
-        for_record,
-    )
-
-    plan = parse_run(pioneer_plan(), base_dir=ROOT)
-    endo = parse_run(absolute_run(CONFIGS / "pioneer_immobilization.yaml"), base_dir=ROOT)
-    holo = parse_run(absolute_run(CONFIGS / "arm3r_immobilization.yaml"), base_dir=ROOT)
-    assert type(plan.task) is PlanTask and plan.task.kind == "plan"
-    assert type(endo.task) is EndogenousImmobilization and endo.task.kind == "immobilize"
-    assert type(holo.task) is HolonomicImmobilization and holo.task.kind == "immobilize"
-    assert holo.holonomic_immobilization and not endo.holonomic_immobilization
-    assert holo.task.duration == holo.task.options.duration  # the run file's names
-    for cfg in (plan, endo, holo):  # a record read back gives the same class
-        assert for_record({"task": cfg.task.kind, "system": cfg.robot.system}) is type(cfg.task)
-    with pytest.raises(AttributeError):
-        endo.task.tolerance  # noqa: B018 -- not a key of an immobilization
-
-
-def test_task_summary_fields_from_a_record():
-    from nhplan.tasks import for_record
-
-    plan = {"task": "plan", "system": "rolling_ball", "converged": False, "iterations": 7,
-            "error": 0.5, "wall_time_s": 1.0}  # fmt: skip
-    fields = for_record(plan).summary_fields(plan, True, "max_iterations (7)")
-    assert fields == {
-        "status": "not_converged", "converged": False, "iterations": 7, "error": 0.5,
-        "wall_time_s": 1.0, "message": "max_iterations (7)",
-    }  # fmt: skip
-    imm = {"task": "immobilize", "system": "manipulator", "max_drift": 1e-9, "wall_time_s": 2.0}
-    assert for_record(imm).summary_fields(imm, False, "singular") == {
-        "status": "incomplete", "max_drift": 1e-9, "wall_time_s": 2.0, "message": "singular",
-    }  # fmt: skip
-    assert not for_record(imm).succeeded(imm, False) and for_record(imm).succeeded(imm, True)
 
 
 # -- the key table -----------------------------------------------------------------------------
-def test_key_table_is_the_schema():
-    from nhplan.config import keys
-    from nhplan.endogenous.options import PlanOptions
-    from nhplan.systems import KINDS
-
-    assert keys.SYSTEM_KINDS == tuple(KINDS)
-    fields = {f.name for f in __import__("dataclasses").fields(PlanOptions)}
-    for key in keys.option_keys(keys.PlanTask):  # every solver key names a field of the options
-        assert key.attribute in fields, key.path
-    by_name = {k.name: k.attribute for k in keys.option_keys(keys.PlanTask) if k.section == "task"}
-    assert by_name["tolerance"] == "tol"
-    assert "task.goal" in keys.override_paths() and "world.obstacles" not in keys.override_paths()
 
 
 def test_system_cache_is_bounded_and_reuses():

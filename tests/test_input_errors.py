@@ -17,6 +17,8 @@ from pathlib import Path
 
 import pytest
 import yaml
+from cli_helpers import BALL as BALL_RUN
+from cli_helpers import cli, one_line_error
 from conftest import ROOT
 from helpers import pioneer_run, set_key
 
@@ -395,3 +397,16 @@ def test_lambda0_whose_rollout_is_not_finite(tmp_path, capsys):
     assert code == 2
     _one_clear_line(err)
     assert str(run) in err and "lambda0" in err and "finite" in err
+
+
+@pytest.mark.parametrize("command", ["run", "batch"])
+@pytest.mark.parametrize("below", [False, True])
+def test_out_naming_a_file_is_bad_input(tmp_path, command, below):
+    existing = tmp_path / "notes.txt"
+    existing.write_text("keep me\n")
+    out = existing / "sub" if below else existing
+    config = BALL_RUN if command == "run" else ROOT / "configs" / "batch_ball_goals.yaml"
+    proc = cli(command, config, "--out", out)
+    line = one_line_error(proc, command)
+    assert "--out" in line and "existing file" in line and str(existing) in line
+    assert existing.read_text() == "keep me\n"  # untouched

@@ -172,8 +172,8 @@ def _bounded(cfg) -> bool:
     if cfg.output.plots or cfg.output.animation:
         return False
     if t.kind == "immobilize":
-        return cfg.steps <= 40 and cfg.basis.harmonics <= 2 and t.theta_end <= 1.0
-    return cfg.steps <= 200 and cfg.basis.harmonics <= 4 and t.max_iterations <= 50
+        return cfg.steps <= 40 and cfg.basis.harmonics <= 2 and t.options.theta_end <= 1.0
+    return cfg.steps <= 200 and cfg.basis.harmonics <= 4 and t.options.max_iterations <= 50
 
 
 @settings(PROPERTY, max_examples=80)
