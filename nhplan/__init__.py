@@ -1,6 +1,11 @@
 """nhplan: motion planning for non-holonomic robots with the dynamically consistent
 Jacobian inverse in the endogenous configuration space (see README and the paper).
 
+Data flows one way: the faces (:mod:`nhplan.cli`, :mod:`nhplan.batch`, :mod:`nhplan.config`,
+:mod:`nhplan.tasks`, :mod:`nhplan.run`) over the method (:mod:`nhplan.endogenous`,
+:mod:`nhplan.constraints`) over the constraint layer (:mod:`nhplan.systems`) over the robot
+(:mod:`nhplan.robot`); :mod:`nhplan.viz` reads results and never drives them (README, Layout).
+
 Public names are imported lazily so that ``import nhplan`` and the command line start fast.
 """
 
