@@ -1,4 +1,4 @@
-"""The detour escape of the constrained planner (nhplan/constraints/escape.py): a walk stalled
+"""The detour escape of the constrained planner (nhplan/endogenous/escape.py): a walk stalled
 against obstacles restarts from a path through a clear waypoint beside them. Checked against
 geometry written here (distances by hand) and an independent integration (scipy's adaptive
 solver on the continuous controls), not against the constraint layer."""
@@ -14,8 +14,8 @@ from scipy.integrate import solve_ivp
 
 import nhplan
 from nhplan.constraints import footprint_from_system
-from nhplan.constraints.escape import detour_targets, via_point
 from nhplan.endogenous import EndogenousSpace, TrigonometricBasis
+from nhplan.endogenous.escape import detour_targets, via_point
 from nhplan.exceptions import OptionError
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -45,7 +45,7 @@ for path in sys.argv[2:]:
         main(["run", path, "--out", sys.argv[1] + "/out-" + path.rsplit("/", 1)[-1][:-5], "-q"])
     except SystemExit:
         pass
-# the detour escape (a walk stalled between two discs, nhplan.constraints.escape)
+# the detour escape (a walk stalled between two discs, nhplan.endogenous.escape)
 import numpy as np, nhplan
 from nhplan.constraints import footprint_from_system
 from nhplan.endogenous import EndogenousSpace, TrigonometricBasis

@@ -116,7 +116,7 @@ class PlanOptions:
     #: None: one per RK4 step (fewer when the grid has fewer steps)
     constraint_windows: int | None = 10
     #: constraints: at most this many detour restarts after a walk stalls against an obstacle
-    #: (a waypoint beside it on each side, :mod:`nhplan.constraints.escape`); 0: none, and no
+    #: (a waypoint beside it on each side, :mod:`nhplan.endogenous.escape`); 0: none, and no
     #: stall test either (the walk runs to its other stops, as before)
     constraint_escapes: int = 4
 

@@ -38,7 +38,7 @@ singular Jacobian or metric (detected by the Cholesky factorizations or
 line search (the reason counts the rejected trials by cause) or a collapsed trust region.
 With obstacle constraints, a walk that stalls (no progress on ``||(K - y_d, sigma)||``)
 restarts from detours around the obstacle (:meth:`Continuation.escape`,
-:mod:`nhplan.constraints.escape`). Progress is reported only through
+:mod:`nhplan.endogenous.escape`). Progress is reported only through
 ``callback(iteration, error)``.
 
 The shape of the code: :func:`plan_motion` checks its arguments and either runs the compiled
@@ -59,10 +59,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..constraints.escape import detour_targets, via_point
 from ..exceptions import InputError, RolloutError
 from . import reasons
 from .endpoint import EndogenousSpace, Evaluation
+from .escape import detour_targets, via_point
 from .fixed_compiled import covers, plan_fixed_compiled
 from .inverses import right_inverse
 from .options import MODES, PlanOptions, with_overrides
@@ -256,7 +256,7 @@ class Continuation:
     # -- the pieces every step uses ---------------------------------------------------------
     def count(self) -> None:
         """Count one evaluation made elsewhere (the detour solve of
-        :func:`~nhplan.constraints.escape.via_point`)."""
+        :func:`~nhplan.endogenous.escape.via_point`)."""
         self.evaluations += 1
 
     def evaluate(self, lam) -> Evaluation:
@@ -383,7 +383,7 @@ class Continuation:
         return ""
 
     def escape(self, run: _Walk) -> _Walk:
-        r"""Detour restarts after a stalled constrained walk (:mod:`nhplan.constraints.escape`):
+        r"""Detour restarts after a stalled constrained walk (:mod:`nhplan.endogenous.escape`):
         for each waypoint beside the deepest obstacle violation (both sides, the shorter
         detour first; then those of each failed restart, breadth first), at most
         ``constraint_escapes`` of them: solve the task extended by the waypoint from the

@@ -37,6 +37,8 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
+from .inverses import right_inverse
+
 #: RK4 stage times within a step, in steps (the stage point -> nearest node map)
 _STAGE_T = np.array([0.0, 0.5, 0.5, 1.0])
 #: samples of the sideways shift per side
@@ -137,8 +139,6 @@ def via_point(space, lam, goal, detour: Detour, inverse: str, tol: float, min_al
         ``condition_history``); ``(None, nan)`` when the extended Jacobian is singular at the
         start or there are fewer coefficients than rows (``s < r + 2``).
     """
-    from ..endogenous.inverses import right_inverse
-
     k, target = detour.node, detour.target
     if space.s < space.r + 2:
         return None, float("nan")
