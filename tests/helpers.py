@@ -200,3 +200,14 @@ def screenshots_hiding(page, nodes) -> tuple[bytes, bytes]:
         page.evaluate(f"nhplan.setVisible({node!r}, false)")
     page.wait_for_timeout(300)
     return shot, page.screenshot()
+
+
+def unicycle_trajectory(v=0.4, w=0.3, T=5.0, N=100):
+    """A unicycle's circle at speed ``v`` [m/s] and yaw rate ``w`` [rad/s], in closed form."""
+    from nhplan.endogenous.results import Trajectory
+
+    t = np.linspace(0, T, N + 1)
+    th = w * t
+    q = np.column_stack([v / w * np.sin(th), v / w * (1 - np.cos(th)), th])
+    u = np.column_stack([np.full_like(t, v), np.full_like(t, w)])
+    return Trajectory(t, q, u)

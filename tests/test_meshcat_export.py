@@ -11,19 +11,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from conftest import ROOT
+from helpers import unicycle_trajectory
 
 import nhplan
-from nhplan.endogenous.results import Trajectory
 from nhplan.viz.meshcat_export import Motion, build_commands, render_html
 from nhplan.viz.scene import NICE_CELLS, floor_grid
-
-
-def unicycle_trajectory(v=0.4, w=0.3, T=5.0, N=100):
-    t = np.linspace(0, T, N + 1)
-    th = w * t
-    q = np.column_stack([v / w * np.sin(th), v / w * (1 - np.cos(th)), th])
-    u = np.column_stack([np.full_like(t, v), np.full_like(t, w)])
-    return Trajectory(t, q, u)
 
 
 def _decode(commands_b64):

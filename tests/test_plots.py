@@ -6,19 +6,11 @@ from __future__ import annotations
 import types
 
 import numpy as np
+from helpers import unicycle_trajectory
 from PIL import Image
 
-from nhplan.endogenous.results import ImmobilizationResult, PlanResult, Trajectory
+from nhplan.endogenous.results import ImmobilizationResult, PlanResult
 from nhplan.viz import plots
-
-
-def unicycle_trajectory(v=0.4, w=0.3, T=5.0, N=100):
-    t = np.linspace(0, T, N + 1)
-    th = w * t
-    q = np.column_stack([v / w * np.sin(th), v / w * (1 - np.cos(th)), th])
-    u = np.column_stack([np.full_like(t, v), np.full_like(t, w)])
-    return Trajectory(t, q, u)
-
 
 FAKE = types.SimpleNamespace(
     kind="differential_drive",
