@@ -99,15 +99,32 @@ def solve(
         return result, time.perf_counter() - start
     except RolloutError as exc:
         if exc.argument == "lam0":
-            raise ConfigError(
-                "lambda0",
-                f"coefficients whose rollout from q0 stays finite ({config.robot.system})",
-                "a non-finite rollout",
-                source=config.source,
-            ) from None
+            raise _rollout_error(config) from None
         raise _with_source(config, exc) from None
     except InputError as exc:
         raise _with_source(config, exc) from None
+
+
+def _rollout_error(config: RunConfig) -> ConfigError:
+    """The refusal of a start whose rollout is not finite: ``q0`` when its own squared norm
+    overflows (no coefficients can help then), else ``lambda0``."""
+    q0 = np.asarray(config.q0, dtype=float)
+    with np.errstate(over="ignore"):
+        q0_too_large = not np.isfinite(np.square(q0).sum())
+    if q0_too_large:
+        k = int(np.argmax(np.abs(q0)))
+        return ConfigError(
+            "q0",
+            f"a state whose rollout stays finite ({config.robot.system})",
+            f"q0[{k}] = {q0[k]:.3g}: the rollout from it is not finite",
+            source=config.source,
+        )
+    return ConfigError(
+        "lambda0",
+        f"coefficients whose rollout from q0 stays finite ({config.robot.system})",
+        "a non-finite rollout",
+        source=config.source,
+    )
 
 
 def _with_source(config: RunConfig, exc: InputError) -> InputError:

@@ -99,7 +99,7 @@ def plan_fixed_compiled(
             lam_hist, info, restart,
         )  # fmt: skip
         it, n_eval = int(new_it), n_eval + int(evals)
-        if status == kernels.FIXED_NONFINITE_START:
+        if status == kernels.FIXED_NONFINITE_START or not np.isfinite(errs[0]):
             raise RolloutError("plan_motion", "lam0")
         if callback is not None:
             for i in range(reported + 1, it + 1):

@@ -304,10 +304,13 @@ class Continuation:
 
     def begin(self, lam0) -> _Walk:
         """The walk at the start point (evaluated; :class:`RolloutError` when not finite)."""
-        ev = self.evaluate(lam0)
-        if not ev.finite:
+        with np.errstate(over="ignore", invalid="ignore"):  # overflow is refused just below
+            ev = self.evaluate(lam0)
+            finite = ev.finite
+            err = float(np.linalg.norm(residual(ev, self.goal))) if finite else np.inf
+        if not np.isfinite(err):  # also an output so far out that its distance overflows
             raise RolloutError("plan_motion", "lam0")
-        err = self.err0 = float(np.linalg.norm(residual(ev, self.goal)))
+        self.err0 = err
         lams = [lam0.copy()] if self.record_lam else None
         run = _Walk(lam0, ev, err, 0, [self._history_error(ev, err)], [], [], lams)
         run.converged = self.done(ev, err)

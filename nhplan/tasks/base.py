@@ -38,6 +38,11 @@ def finite(x) -> float | None:
     return x if math.isfinite(x) else None
 
 
+def number_text(x: float | None, spec: str) -> str:
+    """A recorded number in ``spec`` format, "not finite" for one recorded as None."""
+    return "not finite" if x is None else format(x, spec)
+
+
 def as_list(a) -> list:
     """A numpy array as nested lists of finite floats (non-finite -> None)."""
     arr = np.asarray(a, dtype=float)

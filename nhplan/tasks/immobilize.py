@@ -16,7 +16,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..endogenous.options import ImmobilizeOptions
-from .base import Progress, Task, as_list, check_coefficients, check_memory, fail, finite
+from .base import (
+    Progress,
+    Task,
+    as_list,
+    check_coefficients,
+    check_memory,
+    fail,
+    finite,
+    number_text,
+)
 
 
 def floor_path(system, q) -> np.ndarray:
@@ -72,13 +81,14 @@ class Immobilization(Task):
         rec = record
         state = "" if completed else f" -- NOT completed ({reason})"
         return [
-            f"[{inverse}] max drift {rec['max_drift']:.3e} over theta in "
+            f"[{inverse}] max drift {number_text(rec['max_drift'], '.3e')} over theta in "
             f"[0, {rec['theta'][-1]:.4g}], {rec['wall_time_s']:.2f} s{state}"
         ]
 
     @classmethod
     def legend(cls, record: dict, completed: bool) -> str:
-        return f"max drift {record['max_drift']:.3g}" + ("" if completed else " (stopped)")
+        drift = number_text(record["max_drift"], ".3g")
+        return f"max drift {drift}" + ("" if completed else " (stopped)")
 
     @classmethod
     def summary_fields(cls, record: dict, completed: bool, reason: str) -> dict:

@@ -13,7 +13,16 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..endogenous.options import PlanOptions
-from .base import Progress, Task, as_list, check_coefficients, check_memory, fail, finite
+from .base import (
+    Progress,
+    Task,
+    as_list,
+    check_coefficients,
+    check_memory,
+    fail,
+    finite,
+    number_text,
+)
 from .world import build_constraints, check_start
 
 
@@ -126,8 +135,9 @@ class PlanTask(Task):
     def result_lines(cls, inverse: str, record: dict, completed: bool, reason: str) -> list[str]:
         rec = record
         state = "converged" if rec["converged"] else f"NOT converged ({reason})"
+        error = number_text(rec["error"], ".3e")
         lines = [
-            f"[{inverse}] {state}: error {rec['error']:.3e} after {rec['iterations']} "
+            f"[{inverse}] {state}: error {error} after {rec['iterations']} "
             f"iterations, {rec['jacobian_evaluations']} Jacobians, {rec['wall_time_s']:.2f} s"
         ]
         if "constraints" in rec:
@@ -138,7 +148,8 @@ class PlanTask(Task):
     def legend(cls, record: dict, completed: bool) -> str:
         rec = record
         state = "converged" if rec["converged"] else "not converged"
-        return f"final error {rec['error']:.3g}, {state} after {rec['iterations']} iterations"
+        error = number_text(rec["error"], ".3g")
+        return f"final error {error}, {state} after {rec['iterations']} iterations"
 
     @classmethod
     def summary_fields(cls, record: dict, completed: bool, reason: str) -> dict:
