@@ -66,3 +66,19 @@ def test_unfinite_record_is_worded_not_formatted():
     rec = {"max_drift": None, "theta": [0.0, 2.0], "wall_time_s": 0.5}
     assert "max drift not finite over" in Immobilization.result_lines("dc", rec, True, "")[0]
     assert Immobilization.legend(rec, True) == "max drift not finite"
+
+
+# -- YAML nested too deeply --------------------------------------------------------------------
+@pytest.mark.parametrize("command", ["run", "batch"])
+@pytest.mark.parametrize("opening", ["[", "{a: "])
+def test_yaml_nested_too_deeply_is_bad_input(command, opening, tmp_path, capsys):
+    """100k nested brackets: one line saying so, not a RecursionError (exit 3)."""
+    closing = "]" if opening == "[" else "}"
+    path = tmp_path / "deep.yaml"
+    path.write_text("name: x\nq0: " + opening * 100_000 + "1" + closing * 100_000 + "\n")
+    code, err = _cli([command, str(path), "--out", str(tmp_path / "o"), "-q"], capsys)
+    line = _one_line(err)
+    assert code == 2
+    assert line.startswith(f"nhplan {command}: error: {path}: <yaml>: expected YAML nested")
+    assert "nested too deeply" in line
+    assert len(line) < 300

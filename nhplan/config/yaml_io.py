@@ -72,6 +72,13 @@ def parse_yaml_text(text: str, source: str = "<string>") -> Any:
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc)
         raise ConfigError("<yaml>", "valid YAML", f"{problem}{where}", source=source) from None
+    except RecursionError:  # the parser recurses once per level of [ ] or { }
+        raise ConfigError(
+            "<yaml>",
+            "YAML nested at most about 400 levels deep",
+            "nested too deeply",
+            source=source,
+        ) from None
 
 
 # ---------------------------------------------------------------------------------------------
