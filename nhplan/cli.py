@@ -17,7 +17,7 @@ import time
 import traceback
 from pathlib import Path
 
-from .exceptions import NhplanError
+from .exceptions import NhplanError, os_error_text
 
 EXIT_OK, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -370,6 +370,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"nhplan {args.command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except OSError as exc:  # a folder that cannot be written, a full disk, ...
+        print(f"nhplan {args.command}: error: {os_error_text(exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except Exception as exc:  # an internal error: short message, traceback with --debug
         if getattr(args, "debug", False):
             traceback.print_exc()

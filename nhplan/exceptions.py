@@ -119,3 +119,14 @@ class NhplanWarning(UserWarning):
 
 class MeshWarning(NhplanWarning):
     """Meshes of the URDF do not resolve to files: planning goes on without them."""
+
+
+def os_error_text(exc: OSError) -> str:
+    """An error of the OS (a folder that cannot be written, a full disk) in one line: the
+    path, the OS's words and the errno name."""
+    import errno
+
+    name = errno.errorcode.get(exc.errno, "") if exc.errno is not None else ""
+    words = exc.strerror or str(exc)
+    where = f"{exc.filename}: " if exc.filename is not None else ""
+    return " ".join(f"{where}{words}{f' ({name})' if name else ''}".split())

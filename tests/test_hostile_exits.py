@@ -4,6 +4,12 @@ result. ``nhplan.cli.main`` is called in-process (faults of the OS are simulated
 
 from __future__ import annotations
 
+import contextlib
+import errno
+import os
+import subprocess
+from pathlib import Path
+
 import pytest
 import yaml
 from conftest import ROOT
@@ -82,3 +88,111 @@ def test_yaml_nested_too_deeply_is_bad_input(command, opening, tmp_path, capsys)
     assert line.startswith(f"nhplan {command}: error: {path}: <yaml>: expected YAML nested")
     assert "nested too deeply" in line
     assert len(line) < 300
+
+
+# -- a folder that cannot be written, a full disk -------------------------------------------------
+def _no_space(*args, **kwargs):
+    raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+
+
+@contextlib.contextmanager
+def _tmpfs(folder: Path, options: str):
+    """A small tmpfs mounted at ``folder`` (root only; the test is skipped where it fails)."""
+    folder.mkdir()
+    done = subprocess.run(
+        ["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(folder)], capture_output=True
+    )
+    if done.returncode != 0:
+        pytest.skip(f"cannot mount a tmpfs here: {done.stderr.decode().strip()}")
+    try:
+        yield folder
+    finally:
+        subprocess.run(["umount", str(folder)], check=True)
+
+
+def test_run_on_a_full_disk_is_one_line_naming_the_file(tmp_path, capsys, monkeypatch):
+    """ENOSPC while a result file is written (simulated): exit 2, the file and the OS's words."""
+    run = _write(tmp_path / "run.yaml", pioneer_run(str(PIONEER)))
+    monkeypatch.setattr(os, "fsync", _no_space)
+    out = tmp_path / "o"
+    code, err = _cli(["run", run, "--out", str(out), "-q"], capsys)
+    line = _one_line(err)
+    assert code == 2
+    assert line.startswith(f"nhplan run: error: {out}{os.sep}")
+    assert line.endswith("No space left on device (ENOSPC)")
+    assert not list(out.rglob("*.tmp"))  # no temporary file is left
+
+
+@pytest.mark.parametrize(("options", "words"), [("size=16k", "ENOSPC"), ("ro", "EROFS")])
+def test_run_on_a_full_or_read_only_tmpfs(options, words, tmp_path, capsys):
+    """A real small (or read-only) filesystem under --out: exit 2, one line naming the path."""
+    data = pioneer_run(str(PIONEER))
+    data["output"]["plots"] = True  # more than 16 kB
+    run = _write(tmp_path / "run.yaml", data)
+    with _tmpfs(tmp_path / "mnt", options) as mnt:
+        code, err = _cli(["run", run, "--out", str(mnt / "o"), "-q"], capsys)
+    line = _one_line(err)
+    assert code == 2
+    assert line.startswith(f"nhplan run: error: {mnt / 'o'}") and line.endswith(f"({words})")
+
+
+def test_run_into_an_unwritable_path(tmp_path, capsys):
+    """--out under /proc (not writable even by root): exit 2 naming it."""
+    run = _write(tmp_path / "run.yaml", pioneer_run(str(PIONEER)))
+    code, err = _cli(["run", run, "--out", "/proc/nhplan-out", "-q"], capsys)
+    line = _one_line(err)
+    assert code == 2
+    assert line.startswith("nhplan run: error: /proc/nhplan-out: ")
+
+
+def _batch(tmp_path) -> str:
+    base = _write(tmp_path / "base.yaml", pioneer_run(str(PIONEER)))
+    batch = {"name": "b", "base": base, "sweep": {"task.goal": [[0.5, 0.2, 0.3]]}}
+    return _write(tmp_path / "batch.yaml", batch)
+
+
+def test_batch_whose_summary_cannot_be_written(tmp_path, capsys, monkeypatch):
+    """ENOSPC on summary.json (simulated in the parent): exit 2 naming it; the old summary and
+    the finished case stay."""
+    import nhplan.atomic
+
+    batch, out = _batch(tmp_path), tmp_path / "o"
+    assert _cli(["batch", batch, "--out", str(out), "-q", "-j", "1"], capsys)[0] == 1
+    before = (out / "summary.json").read_bytes()
+    monkeypatch.setattr(nhplan.atomic.os, "fsync", _no_space)
+    code, err = _cli(["batch", batch, "--out", str(out), "-q", "--force", "-j", "1"], capsys)
+    line = _one_line(err)
+    assert code == 2
+    assert line == f"nhplan batch: error: {out / 'summary.json'}: No space left on device (ENOSPC)"
+    assert (out / "summary.json").read_bytes() == before
+    assert (out / "0000_goal=0.5,0.2,0.3" / "case.json").is_file()
+
+
+def test_batch_case_on_a_full_disk_is_a_failed_row(tmp_path, monkeypatch):
+    """A worker that cannot publish its case records it as failed, naming the OS error
+    (instead of dying with a traceback)."""
+    from nhplan.batch import local
+    from nhplan.config import load_batch
+
+    batch = load_batch(_batch(tmp_path))
+    from nhplan.batch.jobs import Job
+
+    job = Job.for_case(batch, batch.cases[0])
+    monkeypatch.setattr(local, "publish_case", lambda *a, **k: _no_space())
+    (row,) = local.run_job(job, tmp_path / "o")
+    assert row.status == "error"
+    assert row.message == "case folder not written: No space left on device (ENOSPC)"
+    assert not list((tmp_path / "o").rglob("*.json"))
+
+
+@pytest.mark.parametrize("options", ["size=16k", "ro"])
+def test_batch_on_a_full_or_read_only_tmpfs(options, tmp_path, capsys):
+    """A real batch on a full (or read-only) filesystem: exit 2 with one line, no worker
+    traceback."""
+    batch = _batch(tmp_path)
+    with _tmpfs(tmp_path / "mnt", options) as mnt:
+        code, err = _cli(["batch", batch, "--out", str(mnt / "o"), "-q", "-j", "1"], capsys)
+    line = _one_line(err)
+    assert code == 2
+    assert line.startswith(f"nhplan batch: error: {mnt / 'o'}")
+    assert line.endswith("(ENOSPC)" if options != "ro" else "(EROFS)")

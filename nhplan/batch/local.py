@@ -17,6 +17,7 @@ from collections.abc import Callable, Sequence
 from multiprocessing.connection import wait as mp_wait
 from pathlib import Path
 
+from ..exceptions import os_error_text
 from .case import run_case
 from .folder import TMP, publish_case
 from .jobs import Ending, Job, OnRows, Row, failure_rows
@@ -30,7 +31,11 @@ def run_job(job: Job, out: Path) -> list[Row]:
         shutil.rmtree(tmp)
     tmp.mkdir(parents=True)
     rows = run_case(job, tmp)
-    publish_case(out, job.name, rows, tmp=tmp)
+    try:
+        publish_case(out, job.name, rows, tmp=tmp)
+    except OSError as exc:  # a full disk: the case is recorded as failed in the summary
+        shutil.rmtree(tmp, ignore_errors=True)
+        return failure_rows(job, "error", f"case folder not written: {os_error_text(exc)}")
     return rows
 
 
@@ -83,7 +88,10 @@ class _Worker:
 def _record_failure(out: Path, job: Job, status: str, message: str) -> list[Row]:
     """Write the case folder of a case whose worker died or was killed."""
     rows = failure_rows(job, status, message)
-    publish_case(out, job.name, rows)
+    try:
+        publish_case(out, job.name, rows)
+    except OSError:  # a full disk: the row still goes into the summary
+        pass
     return rows
 
 
