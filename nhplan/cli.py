@@ -268,6 +268,10 @@ def _cmd_batch(args, rep: _Reporter) -> int:
         raise NhplanError(
             f"--case-time-limit: expected a time > 0 [s], found {args.case_time_limit}"
         )
+    if args.scheduler is not None:
+        from .batch.cluster import check_scheduler_address
+
+        check_scheduler_address(args.scheduler)
     batch = load_batch(args.config)
     out = _out_folder(args.out, Path("out") / batch.name)
     rep.line(f"nhplan batch: {batch.name}, {len(batch.cases)} cases -> {out}")

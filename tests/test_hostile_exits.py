@@ -7,7 +7,10 @@ from __future__ import annotations
 import contextlib
 import errno
 import os
+import socket
 import subprocess
+import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -196,3 +199,75 @@ def test_batch_on_a_full_or_read_only_tmpfs(options, tmp_path, capsys):
     assert code == 2
     assert line.startswith(f"nhplan batch: error: {mnt / 'o'}")
     assert line.endswith("(ENOSPC)" if options != "ro" else "(EROFS)")
+
+
+# -- --scheduler ----------------------------------------------------------------------------------
+@pytest.mark.parametrize("address", ["not a url", "tcp://127.0.0.1:99999", "http://h:1", "h:"])
+def test_scheduler_that_is_not_an_address(address, tmp_path, capsys):
+    """Refused at once, before any folder is made, naming --scheduler and the form expected."""
+    out = tmp_path / "o"
+    start = time.monotonic()
+    code, err = _cli(["batch", _batch(tmp_path), "--out", str(out), "--scheduler", address], capsys)
+    line = _one_line(err)
+    assert code == 2 and time.monotonic() - start < 5
+    assert line == (
+        "nhplan batch: error: --scheduler: expected a Dask scheduler address tcp://HOST:PORT "
+        f"(e.g. tcp://127.0.0.1:8786), found {address!r}"
+    )
+    assert not out.exists()
+
+
+def _closed_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextlib.contextmanager
+def _babbler():
+    """A server on 127.0.0.1 that answers every connection with bytes that are not Dask's."""
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(4)
+    server.settimeout(0.2)
+    stop = threading.Event()
+
+    def serve():
+        while not stop.is_set():
+            try:
+                conn, _ = server.accept()
+            except OSError:
+                continue
+            with conn:
+                conn.sendall(b"HTTP/1.1 400 Bad Request\r\n\r\n" * 4)
+
+    thread = threading.Thread(target=serve, daemon=True)
+    thread.start()
+    try:
+        yield server.getsockname()[1]
+    finally:
+        stop.set()
+        thread.join(5)
+        server.close()
+
+
+@pytest.mark.parametrize("kind", ["closed", "not dask"])
+def test_scheduler_that_does_not_answer(kind, tmp_path, capsys):
+    """A well-formed address where no scheduler answers: exit 2 within a bounded time, naming
+    it (not exit 3 after 20 s of retries)."""
+    with contextlib.ExitStack() as stack:
+        port = _closed_port() if kind == "closed" else stack.enter_context(_babbler())
+        address = f"tcp://127.0.0.1:{port}"
+        start = time.monotonic()
+        code, err = _cli(
+            ["batch", _batch(tmp_path), "-q", "--out", str(tmp_path / "o"), "--scheduler", address],
+            capsys,
+        )
+        took = time.monotonic() - start
+    line = _one_line(err)
+    assert code == 2 and took < 15, (code, took)
+    assert line.startswith(
+        f"nhplan batch: error: --scheduler: no Dask scheduler answers at {address}"
+    )
+    words = "Timed out trying to connect" if kind == "closed" else "is not a Dask scheduler"
+    assert words in line and len(line) < 300

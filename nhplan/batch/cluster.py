@@ -37,6 +37,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import logging
+import re
 import shutil
 import tempfile
 import threading
@@ -250,6 +251,60 @@ def _prepare(
 # ---------------------------------------------------------------------------------------------
 # The client: the run
 # ---------------------------------------------------------------------------------------------
+#: a scheduler address: ``[PROTOCOL://]HOST:PORT`` (HOST a name, an IPv4 or a [bracketed] IPv6)
+_ADDRESS_RE = re.compile(
+    r"^(?:(?:tcp|tls|ws|wss|ucx)://)?"
+    r"(?:[A-Za-z0-9](?:[A-Za-z0-9._-]*[A-Za-z0-9])?|\[[0-9A-Fa-f:.]+\])"
+    r":(\d{1,5})$"
+)
+#: seconds the client tries to reach the scheduler before the batch is refused
+CONNECT_TIMEOUT_S = 3.0
+
+
+def check_scheduler_address(address: str) -> str:
+    """``address`` when it has the form of a scheduler address.
+
+    Raises:
+        NhplanError: any other text, naming ``--scheduler`` and the form expected.
+    """
+    match = _ADDRESS_RE.match(address) if isinstance(address, str) else None
+    if match is None or not 0 < int(match.group(1)) < 65536:
+        shown = address if len(str(address)) <= 60 else str(address)[:60] + "..."
+        raise NhplanError(
+            "--scheduler: expected a Dask scheduler address tcp://HOST:PORT "
+            f"(e.g. tcp://127.0.0.1:8786), found {shown!r}"
+        )
+    return address
+
+
+def _probe(address: str) -> None:
+    """Open (and close) one comm to the scheduler within :data:`CONNECT_TIMEOUT_S`.
+
+    Raises:
+        NhplanError: nothing answers there as a Dask scheduler in that time.
+    """
+    import asyncio
+
+    from distributed.comm import connect
+
+    async def once():
+        comm = await connect(address, timeout=CONNECT_TIMEOUT_S)
+        await comm.close()
+
+    try:
+        asyncio.run(asyncio.wait_for(once(), CONNECT_TIMEOUT_S + 2.0))
+    except (OSError, TimeoutError) as exc:  # refused, timed out
+        words = " ".join(str(exc).split())[:120] or type(exc).__name__
+    except Exception as exc:  # something else answered (its bytes misread as a frame length)
+        words = f"what answers there is not a Dask scheduler: {type(exc).__name__}"
+    else:
+        return
+    raise NhplanError(
+        f"--scheduler: no Dask scheduler answers at {address} within "
+        f"{CONNECT_TIMEOUT_S:g} s ({words})"
+    )
+
+
 def _connect(scheduler):
     try:
         from dask.distributed import Client
@@ -257,6 +312,8 @@ def _connect(scheduler):
         raise NhplanError(
             "--scheduler: expected dask.distributed to be installed (pip install 'nhplan[dask]')"
         ) from exc
+    if isinstance(scheduler, str):
+        _probe(check_scheduler_address(scheduler))
     try:
         if isinstance(scheduler, str):
             return Client(scheduler, timeout=10, set_as_default=False)
