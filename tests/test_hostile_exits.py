@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 import yaml
 from conftest import ROOT
-from helpers import pioneer_run
+from helpers import edited_urdf, pioneer_run
 
 from nhplan.cli import main
 
@@ -271,3 +271,38 @@ def test_scheduler_that_does_not_answer(kind, tmp_path, capsys):
     )
     words = "Timed out trying to connect" if kind == "closed" else "is not a Dask scheduler"
     assert words in line and len(line) < 300
+
+
+# -- a wheel of radius <= 0 -------------------------------------------------------------------
+@pytest.mark.parametrize("radius", ["0", "-0.0825", "nan"])
+@pytest.mark.parametrize("command", ["inspect", "run"])
+def test_wheel_cylinder_of_radius_not_positive(command, radius, tmp_path, capsys):
+    """A wheel cylinder of radius 0 (exit 3) or -0.0825 (accepted and printed): refused naming
+    the link, the joint and the radius."""
+    old = '<cylinder radius="0.0825" length="0.037"/>'
+    urdf = edited_urdf(
+        tmp_path, "bad.urdf", PIONEER, (old, f'<cylinder radius="{radius}" length="0.037"/>')
+    )
+    if command == "inspect":
+        args = ["inspect", str(urdf), "--system", "differential_drive"]
+    else:
+        run = _write(tmp_path / "run.yaml", pioneer_run(str(urdf)))
+        args = ["run", run, "--out", str(tmp_path / "o"), "-q"]
+    code, err = _cli(args, capsys)
+    line = _one_line(err)
+    assert code == 2
+    assert line.endswith(
+        f"{urdf}: link 'left_wheel' (wheel of joint 'left_wheel_joint'): cylinder radius: "
+        f"expected a radius > 0 [m], found {float(radius):g}"
+    )
+    assert not (tmp_path / "o").exists()
+
+
+def test_car_wheel_sphere_of_radius_zero(tmp_path, capsys):
+    """The same for a car's wheel, here made a sphere of radius 0."""
+    old = '<cylinder radius="0.08" length="0.05"/>'
+    urdf = edited_urdf(tmp_path, "car.urdf", URDF / "car.urdf", (old, '<sphere radius="0"/>'))
+    code, err = _cli(["inspect", str(urdf), "--system", "car"], capsys)
+    line = _one_line(err)
+    assert code == 2
+    assert "sphere radius: expected a radius > 0 [m], found 0" in line and "wheel of joint" in line

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..exceptions import ConfigError, ConstraintError
+from ..exceptions import ConfigError, ConstraintError, ModelError
 from ..robot import Robot
 from .joints import JointInfo, joint_infos
 
@@ -114,12 +114,12 @@ def wheel_radius(
                 if np.linalg.norm(off_axis) > _line_tol(abs(along)):
                     reasons.append("its cylinder is not centred on the joint axis")
                     continue
-                return float(geom.cylinder.radius), ""
+                return _positive_radius(robot, link.name, joint_name, geom.cylinder), ""
             if geom.sphere is not None:
                 if np.linalg.norm(off_axis) > GEOMETRY_TOL:
                     reasons.append("its sphere is not centred on the joint axis")
                     continue
-                return float(geom.sphere.radius), ""
+                return _positive_radius(robot, link.name, joint_name, geom.sphere), ""
             if geom.mesh is not None and geom.mesh.filename:
                 meshes.append((element, T))
     from ..urdf_source import mesh_file, mesh_radius
@@ -148,6 +148,23 @@ def wheel_radius(
     if not reasons:
         reasons.append(f"link {link.name!r} has no cylinder or sphere geometry")
     return None, "; ".join(dict.fromkeys(reasons))
+
+
+def _positive_radius(robot: Robot, link: str, joint: str, shape) -> float:
+    """The radius of a wheel's cylinder or sphere.
+
+    Raises:
+        ModelError: a radius that is not a finite number > 0, naming the link and the joint.
+    """
+    radius = float(shape.radius)
+    if not (math.isfinite(radius) and radius > 0.0):
+        what = type(shape).__name__.lower()
+        raise ModelError(
+            robot.source,
+            f"link {link!r} (wheel of joint {joint!r}): {what} radius: expected a radius "
+            f"> 0 [m], found {radius:g}",
+        )
+    return radius
 
 
 @dataclass(frozen=True)
