@@ -305,6 +305,7 @@ def load_robot(path: str | os.PathLike, root: str = "fixed", package_dirs=None) 
     from .urdf_source import (
         check_not_xacro,
         check_package_dirs,
+        check_tree,
         deduplicate_materials,
         missing_meshes,
         warn_missing_meshes,
@@ -316,6 +317,7 @@ def load_robot(path: str | os.PathLike, root: str = "fixed", package_dirs=None) 
         raise ModelError(
             source, f"not a URDF: expected a <robot> root element, found <{root_element.tag}>"
         )
+    check_tree(root_element, source)
     xml = deduplicate_materials(root_element, source)
     try:
         urdf = yourdfpy.URDF.load(

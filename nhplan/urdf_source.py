@@ -66,6 +66,57 @@ def check_not_xacro(text: str, source: str) -> ET.Element:
     return root
 
 
+# -- the kinematic tree -----------------------------------------------------------------------
+def _check_unique(root: ET.Element, tag: str, source: str) -> None:
+    counts: dict[str, int] = {}
+    for element in root.findall(tag):
+        name = element.get("name", "")
+        counts[name] = counts.get(name, 0) + 1
+    twice = [name for name, k in counts.items() if k > 1]
+    if twice:
+        raise ModelError(
+            source,
+            f"{tag} {twice[0]!r} is defined {counts[twice[0]]} times; expected each <{tag}> "
+            "name once",
+        )
+
+
+def check_tree(root: ET.Element, source: str) -> None:
+    """Refuse, before urdfdom prints its own words, links or joints defined twice and joints
+    that do not form a tree (a link with two parents, a loop).
+
+    Raises:
+        ModelError: naming the link or joint.
+    """
+    _check_unique(root, "link", source)
+    _check_unique(root, "joint", source)
+    parent_of: dict[str, tuple[str, str]] = {}  # child link -> (joint, parent link)
+    for joint in root.findall("joint"):
+        parent, child = joint.find("parent"), joint.find("child")
+        if parent is None or child is None:
+            continue  # urdfdom's own check names it
+        name, link = joint.get("name", ""), child.get("link", "")
+        if link in parent_of:
+            raise ModelError(
+                source,
+                f"link {link!r} is the child of two joints ({parent_of[link][0]!r} and "
+                f"{name!r}); expected a tree: one parent joint per link",
+            )
+        parent_of[link] = (name, parent.get("link", ""))
+    for start in parent_of:
+        seen, link = [start], start
+        while link in parent_of:
+            link = parent_of[link][1]
+            if link == start:
+                loop = " -> ".join(reversed(seen + [start]))
+                raise ModelError(
+                    source, f"the joints form a loop ({loop}); expected a tree of links"
+                )
+            if link in seen:
+                break  # a loop further up: found from one of its own links
+            seen.append(link)
+
+
 # -- materials --------------------------------------------------------------------------------
 def _material_key(element: ET.Element) -> tuple:
     color = element.find("color")

@@ -306,3 +306,48 @@ def test_car_wheel_sphere_of_radius_zero(tmp_path, capsys):
     line = _one_line(err)
     assert code == 2
     assert "sphere radius: expected a radius > 0 [m], found 0" in line and "wheel of joint" in line
+
+
+# -- URDF links defined twice, joints that are not a tree --------------------------------------
+def _pioneer_with(tmp_path, kind: str) -> Path:
+    text = PIONEER.read_text()
+    if kind == "duplicate link":
+        i = text.index('<link name="left_wheel"')
+        j = text.index("</link>", i) + len("</link>")
+        text = text[:j] + "\n" + text[i:j] + text[j:]
+    else:
+        child = {"two parents": "right_wheel", "loop": "base_footprint"}[kind]
+        extra = (
+            f'<joint name="extra" type="fixed"><parent link="left_wheel"/>'
+            f'<child link="{child}"/></joint>\n'
+        )
+        k = text.rindex("</robot>")
+        text = text[:k] + extra + text[k:]
+    path = tmp_path / "bad.urdf"
+    path.write_text(text)
+    return path
+
+
+@pytest.mark.parametrize(
+    ("kind", "words"),
+    [
+        ("duplicate link", "link 'left_wheel' is defined 2 times; expected each <link> name once"),
+        (
+            "two parents",
+            "link 'right_wheel' is the child of two joints ('right_wheel_joint' and 'extra'); "
+            "expected a tree: one parent joint per link",
+        ),
+        (
+            "loop",
+            "the joints form a loop (base_link -> left_wheel -> base_footprint -> base_link); "
+            "expected a tree of links",
+        ),
+    ],
+)
+def test_urdf_that_is_not_a_tree_is_named_by_nhplan_alone(kind, words, tmp_path, capfd):
+    """nhplan's own line, with no urdfdom line (printed from C++ on fd 2) before it."""
+    urdf = _pioneer_with(tmp_path, kind)
+    code = main(["inspect", str(urdf), "--system", "differential_drive"])
+    line = _one_line(capfd.readouterr().err)
+    assert code == 2
+    assert line == f"nhplan inspect: error: {urdf}: {words}"
