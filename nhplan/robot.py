@@ -303,6 +303,7 @@ def load_robot(path: str | os.PathLike, root: str = "fixed", package_dirs=None) 
     import yourdfpy
 
     from .urdf_source import (
+        check_joint_limits,
         check_not_xacro,
         check_package_dirs,
         check_tree,
@@ -318,6 +319,7 @@ def load_robot(path: str | os.PathLike, root: str = "fixed", package_dirs=None) 
             source, f"not a URDF: expected a <robot> root element, found <{root_element.tag}>"
         )
     check_tree(root_element, source)
+    check_joint_limits(root_element, source)
     xml = deduplicate_materials(root_element, source)
     try:
         urdf = yourdfpy.URDF.load(

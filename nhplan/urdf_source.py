@@ -117,6 +117,29 @@ def check_tree(root: ET.Element, source: str) -> None:
             seen.append(link)
 
 
+def check_joint_limits(root: ET.Element, source: str) -> None:
+    """Refuse a revolute or prismatic joint whose ``<limit>`` has ``lower > upper``.
+
+    Raises:
+        ModelError: naming the joint and both limits.
+    """
+    for joint in root.findall("joint"):
+        limit = joint.find("limit")
+        if joint.get("type") not in ("revolute", "prismatic") or limit is None:
+            continue
+        try:
+            lower = float(limit.get("lower", "0"))
+            upper = float(limit.get("upper", "0"))
+        except ValueError:
+            continue  # urdfdom's own check names it
+        if lower > upper:
+            raise ModelError(
+                source,
+                f"joint {joint.get('name', '')!r}: lower limit {lower:g} > upper limit "
+                f"{upper:g}; expected lower <= upper",
+            )
+
+
 # -- materials --------------------------------------------------------------------------------
 def _material_key(element: ET.Element) -> tuple:
     color = element.find("color")

@@ -351,3 +351,27 @@ def test_urdf_that_is_not_a_tree_is_named_by_nhplan_alone(kind, words, tmp_path,
     line = _one_line(capfd.readouterr().err)
     assert code == 2
     assert line == f"nhplan inspect: error: {urdf}: {words}"
+
+
+# -- joint limits with lower > upper ------------------------------------------------------------
+@pytest.mark.parametrize("command", ["inspect", "run"])
+def test_steering_limits_lower_above_upper_name_the_joint(command, tmp_path, capsys):
+    """inspect said nothing and run blamed q0: both now name the URDF joint and its limits."""
+    from conftest import CONFIGS, absolute_run
+
+    old = '<limit lower="-0.7" upper="0.7" effort="10" velocity="2"/>'
+    new = '<limit lower="0.7" upper="-0.7" effort="10" velocity="2"/>'
+    urdf = edited_urdf(tmp_path, "car.urdf", URDF / "car.urdf", (old, new))
+    if command == "inspect":
+        args = ["inspect", str(urdf), "--system", "car"]
+    else:
+        data = absolute_run(CONFIGS / "car_parallel_park.yaml", {"steps": 40})
+        data["robot"]["urdf"] = str(urdf)
+        args = ["run", _write(tmp_path / "run.yaml", data), "--out", str(tmp_path / "o"), "-q"]
+    code, err = _cli(args, capsys)
+    line = _one_line(err)
+    assert code == 2
+    assert line.endswith(
+        f"{urdf}: joint 'front_left_steering_joint': lower limit 0.7 > upper limit -0.7; "
+        "expected lower <= upper"
+    )
