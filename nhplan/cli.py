@@ -332,11 +332,14 @@ def _cmd_inspect(args, rep: _Reporter) -> int:
     q0 = None
     if args.q0 is not None:
         q0 = np.asarray(args.q0, dtype=float)
-        if q0.shape != (system.n,) or not np.all(np.isfinite(q0)):
+        if q0.shape != (system.n,):
             raise NhplanError(
                 f"--q0: expected {system.n} finite numbers (n of {args.system}), "
                 f"found {len(args.q0)}"
             )
+        bad = np.flatnonzero(~np.isfinite(q0))
+        if bad.size:
+            raise NhplanError(f"--q0[{bad[0]}]: expected a finite number, found {q0[bad[0]]}")
     if args.json:
         print(json.dumps(inspect_json(system, q0), indent=2, allow_nan=False))
     else:

@@ -375,3 +375,33 @@ def test_steering_limits_lower_above_upper_name_the_joint(command, tmp_path, cap
         f"{urdf}: joint 'front_left_steering_joint': lower limit 0.7 > upper limit -0.7; "
         "expected lower <= upper"
     )
+
+
+# -- --q0 entries that are not finite; a base that is not a run file ---------------------------
+@pytest.mark.parametrize(
+    ("q0", "k", "shown"), [(["nan", "0", "0"], 0, "nan"), (["0", "inf", "0"], 1, "inf")]
+)
+def test_inspect_q0_entry_not_finite_is_named(q0, k, shown, capsys):
+    """--q0 nan 0 0 said "found 3": the entry that is not finite is named."""
+    args = ["inspect", str(PIONEER), "--system", "differential_drive", "--q0", *q0]
+    code, err = _cli(args, capsys)
+    assert code == 2
+    assert (
+        _one_line(err)
+        == f"nhplan inspect: error: --q0[{k}]: expected a finite number, found {shown}"
+    )
+
+
+def test_batch_base_that_is_not_a_run_file_is_not_echoed(tmp_path, capsys):
+    """base: /etc/passwd echoed the whole file: one short line naming the base."""
+    secret = tmp_path / "notes.txt"
+    secret.write_text("\n".join(f"user{i}:x:{i}:{i}::/home/user{i}:/bin/sh" for i in range(500)))
+    batch = _write(tmp_path / "batch.yaml", {"base": str(secret), "sweep": {"steps": [10]}})
+    code, err = _cli(["batch", batch, "--out", str(tmp_path / "o"), "-q"], capsys)
+    line = _one_line(err)
+    assert code == 2
+    assert line == (
+        f"nhplan batch: error: {batch}: base: expected a run file (a YAML mapping of run keys), "
+        f"found '{secret} (text)'"
+    )
+    assert "user1" not in line

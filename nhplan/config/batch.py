@@ -20,7 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..exceptions import ConfigError, NhplanError
+from ..exceptions import NhplanError
 from .keys import BATCH_KEYS as _BATCH_TABLE
 from .keys import numeric_paths, override_paths
 from .schema import resolve_urdf
@@ -150,8 +150,9 @@ def load_batch(path: str | Path) -> BatchConfig:
         base_path = Path(base)
         base_path = base_path if base_path.is_absolute() else base_dir / base_path
         base_data = read_yaml(base_path)
-        if not isinstance(base_data, dict):
-            raise ConfigError("<root>", "a mapping of run keys", base_data, source=str(base_path))
+        if not isinstance(base_data, dict):  # e.g. base: /etc/passwd -- not quoted back
+            what = "text" if isinstance(base_data, str) else type(base_data).__name__
+            raise c.fail("base", "a run file (a YAML mapping of run keys)", f"{base_path} ({what})")
         run_dir = base_path.resolve().parent
         base_data.setdefault("name", base_path.stem)
     elif isinstance(base, dict):
