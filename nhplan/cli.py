@@ -17,7 +17,7 @@ import time
 import traceback
 from pathlib import Path
 
-from .exceptions import NhplanError
+from .exceptions import NhplanError, os_error_text
 
 EXIT_OK, EXIT_NOT_CONVERGED, EXIT_BAD_INPUT, EXIT_INTERNAL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -268,6 +268,10 @@ def _cmd_batch(args, rep: _Reporter) -> int:
         raise NhplanError(
             f"--case-time-limit: expected a time > 0 [s], found {args.case_time_limit}"
         )
+    if args.scheduler is not None:
+        from .batch.cluster import check_scheduler_address
+
+        check_scheduler_address(args.scheduler)
     batch = load_batch(args.config)
     out = _out_folder(args.out, Path("out") / batch.name)
     rep.line(f"nhplan batch: {batch.name}, {len(batch.cases)} cases -> {out}")
@@ -328,11 +332,14 @@ def _cmd_inspect(args, rep: _Reporter) -> int:
     q0 = None
     if args.q0 is not None:
         q0 = np.asarray(args.q0, dtype=float)
-        if q0.shape != (system.n,) or not np.all(np.isfinite(q0)):
+        if q0.shape != (system.n,):
             raise NhplanError(
                 f"--q0: expected {system.n} finite numbers (n of {args.system}), "
                 f"found {len(args.q0)}"
             )
+        bad = np.flatnonzero(~np.isfinite(q0))
+        if bad.size:
+            raise NhplanError(f"--q0[{bad[0]}]: expected a finite number, found {q0[bad[0]]}")
     if args.json:
         print(json.dumps(inspect_json(system, q0), indent=2, allow_nan=False))
     else:
@@ -370,6 +377,9 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"nhplan {args.command}: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except OSError as exc:  # a folder that cannot be written, a full disk, ...
+        print(f"nhplan {args.command}: error: {os_error_text(exc)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except Exception as exc:  # an internal error: short message, traceback with --debug
         if getattr(args, "debug", False):
             traceback.print_exc()
