@@ -2,16 +2,21 @@
 
 When a worker dies (killed, out of memory, a crash in compiled code) its case is recorded as
 ``crashed`` with the exit code and a fresh worker takes its place. With ``case_time_limit`` a
-case running longer is killed and recorded as ``timeout``. Workers ignore SIGINT: the parent
-stops them on Ctrl-C / SIGTERM.
+case running longer is killed and recorded as ``timeout``; the time counts from when the
+worker says it starts the case, after its own start-up (imports, the kernels loaded). Workers
+ignore SIGINT: the parent stops them on Ctrl-C / SIGTERM; a worker whose parent dies (even by
+SIGKILL) ends at once, silently.
 """
 
 from __future__ import annotations
 
+import ctypes
 import multiprocessing as mp
 import os
 import shutil
 import signal
+import sys
+import threading
 import time
 from collections.abc import Callable, Sequence
 from multiprocessing.connection import wait as mp_wait
@@ -30,14 +35,47 @@ def run_job(job: Job, out: Path) -> list[Row]:
         shutil.rmtree(tmp)
     tmp.mkdir(parents=True)
     rows = run_case(job, tmp)
-    publish_case(out, job.name, rows, tmp=tmp)
+    publish_case(out, job, rows, tmp=tmp)
     return rows
+
+
+#: what a worker sends when it starts a case (its rows follow)
+_STARTED = "started"
+
+
+def _exit_when_parent_dies() -> None:
+    """End this worker process, silently, as soon as its parent is gone."""
+    if sys.platform.startswith("linux"):  # the kernel kills us with the parent
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):
+            pass
+    parent = mp.parent_process()
+    if parent is None:
+        return
+
+    def watch() -> None:  # portable, and covers a parent that died before the prctl
+        mp_wait([parent.sentinel])
+        os._exit(1)
+
+    threading.Thread(target=watch, name="nhplan-parent-watch", daemon=True).start()
+
+
+def _start_up() -> None:
+    """What every case needs, loaded before the first one so that its time limit counts the
+    case alone: the run's modules and the kernels (from numba's disk cache)."""
+    from .. import run  # noqa: F401
+    from ..warm_up import warm_up_in_background
+
+    warm_up_in_background().join()
 
 
 def _worker_main(conn, out: str) -> None:
     """A local worker: run jobs from ``conn`` into ``out`` until told to stop (``None``)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent decides when to stop
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _exit_when_parent_dies()
+    _start_up()
     while True:
         try:
             job = conn.recv()
@@ -45,6 +83,7 @@ def _worker_main(conn, out: str) -> None:
             return
         if job is None:
             return
+        conn.send(_STARTED)
         conn.send(run_job(job, Path(out)))
 
 
@@ -58,12 +97,25 @@ class _Worker:
         self.process.start()
         child.close()
         self.job: Job | None = None
-        self.started = 0.0
+        self.started: float | None = None  # when the worker said it started the job
 
     def give(self, job: Job) -> None:
         self.job = job
-        self.started = time.monotonic()
+        self.started = None
         self.conn.send(job)
+
+    def receive(self, now: float) -> list[Row] | None:
+        """The job's rows once sent; notes ``now`` as its start when the worker says so."""
+        try:
+            while self.conn.poll():
+                message = self.conn.recv()
+                if message == _STARTED:
+                    self.started = now
+                else:
+                    return message
+        except (EOFError, OSError):
+            pass
+        return None
 
     def stop(self, kill: bool = False) -> None:
         try:
@@ -83,7 +135,7 @@ class _Worker:
 def _record_failure(out: Path, job: Job, status: str, message: str) -> list[Row]:
     """Write the case folder of a case whose worker died or was killed."""
     rows = failure_rows(job, status, message)
-    publish_case(out, job.name, rows)
+    publish_case(out, job, rows)
     return rows
 
 
@@ -140,10 +192,7 @@ class ProcessPool:
         limit; returns the worker to keep (a fresh one in place of a dead or killed one)."""
         job = w.job
         if w.conn in ready:
-            try:
-                rows = w.conn.recv()
-            except (EOFError, OSError):
-                rows = None
+            rows = w.receive(now)
             if rows is not None:
                 w.job = None
                 on_rows(job, rows)
@@ -153,7 +202,7 @@ class ProcessPool:
             w.process.join(timeout=1)
             code = w.process.exitcode
             on_rows(job, _record_failure(out, job, "crashed", f"worker died (exit code {code})"))
-        elif limit is not None and now - w.started > limit:
+        elif limit is not None and w.started is not None and now - w.started > limit:
             message = f"killed after the case time limit {limit} s"
             on_rows(job, _record_failure(out, job, "timeout", message))
         else:
