@@ -239,7 +239,7 @@ def _prepare(
         except NhplanError as exc:
             message = " ".join(str(exc).split())
             rows = failure_rows(job, failure_status(exc), message, time.perf_counter() - start)
-            publish_case(out, job.name, rows)
+            publish_case(out, job, rows)
             on_rows(job, rows)
             continue
         bundles[bundle.digest] = bundle
@@ -454,7 +454,7 @@ class _ClusterRun:
                 log.warning("could not restart worker %s after a time limit: %s", worker, exc)
                 message += ", which could not be restarted"
             rows = failure_rows(job, "timeout", message)
-            publish_case(self.out, job.name, rows)
+            publish_case(self.out, job, rows)
             self.on_rows(job, rows)
 
     def _lost(self) -> SchedulerLost:
@@ -466,7 +466,7 @@ class _ClusterRun:
                 continue  # never started: stays pending
             message = f"the scheduler went away while it ran on {where[0]}"
             rows = failure_rows(job, "crashed", message)
-            publish_case(self.out, job.name, rows)
+            publish_case(self.out, job, rows)
             self.on_rows(job, rows)
         self.pending.clear()
         return SchedulerLost(
@@ -509,7 +509,7 @@ def _collect(fut, job: Job, out: Path) -> list[Row] | None:
                 return None
             rows = failure_rows(job, "crashed", f"its result was lost: {type(exc).__name__}: {exc}")
         else:
-            publish_case(out, job.name, result.rows, result.files)
+            publish_case(out, job, result.rows, result.files)
             fut.release()
             return result.rows
     elif fut.status == "error":
@@ -521,5 +521,5 @@ def _collect(fut, job: Job, out: Path) -> list[Row] | None:
     else:  # cancelled / lost: not by us, so the scheduler forgot it
         return None
     fut.release()
-    publish_case(out, job.name, rows)
+    publish_case(out, job, rows)
     return rows

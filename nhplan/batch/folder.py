@@ -16,7 +16,7 @@ from pathlib import Path
 
 from ..atomic import write_json, write_text
 from ..bundle import unpack_files
-from .jobs import FIELDS, Row
+from .jobs import FIELDS, Job, Row
 
 #: the folder of cases being written
 TMP = ".tmp"
@@ -33,34 +33,49 @@ def _publish(tmp: Path, final: Path) -> None:
 
 def publish_case(
     out: Path,
-    name: str,
+    job: Job,
     rows: list[Row],
     files: dict[str, bytes] | None = None,
     tmp: Path | None = None,
 ) -> None:
-    """Move a finished case into place as ``out/name``, atomically.
+    """Move a finished case into place as ``out/<job.name>``, atomically.
 
     ``tmp`` is a folder under ``out/.tmp`` already holding the case's files (local workers);
     otherwise one is made and ``files`` (relative names -> bytes, sent back by a cluster
-    worker) are written into it. ``case.json`` (``rows``) is added last.
+    worker) are written into it. ``case.json`` (``rows`` and the job's digest) is added last.
     """
+    name = job.name
     if tmp is None:
         tmp = out / TMP / f"{name}-client"
         shutil.rmtree(tmp, ignore_errors=True)
         tmp.mkdir(parents=True)
     if files:
         unpack_files(files, tmp)
-    write_json(tmp / "case.json", {"rows": [row.as_dict() for row in rows]})
+    record = {"rows": [row.as_dict() for row in rows], "digest": job.digest}
+    write_json(tmp / "case.json", record)
     _publish(tmp, out / name)
 
 
-def load_case_rows(out: Path, name: str) -> list[dict] | None:
-    """The rows of ``out/name/case.json`` as written, or None when there is none."""
+def load_case_rows(out: Path, name: str, digest: str | None = None) -> list[dict] | None:
+    """The rows of ``out/name/case.json`` as written, or None when there is none or, with
+    ``digest``, when they are the results of another run (see :func:`case_changed`)."""
     path = out / name / "case.json"
     try:
-        return json.loads(path.read_text(encoding="utf-8"))["rows"]
-    except (OSError, ValueError, KeyError):
+        record = json.loads(path.read_text(encoding="utf-8"))
+        rows = record["rows"]
+    except (OSError, ValueError, KeyError, TypeError):
         return None
+    if digest is not None and record.get("digest") != digest:
+        return None
+    return rows
+
+
+def case_changed(out: Path, job: Job) -> bool:
+    """Whether ``out/<job.name>`` holds the results of a run other than ``job``'s (the batch
+    or its base was edited since, or the folder predates digests)."""
+    return load_case_rows(out, job.name) is not None and (
+        load_case_rows(out, job.name, job.digest) is None
+    )
 
 
 def _csv_value(v):

@@ -10,6 +10,8 @@ come back. A :class:`Row` is a row computed by this process; the files (``case.j
 from __future__ import annotations
 
 import dataclasses
+import hashlib
+import json
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -48,6 +50,8 @@ class Job:
         source: what error messages name (``batch.yaml (case 0003_...)``).
         base_dir: where relative paths of ``data`` start; ``None`` in a :class:`RemoteJob`,
             whose paths start at the worker's copy of the robot.
+        digest: the case's resolved run (:func:`run_digest` of the client's ``data`` and
+            ``base_dir``), kept in its ``case.json``: a resume reruns a case whose run changed.
     """
 
     index: int
@@ -56,6 +60,7 @@ class Job:
     data: dict
     source: str
     base_dir: str | Path | None
+    digest: str = ""
 
     @classmethod
     def for_case(cls, batch, case) -> Job:
@@ -67,7 +72,16 @@ class Job:
             data=case.data,
             source=f"{batch.source} (case {case.name})",
             base_dir=batch.base_dir,
+            digest=run_digest(case.data, batch.base_dir),
         )
+
+
+def run_digest(data: dict, base_dir: str | Path | None) -> str:
+    """A SHA-256 of a case's merged run mapping and the folder its relative paths start at:
+    equal digests, equal runs."""
+    where = None if base_dir is None else str(Path(base_dir).resolve())
+    text = json.dumps([json_safe(data), where], sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
 @dataclass(frozen=True)
