@@ -1,11 +1,14 @@
 """Atomic file writes: a temporary file in the same directory, then :func:`os.replace`.
 
 A reader (or an interrupted run) therefore sees either the old file or the complete new one,
-never a half-written file.
+never a half-written file. A folder being written holds an ``INCOMPLETE`` marker until its
+last file is written (:func:`mark_incomplete`), and ``.nhplan.lock`` while a process writes it
+(:func:`folder_lock`): a second run into it is refused instead of mixing its files.
 """
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import os
@@ -13,6 +16,8 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
+
+from .exceptions import NhplanError
 
 
 def _umask() -> int:
@@ -69,3 +74,93 @@ def write_figure(path: str | os.PathLike, fig, **kwargs) -> None:
     """Save a matplotlib figure atomically (PNG by the file's suffix)."""
     fmt = Path(path).suffix.lstrip(".") or "png"
     _write_via(path, lambda f: fig.savefig(f, format=fmt, **kwargs))
+
+
+#: the lock file of a folder a run or batch is writing (see :func:`folder_lock`)
+LOCK_NAME = ".nhplan.lock"
+
+
+class FolderBusy(NhplanError):
+    """Another process holds the lock of a folder (:func:`folder_lock`): bad input."""
+
+    def __init__(self, folder: str):
+        super().__init__(
+            f"--out: the folder {folder!r} is in use by another nhplan run or batch (it holds "
+            f"{LOCK_NAME}); wait for it to finish or choose another --out"
+        )
+        self.folder = folder
+
+
+def _try_lock(fd: int) -> bool:
+    """Take an exclusive OS lock on ``fd`` without waiting; False when another holds it."""
+    try:
+        import fcntl
+    except ImportError:  # Windows
+        import msvcrt
+
+        try:
+            msvcrt.locking(fd, msvcrt.LK_NBLCK, 1)
+        except OSError:
+            return False
+        return True
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        return False
+    return True
+
+
+@contextlib.contextmanager
+def folder_lock(folder: str | os.PathLike):
+    """Hold ``folder/.nhplan.lock`` (an OS lock, released when the process ends however it
+    ends) while the block runs; the file is removed on leaving.
+
+    Raises:
+        FolderBusy: another process holds it.
+        NhplanError: the folder cannot be created or written (naming it and why).
+    """
+    path = Path(folder) / LOCK_NAME
+    while True:
+        try:
+            Path(folder).mkdir(parents=True, exist_ok=True)
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
+        except OSError as exc:
+            raise NhplanError(
+                f"--out: expected a folder nhplan can write, found {str(folder)!r}: "
+                f"{exc.strerror or exc}"
+            ) from None
+        if not _try_lock(fd):
+            os.close(fd)
+            raise FolderBusy(str(folder))
+        try:  # the holder before may have removed the file between our open and lock
+            same = os.stat(path).st_ino == os.fstat(fd).st_ino
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)
+    try:
+        yield path
+    finally:
+        with contextlib.suppress(OSError):
+            os.unlink(path)
+        os.close(fd)
+
+
+#: the marker of a folder whose files are not all written (a run killed or failed mid-way)
+INCOMPLETE = "INCOMPLETE"
+
+
+def mark_incomplete(folder: str | os.PathLike, what: str) -> None:
+    """Write ``folder/INCOMPLETE`` saying ``what`` is being written, before its first file."""
+    write_text(
+        Path(folder) / INCOMPLETE,
+        f"{what} did not finish writing this folder (interrupted or failed); its files may "
+        "be missing or from an earlier run. Run it again.\n",
+    )
+
+
+def mark_complete(folder: str | os.PathLike) -> None:
+    """Remove ``folder/INCOMPLETE`` once every file is written."""
+    with contextlib.suppress(FileNotFoundError):
+        os.unlink(Path(folder) / INCOMPLETE)

@@ -225,11 +225,13 @@ def _cmd_run(args, rep: _Reporter) -> int:
     from .warm_up import warm_up_in_background
 
     warm_up_in_background()  # numba loads/compiles the kernels while the robot loads
+    from .atomic import folder_lock
     from .config import load_run
     from .run import execute_run
 
     config = load_run(args.config)
     out = _out_folder(args.out, Path("out") / config.name)
+    _refuse_overwriting(Path(args.config), out, config.task.inverse)
     rep.line(f"nhplan run: {config.name} ({config.robot.system}, {config.task.kind}) -> {out}")
     total = getattr(config.task.options, "max_iterations", None)
     bar = PlanProgress(total=total, stream=rep.stream, enabled=None if not rep.quiet else False)
@@ -246,11 +248,28 @@ def _cmd_run(args, rep: _Reporter) -> int:
             rep.line(f"[{o.inverse}] warning: {w}")
 
     try:
-        execute_run(config, out, progress=bar, on_outcome=report, notify=_warning_line)
+        with folder_lock(out):  # a second run into out is refused, not interleaved
+            execute_run(config, out, progress=bar, on_outcome=report, notify=_warning_line)
     finally:
         bar.close()
     rep.line(f"wrote {out}")
     return code
+
+
+def _refuse_overwriting(run_file: Path, out: Path, inverses) -> None:
+    """Refuse an ``--out`` where the run's files would replace the run file itself (e.g.
+    ``nhplan run d/config.yaml --out d``)."""
+    from .atomic import INCOMPLETE, LOCK_NAME
+
+    names = ("config.yaml", "animation.html", "comparison.png", INCOMPLETE, LOCK_NAME)
+    source = run_file.resolve()
+    for written in [out / n for n in names] + [out / inv for inv in inverses]:
+        target = written.resolve()
+        if source == target or target in source.parents:
+            raise NhplanError(
+                f"--out: the run writes {str(written)!r}, which is the run file "
+                f"{str(run_file)!r} itself; choose another --out"
+            )
 
 
 def _warning_line(text: str) -> None:

@@ -2,8 +2,9 @@ r"""Execute one validated run and write its files (README, "YAML runs").
 
 ``DIR/INV/result.json``, ``DIR/INV/trajectory.npz`` (``t``, ``q``, ``u``), ``DIR/INV/*.png``,
 ``DIR/animation.html`` and ``DIR/config.yaml`` (the resolved run). Every file is written
-atomically; numbers in JSON are always finite (a non-finite value would be written as
-``null``, and never occurs for a solver result).
+atomically, and ``DIR/INCOMPLETE`` stands from before the first file until after the last, so
+a run killed or failing mid-way leaves its folder marked. Numbers in JSON are always finite (a
+non-finite value would be written as ``null``, and never occurs for a solver result).
 
 The run is read and checked by :func:`nhplan.config.load_run`; what differs between a plan and
 an immobilization (checks, solver, record, plots) is the run's task object
@@ -26,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from .atomic import write_json, write_npz, write_text
+from .atomic import mark_complete, mark_incomplete, write_json, write_npz, write_text
 from .config.load import check_against, load_run, load_system_for
 from .config.run_config import RunConfig
 from .exceptions import ConfigError, InputError, RolloutError
@@ -167,8 +168,11 @@ def execute_run(
         outcomes.append(_outcome(config, system, inverse, result, wall, constraints))
         if on_outcome is not None:
             on_outcome(outcomes[-1])
+        if len(outcomes) == 1:  # before the first file: a run stopped mid-way is marked
+            mark_incomplete(out, f"the run {config.name!r}")
         write_outcome(out / inverse, config, system, outcomes[-1])
     write_run_files(out, config, system, outcomes)
+    mark_complete(out)
     return outcomes
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 import os
 import shutil
 import signal
@@ -10,9 +11,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..atomic import folder_lock, mark_complete, mark_incomplete
 from ..config import BatchConfig
 from ..exceptions import NhplanError
-from .folder import TMP, load_case_rows, write_summary
+from .folder import TMP, case_changed, load_case_rows, write_summary
 from .jobs import DONE_STATUSES, Ending, Executor, Job, Row
 from .local import ProcessPool
 from .progress import BatchReport
@@ -26,17 +28,20 @@ class Summary:
     interrupted: bool = False
 
 
-def _jobs_to_run(batch: BatchConfig, out: Path, force: bool) -> tuple[list[Job], int]:
-    """The jobs of the cases not yet done (all with ``force``) and how many are skipped."""
+def _jobs_to_run(batch: BatchConfig, out: Path, force: bool) -> tuple[list[Job], int, int]:
+    """The jobs of the cases not yet done (all with ``force``), how many are skipped and how
+    many of those to run hold the results of another run (the batch was edited since)."""
     jobs = []
-    skipped = 0
+    skipped = changed = 0
     for case in batch.cases:
-        rows = None if force else load_case_rows(out, case.name)
+        job = Job.for_case(batch, case)
+        rows = None if force else load_case_rows(out, case.name, job.digest)
         if rows is not None and all(r.get("status") in DONE_STATUSES for r in rows):
             skipped += 1
             continue
-        jobs.append(Job.for_case(batch, case))
-    return jobs, skipped
+        changed += case_changed(out, job)
+        jobs.append(job)
+    return jobs, skipped, changed
 
 
 def _executor(scheduler, workers: int | None, case_time_limit: float | None) -> Executor:
@@ -90,7 +95,7 @@ def _summary_rows(batch: BatchConfig, out: Path, ending: Ending) -> list[dict]:
     """Every case's rows as published, in batch order; a case without them is ``pending``."""
     rows: list[dict] = []
     for case in batch.cases:
-        case_rows = load_case_rows(out, case.name)
+        case_rows = load_case_rows(out, case.name, Job.for_case(batch, case).digest)
         if case_rows is None:
             message = _pending_message(case.name in ending.stopped, ending.lost is not None)
             case_rows = [Row.of(case, status="pending", message=message).as_dict()]
@@ -119,6 +124,10 @@ def run_batch(
 ) -> Summary:
     """Run every case of ``batch`` under ``out_dir`` and write the summary.
 
+    The folder is locked while the batch runs (a second batch into it is refused) and holds
+    ``INCOMPLETE`` until every case has its rows in the summary. A case whose resolved run
+    changed since its folder was written (the batch file or its base edited) runs again.
+
     Args:
         batch: from :func:`nhplan.config.load_batch`.
         out_dir: the batch folder.
@@ -136,24 +145,38 @@ def run_batch(
         The :class:`Summary` (also written as ``summary.csv`` / ``summary.json``).
 
     Raises:
+        FolderBusy: another process holds ``out_dir`` (an :class:`~nhplan.NhplanError`).
         SchedulerLost: the Dask scheduler went away (an :class:`~nhplan.NhplanError`); the
             summary of what finished is written first.
     """
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    with folder_lock(out):
+        mark_incomplete(out, f"the batch {batch.name!r}")
+        executor = functools.partial(_executor, scheduler, workers, case_time_limit)
+        summary = _run_locked(batch, out, executor, force, progress, progress_line)
+        if not any(r["status"] == "pending" for r in summary.rows):
+            mark_complete(out)
+    return summary
+
+
+def _run_locked(
+    batch, out: Path, executor: Callable[[], Executor], force, progress, progress_line
+) -> Summary:
+    """:func:`run_batch` in its locked folder."""
     shutil.rmtree(out / TMP, ignore_errors=True)  # leftovers of an interrupted batch
-    jobs, skipped = _jobs_to_run(batch, out, force)
+    jobs, skipped, changed = _jobs_to_run(batch, out, force)
     total = len(batch.cases)
     report = BatchReport(batch.name, total, skipped, progress, live=bool(progress_line and jobs))
     if skipped:
         report.say(f"{skipped} of {total} cases already done (use --force to rerun them)")
+    if changed:
+        report.say(f"{changed} of {total} cases changed since they ran: running them again")
     stop = _Stop()
     ending = Ending(False)
     try:
         with stop.on_signals():
             if jobs:
-                executor = _executor(scheduler, workers, case_time_limit)
-                ending = executor.run(jobs, out, report.case, stop)
+                ending = executor().run(jobs, out, report.case, stop)
     finally:
         shutil.rmtree(out / TMP, ignore_errors=True)
         report.close()
