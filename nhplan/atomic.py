@@ -17,7 +17,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from .exceptions import NhplanError
+from .exceptions import NhplanError, os_error_text
 
 
 def _umask() -> int:
@@ -126,11 +126,8 @@ def folder_lock(folder: str | os.PathLike):
         try:
             Path(folder).mkdir(parents=True, exist_ok=True)
             fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o666)
-        except OSError as exc:
-            raise NhplanError(
-                f"--out: expected a folder nhplan can write, found {str(folder)!r}: "
-                f"{exc.strerror or exc}"
-            ) from None
+        except OSError as exc:  # one wording for every OS error of a run's files
+            raise NhplanError(os_error_text(exc)) from None
         if not _try_lock(fd):
             os.close(fd)
             raise FolderBusy(str(folder))

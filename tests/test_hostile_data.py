@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 import yaml
-from conftest import CONFIGS, absolute_run
+from conftest import CONFIGS, ROOT, absolute_run
 
 import nhplan.run
 from nhplan.batch import run_batch
@@ -94,7 +94,8 @@ def test_case_time_limit_counts_the_case_not_the_worker_start_up(tmp_path):
     site = tmp_path / "site"
     site.mkdir()
     (site / "sitecustomize.py").write_text(SLOW_START.format(seconds=6))
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(site), os.environ["PYTHONPATH"]]))
+    pythonpath = [str(site), str(ROOT), *filter(None, [os.environ.get("PYTHONPATH")])]
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(pythonpath))
     path = write_batch(tmp_path, {"sweep": {"task.goal": GOALS[:2]}})
     out = tmp_path / "out"
     proc = nhplan_proc("batch", path, "--out", out, "--workers", "2", "--case-time-limit", "4",

@@ -162,6 +162,9 @@ def test_batch_whose_summary_cannot_be_written(tmp_path, capsys, monkeypatch):
     batch, out = _batch(tmp_path), tmp_path / "o"
     assert _cli(["batch", batch, "--out", str(out), "-q", "-j", "1"], capsys)[0] == 1
     before = (out / "summary.json").read_bytes()
+    import nhplan.batch.runner
+
+    monkeypatch.setattr(nhplan.batch.runner, "mark_incomplete", lambda *a: None)  # summary first
     monkeypatch.setattr(nhplan.atomic.os, "fsync", _no_space)
     code, err = _cli(["batch", batch, "--out", str(out), "-q", "--force", "-j", "1"], capsys)
     line = _one_line(err)
@@ -188,7 +191,7 @@ def test_batch_case_on_a_full_disk_is_a_failed_row(tmp_path, monkeypatch):
     assert not list((tmp_path / "o").rglob("*.json"))
 
 
-@pytest.mark.parametrize("options", ["size=16k", "ro"])
+@pytest.mark.parametrize("options", ["size=4k", "ro"])  # one page: the summary does not fit
 def test_batch_on_a_full_or_read_only_tmpfs(options, tmp_path, capsys):
     """A real batch on a full (or read-only) filesystem: exit 2 with one line, no worker
     traceback."""
