@@ -6,6 +6,16 @@ what was expected and what was found.
 
 from __future__ import annotations
 
+#: characters of a found value that a message quotes at most (the rest is cut, "...")
+SHOWN_CHARS = 200
+
+
+def excerpt(value: object) -> str:
+    """``repr(value)``, cut to :data:`SHOWN_CHARS` characters with ``...``: what a message
+    quotes of the user's input."""
+    text = repr(value)
+    return text if len(text) <= SHOWN_CHARS else text[:SHOWN_CHARS] + "..."
+
 
 class NhplanError(Exception):
     """Base class of every error that bad input to nhplan can cause."""
@@ -64,7 +74,7 @@ class ConfigError(NhplanError):
         self.source = source
         self.hint = hint  # e.g. "; did you mean 'tolerance'?"
         where = f"{source}: " if source else ""
-        found_txt = "" if found is None else f", found {found!r}"
+        found_txt = "" if found is None else f", found {excerpt(found)}"
         super().__init__(f"{where}{path}: expected {expected}{found_txt}{hint}")
 
 
@@ -85,7 +95,7 @@ class OptionError(InputError):
         self.name = name
         self.expected = expected
         self.found = found
-        super().__init__(f"{owner}: {name}: expected {expected}, found {found!r}")
+        super().__init__(f"{owner}: {name}: expected {expected}, found {excerpt(found)}")
 
 
 class RolloutError(InputError):
@@ -109,7 +119,7 @@ class GeometryError(InputError):
         self.what = what
         self.expected = expected
         self.found = found
-        found_txt = "" if found is None else f", found {found!r}"
+        found_txt = "" if found is None else f", found {excerpt(found)}"
         super().__init__(f"{what}: expected {expected}{found_txt}")
 
 

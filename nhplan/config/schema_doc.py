@@ -71,10 +71,11 @@ _HEAD = """\
      tests/test_schema_docs.py fails when this page and the code differ. -->
 
 `nhplan run FILE` reads a **run file**; `nhplan batch FILE` reads a **batch file** that expands
-one run into many cases. Both are read with a safe YAML loader that refuses duplicate keys;
+one run into many cases. Both are read with a safe YAML loader that refuses duplicate keys,
+recursive aliases and aliases that expand to more than 10000 values (an alias bomb);
 every key is checked where it enters, and a mistake is one line on stderr naming the key path,
-what was expected and what was found (exit 2), with the nearest valid key when a key is
-misspelt (`did you mean 'tolerance'?`).
+what was expected and what was found (exit 2; a found value is quoted up to 200 characters),
+with the nearest valid key when a key is misspelt (`did you mean 'tolerance'?`).
 
 Keys marked *nhplan extension* are additions where the method's contract is silent. A number
 may be written as YAML reads it or as text: `pi/2`, `-pi`, `2*pi/3`, `1e-4`.

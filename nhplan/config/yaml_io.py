@@ -19,9 +19,55 @@ import yaml
 
 from ..exceptions import ConfigError
 
+#: values (scalars, lists, mappings) that aliases may add to one document: each ``*alias``
+#: counts every value of its anchor's tree, so an alias bomb is refused while it is read
+MAX_ALIAS_VALUES = 10_000
+
 
 class _StrictLoader(yaml.SafeLoader):
-    """A safe loader that refuses duplicate keys in a mapping."""
+    """A safe loader that refuses duplicate keys in a mapping, recursive aliases and aliases
+    that expand to more than :data:`MAX_ALIAS_VALUES` values."""
+
+    def __init__(self, stream):
+        super().__init__(stream)
+        self._alias_values = 0
+        self._sizes: dict[int, int] = {}  # id(node) -> values in its tree (nodes stay alive)
+        self._open: list[str | None] = []  # anchors of the nodes being composed
+
+    def compose_node(self, parent, index):
+        if not self.check_event(yaml.AliasEvent):
+            self._open.append(self.peek_event().anchor)
+            try:
+                return super().compose_node(parent, index)
+            finally:
+                self._open.pop()
+        event = self.peek_event()
+        if event.anchor in self._open:
+            raise yaml.composer.ComposerError(
+                None, None, f"alias *{event.anchor} refers to its own anchor", event.start_mark
+            )
+        node = super().compose_node(parent, index)
+        self._alias_values += self._size(node)
+        if self._alias_values > MAX_ALIAS_VALUES:
+            raise yaml.composer.ComposerError(
+                None,
+                None,
+                f"aliases expand to more than {MAX_ALIAS_VALUES} values (write them out)",
+                event.start_mark,
+            )
+        return node
+
+    def _size(self, node: yaml.Node) -> int:
+        size = self._sizes.get(id(node))
+        if size is None:
+            if isinstance(node, yaml.SequenceNode):
+                size = 1 + sum(self._size(child) for child in node.value)
+            elif isinstance(node, yaml.MappingNode):
+                size = 1 + sum(self._size(k) + self._size(v) for k, v in node.value)
+            else:
+                size = 1
+            self._sizes[id(node)] = size
+        return size
 
 
 def _construct_mapping(loader: _StrictLoader, node: yaml.MappingNode, deep: bool = False):
@@ -152,6 +198,17 @@ class Checker:
         if not isinstance(value, str) or not value.strip():
             raise self.fail(path, "a non-empty string", value)
         return value.strip()
+
+    def out_name(self, value: Any, path: str) -> str:
+        """A name that is also the folder ``out/<name>``: relative, no ``.`` or ``..`` part."""
+        name = self.string(value, path)
+        parts = name.replace("\\", "/").split("/")
+        if name.startswith(("/", "\\")) or "\0" in name or any(p in (".", "..") for p in parts):
+            raise self.fail(
+                path, "a name for the folder out/<name> (relative, no '.' or '..' parts; "
+                "--out writes elsewhere)", value,
+            )  # fmt: skip
+        return name
 
     def choice(self, value: Any, path: str, choices: tuple[str, ...]) -> str:
         if not isinstance(value, str) or value not in choices:
