@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import copy
 import itertools
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -28,6 +29,10 @@ from .yaml_io import Checker, did_you_mean, parse_number_text, read_yaml
 
 #: the keys of a batch file (the key table's)
 BATCH_KEYS = {k.path for k in _BATCH_TABLE}
+
+#: the most cases a batch file may expand to (docs/batches.md); a larger one is refused
+#: before its cases are built
+MAX_CASES = 100_000
 
 
 @dataclass(frozen=True)
@@ -125,6 +130,20 @@ def case_name(index: int, overrides: dict) -> str:
     return f"{index:04d}" + (f"_{tail}" if tail else "")
 
 
+def _grid(c: Checker, sweep: dict) -> list[dict]:
+    """The overrides of a sweep's grid, refused before they are built when they would be more
+    than :data:`MAX_CASES`."""
+    keys = list(sweep)
+    count = math.prod(len(sweep[k]) for k in keys)
+    if count > MAX_CASES:
+        lengths = " x ".join(str(len(sweep[k])) for k in keys)
+        raise c.fail(
+            "sweep", f"at most {MAX_CASES} cases", count,
+            f" (the grid of {len(keys)} key paths is {lengths}; split the batch)",
+        )  # fmt: skip
+    return [dict(zip(keys, combo, strict=True)) for combo in itertools.product(*sweep.values())]
+
+
 def load_batch(path: str | Path) -> BatchConfig:
     """Read a batch file: ``base`` plus ``sweep`` (a grid) or ``cases`` (a list of overrides).
 
@@ -186,13 +205,13 @@ def load_batch(path: str | Path) -> BatchConfig:
             _check_key_path(c, f"sweep.{key}", key)
             if not isinstance(values, list) or not values:
                 raise c.fail(f"sweep.{key}", "a non-empty list of values", values)
-        keys = list(sweep)
-        for combo in itertools.product(*(sweep[k] for k in keys)):
-            override_list.append(dict(zip(keys, combo, strict=True)))
+        override_list = _grid(c, sweep)
     else:
         cases = data["cases"]
         if not isinstance(cases, list) or not cases:
             raise c.fail("cases", "a non-empty list of override mappings", cases)
+        if len(cases) > MAX_CASES:
+            raise c.fail("cases", f"at most {MAX_CASES} cases", len(cases), "; split the batch")
         for i, case in enumerate(cases):
             c.mapping(case, f"cases[{i}]")
             flat = _flatten(case)
@@ -200,7 +219,7 @@ def load_batch(path: str | Path) -> BatchConfig:
                 _check_key_path(c, f"cases[{i}].{key}", key)
             override_list.append(flat)
 
-    name = c.string(data["name"], "name") if "name" in data else path.stem
+    name = c.out_name(data["name"], "name") if "name" in data else path.stem
     built = []
     for i, written in enumerate(override_list):
         overrides = parse_overrides(written)  # the folder's name keeps the text as written
