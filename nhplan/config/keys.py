@@ -119,7 +119,7 @@ class Key:
 
 RUN_KEYS: tuple[Key, ...] = (
     Key("name", "string", "the run's name (output folder `out/<name>`)",
-        default="the file's stem", check="string"),
+        default="the file's stem", check="out_name"),
     Key("robot", "mapping", "the robot: its URDF and the system kind",
         required="a robot mapping with urdf and system"),
     Key("robot.urdf", "path", "the URDF: relative to the YAML file, absolute, or `erd:<path>` "
