@@ -172,21 +172,37 @@ def check_package_dirs(dirs, source: str) -> list[str]:
 
 
 # -- meshes -----------------------------------------------------------------------------------
+#: the suffixes of the mesh files a URDF may name (what Pinocchio's loader and trimesh read)
+MESH_SUFFIXES = frozenset(
+    {".stl", ".dae", ".obj", ".ply", ".off", ".glb", ".gltf", ".3ds", ".fbx", ".mesh", ".wrl"}
+)
+
+
 def mesh_file(filename: str, urdf_file: pathlib.Path, package_dirs: list[str]):
-    """``(path, "")`` of the file a URDF mesh name points to, or ``(None, where searched)``."""
+    """``(path, "")`` of the file a URDF mesh name points to, or ``(None, where searched)``.
+
+    A file that is not a mesh (its suffix is none of :data:`MESH_SUFFIXES`: ``/etc/passwd``)
+    or a ``package://`` name that leaves its package (``..``) does not resolve either.
+    """
     if filename.startswith("package://"):
         rest = filename[len("package://") :]
         package, _, sub = rest.partition("/")
-        candidates = [pathlib.Path(d) / package / sub for d in package_dirs]
+        candidates = [(pathlib.Path(d) / package, sub) for d in package_dirs]
         where = f"package {package!r} searched in {package_dirs}"
     else:
         text = filename[len("file://") :] if filename.startswith("file://") else filename
         path = pathlib.Path(text)
-        candidates = [path if path.is_absolute() else urdf_file.parent / path]
-        where = f"looked for {candidates[0]}"
-    for c in candidates:
-        if c.is_file():
-            return c, ""
+        candidates = [(None, path if path.is_absolute() else urdf_file.parent / path)]
+        where = f"looked for {candidates[0][1]}"
+    for root, sub in candidates:
+        c = pathlib.Path(sub) if root is None else root / sub
+        if not c.is_file():
+            continue
+        if root is not None and not c.resolve().is_relative_to(root.resolve()):
+            return None, f"{filename} leaves its package {package!r}"
+        if c.suffix.lower() not in MESH_SUFFIXES:
+            return None, f"{c} is not a mesh file (expected {', '.join(sorted(MESH_SUFFIXES))})"
+        return c, ""
     return None, where
 
 
