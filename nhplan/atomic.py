@@ -115,13 +115,15 @@ def _try_lock(fd: int) -> bool:
 @contextlib.contextmanager
 def folder_lock(folder: str | os.PathLike):
     """Hold ``folder/.nhplan.lock`` (an OS lock, released when the process ends however it
-    ends) while the block runs; the file is removed on leaving.
+    ends) while the block runs; the file is removed on leaving, and so is the folder when this
+    call made it and nothing was written into it (a run refused before its first file).
 
     Raises:
         FolderBusy: another process holds it.
         NhplanError: the folder cannot be created or written (naming it and why).
     """
     path = Path(folder) / LOCK_NAME
+    made = not Path(folder).exists()
     while True:
         try:
             Path(folder).mkdir(parents=True, exist_ok=True)
@@ -144,6 +146,9 @@ def folder_lock(folder: str | os.PathLike):
         with contextlib.suppress(OSError):
             os.unlink(path)
         os.close(fd)
+        if made:
+            with contextlib.suppress(OSError):  # not empty: the run's files stay
+                os.rmdir(folder)
 
 
 #: the marker of a folder whose files are not all written (a run killed or failed mid-way)

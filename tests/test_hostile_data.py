@@ -259,3 +259,25 @@ def test_a_finished_batch_folder_is_not_marked(tmp_path):
     out = tmp_path / "out"
     assert main(["batch", str(path), "--out", str(out), "--workers", "1", "-q"]) == 0
     assert sorted(os.listdir(out)) == ["0000_goal=0.5,0.2,0.3", "summary.csv", "summary.json"]
+
+
+def test_a_run_refused_before_its_first_file_leaves_no_folder(tmp_path):
+    """A run refused after its folder was locked (a rollout from lambda0 that is not finite)
+    leaves no empty folder behind; a folder that existed before stays."""
+    data = absolute_run(CONFIGS / "ball_planning.yaml")
+    data["lambda0"][0] = 1e300
+    run = tmp_path / "run.yaml"
+    run.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    proc = subprocess.run(
+        [sys.executable, "-m", "nhplan.cli", "run", str(run), "--out", str(out), "-q"],
+        capture_output=True, text=True, timeout=300, cwd=ROOT,
+    )  # fmt: skip
+    assert proc.returncode == 2, proc.stderr
+    assert "lambda0" in proc.stderr and not out.exists()
+    out.mkdir()
+    proc = subprocess.run(
+        [sys.executable, "-m", "nhplan.cli", "run", str(run), "--out", str(out), "-q"],
+        capture_output=True, text=True, timeout=300, cwd=ROOT,
+    )  # fmt: skip
+    assert proc.returncode == 2 and out.is_dir() and not list(out.iterdir())
