@@ -15,13 +15,13 @@ from pathlib import Path
 
 import yaml
 from conftest import CONFIGS, ROOT, absolute_run
+from test_batch import FAST, write_batch  # the same small Pioneer runs and batches
 
 import nhplan.run
 from nhplan.batch import run_batch
 from nhplan.cli import main
 from nhplan.config import load_batch
 
-FAST = {"steps": 40, "output.animation": False, "output.plots": False, "task.inverse": "dc"}
 SLOW = {"task.mode": "fixed", "task.tolerance": 1e-300, "task.max_iterations": 10**7, "steps": 200}
 GOALS = [[0.5, 0.2, 0.3], [0.6, -0.2, 0.0], [0.4, 0.3, 0.5]]
 #: a spawned worker (multiprocessing's ``--multiprocessing-fork``) that starts slowly, as under
@@ -30,14 +30,6 @@ SLOW_START = """import sys, time
 if "--multiprocessing-fork" in sys.argv:
     time.sleep({seconds})
 """
-
-
-def write_batch(tmp_path: Path, doc: dict, base_overrides: dict | None = None) -> Path:
-    base = absolute_run(CONFIGS / "pioneer_plan.yaml", {**FAST, **(base_overrides or {})})
-    (tmp_path / "base.yaml").write_text(yaml.safe_dump(base))
-    path = tmp_path / "batch.yaml"
-    path.write_text(yaml.safe_dump({"name": "t", "base": "base.yaml", **doc}))
-    return path
 
 
 def write_run(path: Path, overrides: dict | None = None) -> Path:
