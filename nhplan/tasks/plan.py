@@ -44,8 +44,7 @@ def constraints_line(inverse: str, block: dict) -> str:
     state = "hold" if block["satisfied"] else "VIOLATED"
     clear = block["min_clearance"]
     clear_txt = "no obstacles" if clear is None else f"least clearance {clear:.4g} m"
-    viol = block["max_limit_violation"]
-    viol_txt = "not finite" if viol is None else f"{viol:.3g}"
+    viol_txt = number_text(block["max_limit_violation"], ".3g")
     return f"[{inverse}] constraints {state}: {clear_txt}, largest limit violation {viol_txt}"
 
 
