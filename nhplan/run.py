@@ -33,6 +33,7 @@ from .config.run_config import RunConfig
 from .exceptions import ConfigError, InputError, RolloutError
 from .tasks import build_space
 from .tasks.base import Progress
+from .tasks.frame import LocalFrame
 
 __all__ = [
     "Outcome",
@@ -62,6 +63,9 @@ class Outcome:
     warnings: tuple[str, ...] = ()
     #: the run's constraint objects (docs/constraints.md), empty for an unconstrained run
     constraints: tuple = ()
+    #: the frame the result was computed in (:mod:`nhplan.tasks.frame`); the record and the
+    #: written states are in the world frame
+    frame: LocalFrame = LocalFrame()
 
     @property
     def converged(self) -> bool | None:
@@ -135,13 +139,15 @@ def _with_source(config: RunConfig, exc: InputError) -> InputError:
     return exc
 
 
-def _outcome(config: RunConfig, system, inverse: str, result, wall: float, constraints):
-    """The :class:`Outcome` of one solved inverse."""
+def _outcome(config: RunConfig, system, inverse: str, result, wall: float, constraints,
+             frame: LocalFrame = LocalFrame()):  # fmt: skip
+    """The :class:`Outcome` of one solved inverse (``config`` in the frame ``frame``)."""
     task = config.task
-    record = task.record(config, result, wall)
+    record = frame.record_to_world(task.record(config, result, wall))
     q = np.asarray(task.trajectory(result).q, dtype=float)
     warnings = tuple(system.limit_violations(q))
-    return Outcome(inverse, result, record, task.reason(result), warnings, tuple(constraints))
+    return Outcome(inverse, result, record, task.reason(result), warnings, tuple(constraints),
+                   frame)  # fmt: skip
 
 
 def execute_run(
@@ -173,22 +179,24 @@ def execute_run(
     out = Path(out_dir)
     if system is None:
         system = load_system_for(config)
-    constraints, notes = check_against(config, system)  # before anything is written
+    frame = LocalFrame.of(config, system)
+    work = frame.to_local(config)  # the run in the frame it is computed in
+    constraints, notes = check_against(work, system)  # before anything is written
     for line in notes:
         (notify or log.warning)(line)
     out.mkdir(parents=True, exist_ok=True)
-    space = config.task.space(config, system)
+    space = work.task.space(work, system)
     outcomes: list[Outcome] = []
     for inverse in config.task.inverse:
-        result, wall = solve(config, system, inverse, progress, space=space,
+        result, wall = solve(work, system, inverse, progress, space=space,
                              constraints=constraints)  # fmt: skip
-        outcomes.append(_outcome(config, system, inverse, result, wall, constraints))
+        outcomes.append(_outcome(work, system, inverse, result, wall, constraints, frame))
         if on_outcome is not None:
             on_outcome(outcomes[-1])
         if len(outcomes) == 1:  # before the first file: a run stopped mid-way is marked
             mark_incomplete(out, f"the run {config.name!r}")
-        write_outcome(out / inverse, config, system, outcomes[-1])
-    write_run_files(out, config, system, outcomes)
+        write_outcome(out / inverse, work, system, outcomes[-1])
+    write_run_files(out, config, system, outcomes, drawn=work)
     mark_complete(out)
     return outcomes
 
@@ -201,16 +209,19 @@ def write_outcome(folder: Path, config: RunConfig, system, outcome: Outcome) -> 
     write_npz(
         folder / "trajectory.npz",
         t=np.asarray(traj.t, dtype=float),
-        q=np.asarray(traj.q, dtype=float),
+        q=outcome.frame.states_to_world(traj.q),
         u=np.asarray(traj.u, dtype=float),
     )
     if config.output.plots:
         config.task.write_plots(folder, system, outcome.result, outcome.constraints)
 
 
-def write_run_files(out: Path, config: RunConfig, system, outcomes: list[Outcome]) -> None:
-    """``config.yaml``, the side-by-side comparison and ``animation.html`` of a run."""
+def write_run_files(out: Path, config: RunConfig, system, outcomes: list[Outcome],
+                    drawn: RunConfig | None = None) -> None:  # fmt: skip
+    """``config.yaml`` (of ``config``), the side-by-side comparison and ``animation.html`` of a
+    run (in the frame of ``drawn``, the run as computed; default ``config``)."""
     write_text(out / "config.yaml", yaml.safe_dump(config.to_dict(), sort_keys=False))
+    config = drawn if drawn is not None else config
     results = [o.result for o in outcomes]
     if config.output.plots and len(results) > 1:
         from .viz import plots
@@ -240,6 +251,9 @@ def write_animation(path: Path, config: RunConfig, system, outcomes: list[Outcom
                              strict=True)
     ]  # fmt: skip
     title = f"{config.name} ({config.robot.system}, {task.kind})"
-    obstacles = [ob.build() for ob in config.obstacles]  # drawn flat on the floor
-    extra = {"obstacles": obstacles} if obstacles else {}
+    extra = {}
+    if config.has_world:  # drawn flat on the floor
+        from .tasks.world import world_obstacles
+
+        extra["obstacles"] = world_obstacles(config)
     return _write(path, system, motions, title=title, **extra)

@@ -139,9 +139,12 @@ RUN_KEYS: tuple[Key, ...] = (
         "kinds with wheels: the radius [m] > 0 of wheels drawn only as meshes"),
     Key("robot.package_dirs", "list of paths", "where `package://NAME/...` is looked up first "
         "(relative to the YAML file), then ROS_PACKAGE_PATH"),
-    Key("robot.footprint", "mapping",
-        "plans with obstacles: the robot's footprint in the base frame",
-        default="from the base's collision geometry"),
+    Key("robot.footprint", "`auto` or mapping",
+        "plans with obstacles: the robot's footprint in the base frame; `auto`: the outline of "
+        "every collision geometry that moves with the base (chassis, wheels, bumpers) on the "
+        "ground, as convex pieces", default="auto"),
+    Key("robot.footprint.polygon", "list of [x, y]", "a simple polygon [m] in the base frame, "
+        "convex or not, either orientation (exactly one of polygon and discs)"),
     Key("robot.footprint.discs", "list of [x, y, r]", "covering discs [m] in the base frame"),
     Key("q0", "list of numbers", "the initial state, n numbers; a number may also be written "
         "`pi/2`, `-pi`, `2*pi/3`, `1e-4`", check="vector",
@@ -210,8 +213,12 @@ RUN_KEYS: tuple[Key, ...] = (
         tasks=(HolonomicImmobilization,)),
     Key("world", "mapping", "plans: obstacles in the base's plane", tasks=_PLAN),
     Key("world.obstacles", "list of mappings", "`{kind: disc, center: [x, y], radius: r >= "
-        "0}` or `{kind: box, center: [x, y], size: [a, b] > 0, yaw: number}` (yaw default 0) "
-        "[m, rad]"),
+        "0}`, `{kind: box, center: [x, y], size: [a, b] > 0, yaw: number}` (yaw default 0) "
+        "or `{kind: polygon, vertices: [[x, y], ...]}` (a simple polygon of 3 or more "
+        "vertices, convex or not, either orientation) [m, rad]"),
+    Key("world.map", "path", "a ROS map_server map (its YAML: image, resolution, origin, "
+        "occupied_thresh, free_thresh, negate; a PGM or PNG image), relative to the run file; "
+        "its occupied cells are obstacles"),
     Key("output", "mapping", "which files to write"),
     Key("output.animation", "boolean", "write animation.html (nhplan extension)",
         default=OWNER, owner="output", check="boolean"),

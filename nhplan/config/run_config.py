@@ -8,6 +8,7 @@ the resolved run (``config.yaml``: every default filled in), its keys read from 
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
@@ -64,29 +65,61 @@ class OutputConfig:
 
 @dataclass(frozen=True)
 class ObstacleConfig:
-    """One entry of ``world.obstacles``: a disc (``radius``) or a box (``size``, ``yaw``)."""
+    """One entry of ``world.obstacles``: a disc (``radius``), a box (``size``, ``yaw``) or a
+    polygon (``vertices``, as written; ``center`` is then their mean, for messages)."""
 
     kind: str
     center: tuple[float, float]
     radius: float | None = None
     size: tuple[float, float] | None = None
     yaw: float = 0.0
+    vertices: tuple[tuple[float, float], ...] | None = None
 
     def build(self):
-        """The constraint layer's :class:`~nhplan.constraints.Disc` or ``Box``."""
-        from ..constraints import Box, Disc
+        """The constraint layer's :class:`~nhplan.constraints.Disc`, ``Box`` or ``Polygon``."""
+        from ..constraints import Box, Disc, Polygon
 
         if self.kind == "disc":
             return Disc(self.center, self.radius)
+        if self.kind == "polygon":
+            return Polygon(self.vertices)
         return Box(self.center, self.size, self.yaw)
 
+    def shifted(self, offset) -> ObstacleConfig:
+        """The same obstacle in a frame whose origin is at ``offset`` (x, y) [m]."""
+        ox, oy = float(offset[0]), float(offset[1])
+        verts = None
+        if self.vertices is not None:
+            verts = tuple((x - ox, y - oy) for x, y in self.vertices)
+        cx, cy = self.center
+        return dataclasses.replace(self, center=(cx - ox, cy - oy), vertices=verts)
+
     def to_dict(self) -> dict:
+        if self.kind == "polygon":
+            return {"kind": self.kind, "vertices": [list(v) for v in self.vertices or ()]}
         out: dict[str, Any] = {"kind": self.kind, "center": list(self.center)}
         if self.kind == "disc":
             out["radius"] = self.radius
         else:
             out.update(size=list(self.size or ()), yaw=self.yaw)
         return out
+
+
+@dataclass(frozen=True)
+class FootprintConfig:
+    """``robot.footprint``: ``auto`` (from the URDF), a ``polygon`` ``[[x, y], ...]`` or
+    ``discs`` ``[[x, y, r], ...]``, in the base frame [m]."""
+
+    kind: str = "auto"
+    polygon: tuple[tuple[float, float], ...] | None = None
+    discs: tuple[tuple[float, float, float], ...] | None = None
+
+    def to_dict(self) -> Any:
+        if self.kind == "polygon":
+            return {"polygon": [list(v) for v in self.polygon or ()]}
+        if self.kind == "discs":
+            return {"discs": [list(d) for d in self.discs or ()]}
+        return "auto"
 
 
 @dataclass(frozen=True)
@@ -115,12 +148,22 @@ class RunConfig:
     # world.obstacles, task.constraints, robot.footprint (none: an unconstrained run)
     obstacles: tuple[ObstacleConfig, ...] = ()
     constraints: ConstraintsConfig | None = None
-    footprint: tuple[tuple[float, float, float], ...] | None = None
+    footprint: FootprintConfig | None = None
+    #: ``world.map``: the map_server YAML (absolute path), None without a map
+    map: str | None = None
+    #: the origin (x, y) [m] of the frame the run's numbers are in, within the world frame
+    #: (:mod:`nhplan.tasks.frame`; not a key of the file)
+    frame_offset: tuple[float, float] = (0.0, 0.0)
 
     @property
     def constrained(self) -> bool:
-        """The run has obstacles or ``task.constraints`` (docs/constraints.md)."""
-        return bool(self.obstacles) or self.constraints is not None
+        """The run has obstacles (or a map) or ``task.constraints`` (docs/constraints.md)."""
+        return bool(self.obstacles) or self.map is not None or self.constraints is not None
+
+    @property
+    def has_world(self) -> bool:
+        """The run has obstacles or a map."""
+        return bool(self.obstacles) or self.map is not None
 
     @property
     def holonomic_immobilization(self) -> bool:
@@ -141,11 +184,13 @@ class RunConfig:
         out["task"] = {**task, **section_values(self, "task")}
         out["output"] = asdict(self.output)
         if self.footprint is not None:
-            out["robot"]["footprint"] = {"discs": [list(d) for d in self.footprint]}
+            out["robot"]["footprint"] = self.footprint.to_dict()
         if self.constraints is not None:
             out["task"]["constraints"] = section_values(self, "task.constraints")
-        if self.obstacles:
+        if self.has_world:
             out["world"] = {"obstacles": [ob.to_dict() for ob in self.obstacles]}
+            if self.map is not None:
+                out["world"]["map"] = self.map
         return out
 
 

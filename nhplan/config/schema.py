@@ -31,6 +31,7 @@ from .keys import BY_PATH, Key, names, option_key, option_keys, task_keys
 from .run_config import (
     BasisConfig,
     ConstraintsConfig,
+    FootprintConfig,
     ObstacleConfig,
     OutputConfig,
     RobotConfig,
@@ -39,7 +40,11 @@ from .run_config import (
 from .yaml_io import Checker
 
 #: the keys of an entry of ``world.obstacles``, by its kind (``docs/schema.md``)
-OBSTACLE_KEYS = {"disc": {"kind", "center", "radius"}, "box": {"kind", "center", "size", "yaw"}}
+OBSTACLE_KEYS = {
+    "disc": {"kind", "center", "radius"},
+    "box": {"kind", "center", "size", "yaw"},
+    "polygon": {"kind", "vertices"},
+}
 
 
 def _read(c: Checker, mapping: dict, path: str, default: Any = None) -> Any:
@@ -258,7 +263,7 @@ def _geometry(check: Checker, path: str, build):
     try:
         return build()
     except GeometryError as exc:
-        where = exc.what if exc.what.startswith("[") else f".{exc.what}"
+        where = exc.what if not exc.what or exc.what.startswith("[") else f".{exc.what}"
         raise check.fail(f"{path}{where}", exc.expected, exc.found) from None
 
 
@@ -269,10 +274,16 @@ def _obstacle(check: Checker, value: Any, path: str) -> ObstacleConfig:
         raise check.fail(f"{path}.kind", f"one of {list(kinds)}", "nothing")
     kind = check.choice(d["kind"], f"{path}.kind", kinds)
     check.keys(d, path, OBSTACLE_KEYS[kind], f" for kind {kind}")
-    need = ("center", "radius") if kind == "disc" else ("center", "size")
-    for key in need:
+    need = {"disc": ("center", "radius"), "box": ("center", "size"), "polygon": ("vertices",)}
+    for key in need[kind]:
         if key not in d:
             raise check.fail(f"{path}.{key}", "a value", "nothing")
+    if kind == "polygon":
+        vertices = _points(check, d["vertices"], f"{path}.vertices", 2, "[x, y] [m]")
+        mean = tuple(sum(v[i] for v in vertices) / len(vertices) for i in range(2))
+        ob = ObstacleConfig(kind, mean, vertices=vertices)
+        _geometry(check, path, ob.build)
+        return ob
     center = check.vector(d["center"], f"{path}.center")
     if kind == "disc":
         ob = ObstacleConfig(kind, center, radius=check.number(d["radius"], f"{path}.radius"))
@@ -284,13 +295,44 @@ def _obstacle(check: Checker, value: Any, path: str) -> ObstacleConfig:
     return ob
 
 
+def _points(c: Checker, value: Any, path: str, size: int, what: str) -> tuple:
+    """A non-empty list of points of ``size`` numbers each, named under ``path``."""
+    if not isinstance(value, list) or not value:
+        raise c.fail(path, f"a non-empty list of {what}", value)
+    rows = []
+    for i, point in enumerate(value):
+        v = c.vector(point, f"{path}[{i}]")
+        if len(v) != size:
+            raise c.fail(f"{path}[{i}]", f"{size} numbers {what}", point)
+        rows.append(v)
+    return tuple(rows)
+
+
 def _obstacles(c: Checker, data: dict) -> tuple[ObstacleConfig, ...]:
     w = c.mapping(data["world"], "world")
     c.keys(w, "world", names("world"))
     obs = w.get("obstacles", [])
     if not isinstance(obs, list):
-        raise c.fail("world.obstacles", "a list of obstacles (disc, box)", obs)
+        raise c.fail("world.obstacles", "a list of obstacles (disc, box, polygon)", obs)
     return tuple(_obstacle(c, v, f"world.obstacles[{i}]") for i, v in enumerate(obs))
+
+
+def _map(c: Checker, data: dict, base_dir: Path) -> str | None:
+    """``world.map``: the map file's absolute path, the map read once to check it."""
+    w = data["world"]
+    if "map" not in w:
+        return None
+    spec = c.string(w["map"], "world.map")
+    path = Path(spec).expanduser()
+    path = (path if path.is_absolute() else base_dir / path).resolve()
+    from ..geometry.occupancy import load_map
+
+    try:
+        load_map(path)
+    except GeometryError as exc:
+        where = f"{path.name}: {exc.what}: " if exc.what else f"{path.name}: "
+        raise c.fail("world.map", where + exc.expected, exc.found) from None
+    return str(path)
 
 
 def _constraints(c: Checker, value: Any) -> ConstraintsConfig:
@@ -307,26 +349,29 @@ def _constraints(c: Checker, value: Any) -> ConstraintsConfig:
     )
 
 
-def _footprint(c: Checker, value: Any) -> tuple[tuple[float, ...], ...]:
-    f = c.mapping(value, "robot.footprint")
-    c.keys(f, "robot.footprint", names("robot.footprint"))
-    if "discs" not in f:
-        raise c.fail("robot.footprint.discs", "a list of discs [x, y, r] [m]", "nothing")
-    discs = f["discs"]
-    if not isinstance(discs, list) or not discs:
-        raise c.fail("robot.footprint.discs", "a non-empty list of [x, y, r] [m]", discs)
-    rows = []
-    for i, disc in enumerate(discs):
-        v = c.vector(disc, f"robot.footprint.discs[{i}]")
-        if len(v) != 3:
-            raise c.fail(f"robot.footprint.discs[{i}]", "three numbers [x, y, r] [m]", disc)
+def _footprint(c: Checker, value: Any) -> FootprintConfig:
+    p = "robot.footprint"
+    if value == "auto":
+        return FootprintConfig("auto")
+    if not isinstance(value, dict):
+        raise c.fail(p, "auto, {polygon: [[x, y], ...]} or {discs: [[x, y, r], ...]}", value)
+    c.keys(value, p, names(p))
+    if len(value) != 1:
+        raise c.fail(p, "exactly one of polygon and discs", sorted(value) or "nothing")
+    if "polygon" in value:
+        vertices = _points(c, value["polygon"], f"{p}.polygon", 2, "[x, y] [m]")
+        from ..geometry import check_polygon
+
+        _geometry(c, f"{p}.polygon", lambda: check_polygon(vertices, what=""))
+        return FootprintConfig("polygon", polygon=vertices)
+    discs = _points(c, value["discs"], f"{p}.discs", 3, "[x, y, r] [m]")
+    for i, v in enumerate(discs):
         if v[2] < 0:
-            raise c.fail(f"robot.footprint.discs[{i}][2]", "a radius >= 0 [m]", disc[2])
-        rows.append(v)
-    return tuple(rows)
+            raise c.fail(f"{p}.discs[{i}][2]", "a radius >= 0 [m]", value["discs"][i][2])
+    return FootprintConfig("discs", discs=discs)
 
 
-def parse_world(c: Checker, data: dict, task: Task) -> dict:
+def parse_world(c: Checker, data: dict, task: Task, base_dir: Path) -> dict:
     """``world``, ``task.constraints`` and ``robot.footprint`` of a run as :class:`RunConfig`
     fields; an empty dict when the run has none of them."""
     out: dict[str, Any] = {}
@@ -338,6 +383,7 @@ def parse_world(c: Checker, data: dict, task: Task) -> dict:
                      "key 'world'")  # fmt: skip
     if "world" in data:
         out["obstacles"] = _obstacles(c, data)
+        out["map"] = _map(c, data, base_dir)
     if "constraints" in task_d:
         out["constraints"] = _constraints(c, task_d["constraints"])
     if "footprint" in robot_d:
@@ -374,7 +420,7 @@ def parse_run(
     task = parse_task(c, data, robot.system)
     kw = parse_space(c, data, task)
     kw.update(parse_output(c, data))
-    kw.update(parse_world(c, data, task))
+    kw.update(parse_world(c, data, task, base_dir))
     return RunConfig(name=name, robot=robot, q0=q0, task=task, source=source, **kw)
 
 

@@ -28,25 +28,64 @@ def _caught_lines(caught) -> tuple[str, ...]:
     return tuple(lines)
 
 
-def _obstacles(config, system):
-    """The run's :class:`~nhplan.constraints.Obstacles` (it has obstacles)."""
-    from ..constraints import Obstacles, footprint_from_system
+def world_obstacles(config) -> list:
+    """The run's obstacles as constraint-layer objects: ``world.obstacles`` in order, then the
+    occupied cells of ``world.map`` merged into boxes."""
+    obstacles = [ob.build() for ob in config.obstacles]
+    if config.map is not None:
+        from ..constraints import Box
+        from ..geometry.occupancy import load_map
+
+        ox, oy = config.frame_offset
+        for center, size, yaw in load_map(config.map).rectangles():
+            obstacles.append(Box((center[0] - ox, center[1] - oy), size, yaw))
+    return obstacles
+
+
+def obstacle_name(config, j: int) -> str:
+    """``world.obstacles[j]`` (with its kind and place), or the map's cells for ``j`` past the
+    list."""
+    if j < len(config.obstacles):
+        ob = config.obstacles[j]
+        return f"world.obstacles[{j}] ({ob.kind} at {list(ob.center)})"
+    return "world.map (its occupied cells)"
+
+
+def _footprint(config, system):
+    """The footprint of ``robot.footprint``: discs ``(k, 3)`` or a
+    :class:`~nhplan.constraints.Footprint`, and the lines that say how ``auto`` found it."""
+    from ..constraints import Footprint, footprint_polygons
     from ..exceptions import GeometryError
+    from ..geometry import check_polygon, convex_pieces
+
+    fc = config.footprint
+    if fc is not None and fc.kind == "discs":
+        return np.asarray(fc.discs, dtype=float), ()
+    if fc is not None and fc.kind == "polygon":
+        return Footprint(convex_pieces(check_polygon(fc.polygon))), ()
+    try:
+        pieces, notes = footprint_polygons(system)
+    except GeometryError as exc:
+        raise fail(config, "robot.footprint", exc.expected, exc.found) from None
+    return Footprint(pieces), tuple(notes)
+
+
+def _obstacles(config, system):
+    """The run's obstacle constraint (it has a world) and the footprint's lines:
+    :class:`~nhplan.constraints.Obstacles` for a footprint of discs,
+    :class:`~nhplan.constraints.Clearance` for a polygon (``auto`` too)."""
+    from ..constraints import Clearance, Obstacles
 
     if system.robot.root == "fixed":
         raise fail(config, "world.obstacles", "a system with a mobile base (the footprint "
                    "moves with q[0:3])", config.robot.system)  # fmt: skip
-    if config.footprint is not None:
-        footprint = np.asarray(config.footprint, dtype=float)
-    else:
-        try:
-            footprint = footprint_from_system(system)
-        except GeometryError as exc:
-            raise fail(config, "robot.footprint", exc.expected, exc.found) from None
+    footprint, notes = _footprint(config, system)
     opts = config.constraints
     clearance = opts.clearance if opts is not None else 0.0
-    obstacles = [ob.build() for ob in config.obstacles]
-    return Obstacles(obstacles, footprint, clearance=clearance)
+    obstacles = world_obstacles(config)
+    if isinstance(footprint, np.ndarray):
+        return Obstacles(obstacles, footprint, clearance=clearance), notes
+    return Clearance(obstacles, footprint, clearance=clearance), notes
 
 
 def build_constraints(config, system) -> tuple[list, tuple[str, ...]]:
@@ -70,35 +109,60 @@ def build_constraints(config, system) -> tuple[list, tuple[str, ...]]:
         if opts is not None and opts.velocity_limits:
             out.append(VelocityLimits(system))
     lines = _caught_lines(caught)
-    if config.obstacles:
-        out.append(_obstacles(config, system))
+    if config.has_world:
+        con, notes = _obstacles(config, system)
+        out.append(con)
+        lines += notes
     return out, lines
 
 
+def _pose_check(config, con, q, key: str, what: str, tol: float) -> None:
+    """Refuse ``key`` when the footprint at the state ``q`` comes within the clearance of an
+    obstacle, naming it."""
+    d = con.per_obstacle(np.asarray(q, dtype=float)[None, :])[0]
+    j = int(np.argmin(d))
+    if d[j] < con.clearance - tol:
+        raise fail(
+            config,
+            key,
+            f"{what} whose footprint keeps the clearance {con.clearance:g} m from "
+            f"{obstacle_name(config, j)}",
+            f"distance {d[j]:.4g} m",
+        )
+
+
+def goal_pose(config, system):
+    """The state at the goal for a system whose output is its base pose ``(x, y, theta)``
+    (the other states as at the start); None for other outputs."""
+    if tuple(system.output_names[:3]) != ("x [m]", "y [m]", "theta [rad]") or system.r != 3:
+        return None
+    goal = getattr(config.task, "goal", None)
+    if not goal:
+        return None
+    q = np.asarray(config.q0, dtype=float).copy()
+    q[:3] = np.asarray(goal, dtype=float)[:3]
+    return q
+
+
 def check_start(config, system, constraints: list, tol: float = 1e-9) -> None:
-    """Refuse a start that already breaks a position constraint: the footprint at ``q0``
-    within the clearance of an obstacle, or ``q0`` outside its joint limits.
+    """Refuse a start (or a goal pose) that already breaks a position constraint: the
+    footprint at ``q0`` or at the goal within the clearance of an obstacle, or ``q0`` outside
+    its joint limits.
 
     Raises:
-        ConfigError: ``q0``, naming the obstacle (``world.obstacles[i]``) or the joint.
+        ConfigError: ``q0`` or ``task.goal``, naming the obstacle (``world.obstacles[i]``,
+            ``world.map``) or the joint.
     """
-    from ..constraints import JointLimits, Obstacles
+    from ..constraints import JointLimits
 
     q0 = np.asarray(config.q0, dtype=float)[None, :]
     u0 = np.zeros((1, system.m))
     for con in constraints:
-        if isinstance(con, Obstacles):
-            d = con.distances(q0)[0][0].min(axis=1)  # per obstacle, least over the discs
-            j = int(np.argmin(d))
-            if d[j] < con.clearance - tol:
-                ob = config.obstacles[j]
-                raise fail(
-                    config,
-                    "q0",
-                    f"a start whose footprint keeps the clearance {con.clearance:g} m from "
-                    f"world.obstacles[{j}] ({ob.kind} at {list(ob.center)})",
-                    f"distance {d[j]:.4g} m",
-                )
+        if con.kind == "obstacle":
+            _pose_check(config, con, q0[0], "q0", "a start", tol)
+            qg = goal_pose(config, system)
+            if qg is not None:
+                _pose_check(config, con, qg, "task.goal", "a goal", tol)
         elif isinstance(con, JointLimits) and con.size:
             g = con.values(q0, u0)[0]
             i = int(np.argmax(g))
