@@ -1,0 +1,1 @@
+"""Pure planar geometry: polygons and occupancy maps (NumPy only, nothing of the planner)."""
