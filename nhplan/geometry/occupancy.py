@@ -93,7 +93,7 @@ class OccupancyMap:
         return local @ self._R.T + np.asarray(self.origin[:2])
 
     def cell_center(self, i, j) -> np.ndarray:
-        """World centre ``(..., 2)`` of cell(s) ``(i, j)`` (row ``i`` from the top, column ``j``)."""
+        """World centre ``(..., 2)`` of cell(s) ``(i, j)``: row ``i`` from the top, column ``j``."""
         i = np.asarray(i, dtype=float)
         j = np.asarray(j, dtype=float)
         h = self.shape[0]
@@ -314,7 +314,8 @@ def _lightness(path: Path, mode: str) -> tuple[np.ndarray, np.ndarray]:
     except GeometryError:
         raise
     except Image.DecompressionBombError as exc:  # Pillow's own limit, above MAX_CELLS
-        raise GeometryError("image", f"an image of at most {MAX_CELLS:.0e} cells", str(exc)) from None
+        too_big = f"an image of at most {MAX_CELLS:.0e} cells"
+        raise GeometryError("image", too_big, str(exc)) from None
     except UnidentifiedImageError as exc:
         raise GeometryError("image", expected, f"{path.name}: {exc}") from None
     except (OSError, ValueError, SyntaxError) as exc:
