@@ -294,27 +294,24 @@ def _image_path(doc: dict, yaml_path: Path) -> Path:
     return path
 
 
-def _lightness(path: Path, mode: str) -> tuple[np.ndarray, np.ndarray]:
-    """The image's lightness ``v`` in [0, 255] ``(H, W)`` float (map_server's channel mean) and
-    its opacity in [0, 1] ``(H, W)``, row 0 the top row."""
+def _read_image(path: Path, mode: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """The image's pixels as :func:`_levels` gives them, row 0 the top row."""
     from PIL import Image, UnidentifiedImageError
 
     expected = "a PGM or PNG image (grey, RGB or RGBA)"
+    too_big = f"an image of at most {MAX_CELLS:.0e} cells"
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", Image.DecompressionBombWarning)
             with Image.open(path) as im:
                 w, h = im.size
                 if w * h > MAX_CELLS:
-                    raise GeometryError(
-                        "image", f"an image of at most {MAX_CELLS:.0e} cells", f"{w} x {h} cells"
-                    )
+                    raise GeometryError("image", too_big, f"{w} x {h} cells")
                 im.load()
-                return _channels(im, mode)
+                return _levels(im, mode)
     except GeometryError:
         raise
     except Image.DecompressionBombError as exc:  # Pillow's own limit, above MAX_CELLS
-        too_big = f"an image of at most {MAX_CELLS:.0e} cells"
         raise GeometryError("image", too_big, str(exc)) from None
     except UnidentifiedImageError as exc:
         raise GeometryError("image", expected, f"{path.name}: {exc}") from None
@@ -322,8 +319,12 @@ def _lightness(path: Path, mode: str) -> tuple[np.ndarray, np.ndarray]:
         raise GeometryError("image", expected, f"{path.name}: {exc}") from None
 
 
-def _channels(im, mode: str) -> tuple[np.ndarray, np.ndarray]:
-    """Lightness and opacity of a loaded Pillow image (see :func:`_lightness`)."""
+def _levels(im, mode: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """A loaded Pillow image as ``(level, lightness, opaque)``: ``level`` ``(H, W)`` integers
+    (the sum of the channels map_server averages), ``lightness[level]`` their mean in [0, 255]
+    (a table, so that a large map needs no float per cell) and ``opaque`` ``(H, W)`` bool (None
+    without an alpha channel). In ``trinary`` mode the alpha is averaged in, as map_server
+    does; a grey pixel counts as R = G = B."""
     if im.mode == "P":
         im = im.convert("RGBA" if "transparency" in im.info else "RGB")
     elif im.mode == "1":
@@ -332,37 +333,39 @@ def _channels(im, mode: str) -> tuple[np.ndarray, np.ndarray]:
         im = im.convert("RGBA")
     a = np.asarray(im)
     if im.mode.startswith("I"):  # 16-bit grey: Pillow scales it to 65535
-        return a.astype(float) * (255.0 / 65535.0), np.ones(a.shape)
-    a = a.astype(float)
+        return np.clip(a, 0, 65535), np.arange(65536) * (255.0 / 65535.0), None
     if a.ndim == 2:
-        return a, np.ones(a.shape)
-    colour = a[..., :-1] if im.mode in ("LA", "RGBA") else a
-    grey = colour.mean(axis=-1) if colour.shape[-1] == 3 else colour[..., 0]
-    if im.mode not in ("LA", "RGBA"):
-        return grey, np.ones(grey.shape)
-    alpha = a[..., -1]
+        return a, np.arange(256.0), None
+    alpha = im.mode in ("LA", "RGBA")
+    colour = a[..., :-1] if alpha else a
+    if colour.shape[-1] == 1:  # LA: grey and alpha
+        level, n = colour[..., 0].astype(np.uint16) * 3, 3
+    else:
+        level, n = colour.sum(axis=-1, dtype=np.uint16), colour.shape[-1]
+    if not alpha:
+        return level, np.arange(255 * n + 1) / n, None
     if mode == "trinary":  # map_server averages the opacity in with R, G, B
-        grey = (3.0 * grey + alpha) / 4.0
-    return grey, alpha / 255.0
+        level += a[..., -1]
+        n += 1
+    return level, np.arange(255 * n + 1) / n, a[..., -1] == 255
 
 
 def classify(
     lightness: np.ndarray,
-    opacity: np.ndarray,
     occupied_thresh: float,
     free_thresh: float,
     negate: bool = False,
     mode: str = "trinary",
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Occupied and free cells ``(H, W)`` bool from pixels' lightness in [0, 255] and opacity in
-    [0, 1], as map_server reads them (module doc)."""
+    """Occupied and free (bool, the shape of ``lightness``) of pixels of lightness in [0, 255]
+    as map_server reads them (module doc); opacity aside."""
     if mode == "raw":
         value = np.rint(lightness)
         known = value <= 100.0
         occ = np.where(known, value, 0.0) / 100.0
     else:
         occ = lightness / 255.0 if negate else (255.0 - lightness) / 255.0
-        known = opacity >= 1.0 if mode == "scale" else np.ones(occ.shape, dtype=bool)
+        known = np.ones(occ.shape, dtype=bool)
     return known & (occ > occupied_thresh), known & (occ < free_thresh)
 
 
@@ -407,6 +410,10 @@ def load_map(path) -> OccupancyMap:
         )
     negate = _negate(doc)
     mode = _mode(doc)
-    lightness, opacity = _lightness(_image_path(doc, yaml_path), mode)
-    occupied, free = classify(lightness, opacity, occupied_thresh, free_thresh, negate, mode)
+    level, lightness, opaque = _read_image(_image_path(doc, yaml_path), mode)
+    occupied, free = classify(lightness, occupied_thresh, free_thresh, negate, mode)
+    occupied, free = occupied[level], free[level]
+    if mode == "scale" and opaque is not None:  # a pixel that is not opaque is unknown
+        occupied &= opaque
+        free &= opaque
     return OccupancyMap(occupied, resolution, origin, free, source=str(yaml_path))
