@@ -143,6 +143,39 @@ def test_png_rgba_alpha_is_averaged_in_trinary_and_unknown_in_scale(tmp_path):
     assert sc.occupied.tolist() == [[False, False, False, True]]
 
 
+def test_png_palette_grey_alpha_bilevel_and_16_bit_read_as_map_server_does(tmp_path):
+    pal = Image.fromarray(np.array([[0, 1, 2]], dtype=np.uint8), mode="P")
+    pal.putpalette([0, 0, 0, 255, 255, 255, 255, 255, 0])  # black, white, yellow (mean 170)
+    pal.save(tmp_path / "p.png")
+    m = load_map(write_yaml(tmp_path / "p.yaml", image="p.png"))
+    assert m.occupied.tolist() == [[True, False, False]]
+    assert m.free.tolist() == [[False, True, False]] and m.unknown[0, 2]
+    la = np.array([[[255, 255], [255, 0], [0, 255]]], dtype=np.uint8)
+    Image.fromarray(la, mode="LA").save(tmp_path / "la.png")
+    t = load_map(write_yaml(tmp_path / "la.yaml", image="la.png"))
+    # trinary: (3 L + A) / 4 = 255 free, 191.25 unknown, 63.75 occupied
+    assert t.free.tolist() == [[True, False, False]]
+    assert t.occupied.tolist() == [[False, False, True]]
+    Image.fromarray(np.array([[True, False]])).save(tmp_path / "b.png")  # mode "1"
+    b = load_map(write_yaml(tmp_path / "b.yaml", image="b.png"))
+    assert b.free.tolist() == [[True, False]] and b.occupied.tolist() == [[False, True]]
+    Image.fromarray(np.array([[0, 65535, 40000]], dtype=np.uint16)).save(tmp_path / "w.png")
+    w = load_map(write_yaml(tmp_path / "w.yaml", image="w.png"))
+    assert w.occupied.tolist() == [[True, False, False]]
+    assert w.free.tolist() == [[False, True, False]]
+
+
+def test_cell_of_inverts_cell_center():
+    occ = np.zeros((5, 7), dtype=bool)
+    for yaw in (0.0, 0.4, -2.0):
+        m = OccupancyMap(occ, 0.2, (3.0, -1.0, yaw))
+        i, j = np.meshgrid(np.arange(5), np.arange(7), indexing="ij")
+        ci, cj = m.cell_of(m.cell_center(i, j))
+        assert np.array_equal(ci, i) and np.array_equal(cj, j)
+    m = OccupancyMap(occ, 0.2, (3.0, -1.0, 0.0))
+    assert [int(v) for v in m.cell_of([2.9, -1.1])] == [5, -1]  # below-left: outside
+
+
 def test_the_image_path_is_relative_to_the_yaml_file_or_absolute(tmp_path):
     (tmp_path / "maps" / "img").mkdir(parents=True)
     write_pgm(tmp_path / "maps" / "img" / "m.pgm", VALUES)
@@ -305,6 +338,19 @@ def test_a_missing_yaml_file_or_one_that_is_not_a_mapping_is_refused(tmp_path):
     (tmp_path / "bin.yaml").write_bytes(bytes(range(256)) * 4)
     assert refused(tmp_path / "bin.yaml").what == ""
     assert refused(tmp_path).what == ""  # a folder
+    (tmp_path / "big.yaml").write_text("# padding\n" * 200_000)
+    e = refused(tmp_path / "big.yaml")
+    assert e.what == "" and "bytes" in e.expected
+
+
+def test_a_message_quotes_a_bounded_excerpt_of_the_input(tmp_path):
+    e = refused(write_yaml(tmp_path / "m.yaml", image="x" * 5000 + ".pgm"))
+    assert e.what == "image" and len(str(e)) < 400  # a name the OS refuses as too long
+    assert refused(tmp_path / ("y" * 5000 + ".yaml")).what == ""
+    e = refused(write_yaml(tmp_path / "r.yaml", resolution="[" + "1, " * 5000 + "1]"))
+    assert e.what == "resolution" and len(str(e)) < 400
+    e = refused(write_yaml(tmp_path / "k.yaml", resolution=None))
+    assert str(e) == "resolution: expected a number > 0 (meters per cell) (the key is missing)"
 
 
 def test_a_missing_image_or_one_that_is_not_an_image_names_the_file(tmp_path):

@@ -101,6 +101,14 @@ class OccupancyMap:
         local = np.stack(np.broadcast_arrays((j + 0.5) * r, (h - i - 0.5) * r), axis=-1)
         return self._to_world(local)
 
+    def cell_of(self, points) -> tuple[np.ndarray, np.ndarray]:
+        """Row and column ``(i, j)`` (integer arrays) of the cells holding world ``points``
+        ``(..., 2)``; a point outside the grid gets indices outside ``[0, H) x [0, W)``."""
+        local = (np.asarray(points, dtype=float) - np.asarray(self.origin[:2])) @ self._R
+        j = np.floor(local[..., 0] / self.resolution).astype(np.int64)
+        i = self.shape[0] - 1 - np.floor(local[..., 1] / self.resolution).astype(np.int64)
+        return i, j
+
     def corners(self) -> np.ndarray:
         """``(4, 2)`` world corners of the grid, counter-clockwise from the bottom-left (the
         origin)."""
@@ -252,12 +260,20 @@ def _negate(doc: dict) -> bool:
     raise GeometryError("negate", expected, v)
 
 
+def _is_file(path: Path) -> bool:
+    """``path.is_file()``, False too where the OS refuses the name (too long, a loop)."""
+    try:
+        return path.is_file()
+    except (OSError, ValueError):
+        return False
+
+
 def _read_yaml(path: Path) -> dict:
     """The map's YAML file as a mapping."""
     import yaml
 
     expected = "a ROS map_server map: an existing YAML file"
-    if not path.is_file():
+    if not _is_file(path):
         raise GeometryError("", expected, f"{path}: no such file")
     try:
         size = path.stat().st_size
@@ -289,7 +305,7 @@ def _image_path(doc: dict, yaml_path: Path) -> Path:
     path = Path(name).expanduser()
     if not path.is_absolute():
         path = yaml_path.parent / path
-    if not path.is_file():
+    if not _is_file(path):
         raise GeometryError("image", "an existing PGM or PNG image file", f"{path}: no such file")
     return path
 
