@@ -36,9 +36,9 @@ def world_obstacles(config) -> list:
         from ..constraints import Box
         from ..geometry.occupancy import load_map
 
-        ox, oy = config.frame_offset
-        for center, size, yaw in load_map(config.map).rectangles():
-            obstacles.append(Box((center[0] - ox, center[1] - oy), size, yaw))
+        grid = load_map(config.map).shifted(config.frame_offset)
+        for center, size, yaw in grid.rectangles():
+            obstacles.append(Box(center, size, yaw))
     return obstacles
 
 
