@@ -50,6 +50,7 @@ _LAZY = {
     "Obstacles": "nhplan.constraints",
     "Disc": "nhplan.constraints",
     "Box": "nhplan.constraints",
+    "Polygon": "nhplan.constraints",
 }
 
 __all__ = [

@@ -1,4 +1,11 @@
-r"""Obstacles in the plane of the base (discs and boxes) against the robot's footprint.
+r"""Obstacles in the plane of the base (discs, boxes, polygons) against the robot's footprint.
+
+Every obstacle has ``kind``, ``sdf(P) -> (d, grad)``, ``pieces`` (convex CCW ``(k, 2)`` arrays
+in the world frame: a box its corners, a polygon its :func:`~nhplan.geometry.convex_pieces`, a
+disc none), ``bounds()``, ``diameter``, ``shifted(offset)`` and ``label``. A polygon's signed
+distance is the exact one of :mod:`nhplan.geometry.polygon` (:math:`C^1` outside a convex
+polygon; kinks on the medial axis inside and, for a concave one, where two non-neighbouring
+edges are equally near outside).
 
 Footprint. The robot's base is covered by discs :math:`(x_i, y_i, r_i)` given in the *base
 frame* -- the frame whose world pose is ``q[0:3] = (x, y, theta)`` for every wheeled kind (the
@@ -46,6 +53,7 @@ import math
 import numpy as np
 
 from ..exceptions import GeometryError
+from ..geometry.polygon import check_polygon, convex_hull, convex_pieces, point_distance
 from .base import Constraint, as_batch
 
 
@@ -95,6 +103,27 @@ class Disc:
         safe = np.where(dist > 0.0, dist, 1.0)
         return dist - self.radius, np.where((dist > 0.0)[..., None], rel / safe[..., None], 0.0)
 
+    pieces: tuple = ()  # a disc is handled as a disc
+
+    @property
+    def diameter(self) -> float:
+        """Its diameter [m]."""
+        return 2.0 * self.radius
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """``(xmin, ymin, xmax, ymax)`` [m]."""
+        (x, y), r = self.center, self.radius
+        return (float(x - r), float(y - r), float(x + r), float(y + r))
+
+    def shifted(self, offset) -> Disc:
+        """The same disc in a frame whose origin is at ``offset`` (world): centre - offset."""
+        return Disc(self.center - _vector2("offset", offset), self.radius)
+
+    @property
+    def label(self) -> str:
+        """Short text for messages."""
+        return f"disc of radius {self.radius:g} m at {_point_text(self.center)}"
+
     def __repr__(self) -> str:
         return f"Disc(center={self.center.tolist()}, radius={self.radius})"
 
@@ -132,8 +161,102 @@ class Box:
         grad_local = sign * np.where(outside[..., None], g_out, g_in)
         return d, grad_local @ self._R.T
 
+    @property
+    def pieces(self) -> tuple[np.ndarray, ...]:
+        """Its 4 corners, counter-clockwise, as the one convex piece (world frame)."""
+        half = 0.5 * self.size
+        local = np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]]) * half
+        return (local @ self._R.T + self.center,)
+
+    @property
+    def diameter(self) -> float:
+        """Its diagonal [m]."""
+        return float(np.hypot(*self.size))
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """``(xmin, ymin, xmax, ymax)`` [m] of its corners."""
+        P = self.pieces[0]
+        lo, hi = P.min(axis=0), P.max(axis=0)
+        return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+
+    def shifted(self, offset) -> Box:
+        """The same box in a frame whose origin is at ``offset`` (world): centre - offset."""
+        return Box(self.center - _vector2("offset", offset), self.size, self.yaw)
+
+    @property
+    def label(self) -> str:
+        """Short text for messages."""
+        size = f"{self.size[0]:g} x {self.size[1]:g} m"
+        return f"box {size} at {_point_text(self.center)}" + (
+            f" yaw {self.yaw:g}" if self.yaw else ""
+        )
+
     def __repr__(self) -> str:
         return f"Box(center={self.center.tolist()}, size={self.size.tolist()}, yaw={self.yaw})"
+
+
+class Polygon:
+    r"""A simple polygon obstacle: vertices ``[[x, y], ...]`` [m] (world), either orientation,
+    convex or not. ``vertices`` is the counter-clockwise ``(k, 2)`` array (a clockwise input
+    reversed, its first vertex kept first), read-only; ``pieces`` its convex pieces. Exact
+    signed distance (:func:`~nhplan.geometry.point_distance`).
+
+    Raises:
+        GeometryError: see :func:`~nhplan.geometry.check_polygon` (``vertices...``).
+    """
+
+    kind = "polygon"
+
+    def __init__(self, vertices):
+        V = check_polygon(vertices, "vertices")
+        self._set(V, convex_pieces(V))
+
+    def _set(self, V: np.ndarray, pieces) -> None:
+        V = np.array(V, dtype=float)
+        V.setflags(write=False)
+        self.vertices = V
+        frozen = []
+        for P in pieces:
+            P = np.array(P, dtype=float)
+            P.setflags(write=False)
+            frozen.append(P)
+        self.pieces = tuple(frozen)
+        H = convex_hull(V)
+        self._diameter = float(max(np.max(np.hypot(*(H - h).T)) for h in H))
+
+    def sdf(self, P: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Signed distance [m] and its gradient at points ``P`` ``(..., 2)``."""
+        return point_distance(P, self.vertices)
+
+    @property
+    def diameter(self) -> float:
+        """Its diameter [m]: the largest distance between two vertices."""
+        return self._diameter
+
+    def bounds(self) -> tuple[float, float, float, float]:
+        """``(xmin, ymin, xmax, ymax)`` [m] of its vertices."""
+        lo, hi = self.vertices.min(axis=0), self.vertices.max(axis=0)
+        return (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1]))
+
+    def shifted(self, offset) -> Polygon:
+        """The same polygon (same pieces) in a frame whose origin is at ``offset`` (world):
+        vertices - offset."""
+        o = _vector2("offset", offset)
+        out = Polygon.__new__(Polygon)
+        out._set(self.vertices - o, [P - o for P in self.pieces])
+        return out
+
+    @property
+    def label(self) -> str:
+        """Short text for messages (at its first vertex)."""
+        return f"polygon of {len(self.vertices)} vertices at {_point_text(self.vertices[0])}"
+
+    def __repr__(self) -> str:
+        return f"Polygon(vertices={self.vertices.tolist()})"
+
+
+def _point_text(p) -> str:
+    return f"({round(float(p[0]), 6)!r}, {round(float(p[1]), 6)!r})"
 
 
 def as_footprint(discs) -> np.ndarray:
@@ -161,13 +284,14 @@ class Obstacles(Constraint):
     obstacle-major (obstacle ``j``, disc ``i`` at column ``j k + i``).
 
     Args:
-        obstacles: :class:`Disc` and :class:`Box` objects (world frame).
+        obstacles: :class:`Disc`, :class:`Box` and :class:`Polygon` objects (world frame).
         footprint: discs ``[[x, y, r], ...]`` [m] in the base frame
             (see :func:`footprint_from_robot`).
         clearance: the margin [m] >= 0.
 
     Raises:
-        GeometryError: a bad footprint or clearance, or an obstacle that is not a Disc/Box.
+        GeometryError: a bad footprint or clearance, or an obstacle that is not a Disc, a Box
+            or a Polygon.
     """
 
     kind = "obstacle"
@@ -175,8 +299,10 @@ class Obstacles(Constraint):
     def __init__(self, obstacles, footprint, clearance=0.0):
         obstacles = list(obstacles)
         for i, ob in enumerate(obstacles):
-            if not isinstance(ob, (Disc, Box)):
-                raise GeometryError(f"obstacles[{i}]", "a Disc or a Box", type(ob).__name__)
+            if not isinstance(ob, (Disc, Box, Polygon)):
+                raise GeometryError(
+                    f"obstacles[{i}]", "a Disc, a Box or a Polygon", type(ob).__name__
+                )
         self.obstacles = tuple(obstacles)
         self.footprint = as_footprint(footprint)
         self.footprint.setflags(write=False)

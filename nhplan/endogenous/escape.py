@@ -70,8 +70,8 @@ def _obstacle_values(cons, Q, U):
 
 
 def _extent(ob) -> float:
-    """A diameter bound of a disc or box [m]."""
-    return 2.0 * ob.radius if ob.kind == "disc" else float(np.hypot(*ob.size))
+    """A diameter bound of an obstacle [m]."""
+    return ob.diameter
 
 
 def detour_targets(constraints, ev, margin: float) -> list[Detour]:
