@@ -6,8 +6,9 @@ to ``v_{i+1 mod k}``. Everything here is plain double-precision geometry on nump
 Check (:func:`check_polygon`). A polygon is *simple* when no two edges meet except
 neighbouring edges at their shared vertex. The check refuses fewer than 3 vertices, non-finite
 numbers, two coinciding vertices, a zero area (shoelace formula), and two edges whose distance
-is within :math:`10^{-9} L` (``L`` the diagonal of the bounding box; neighbouring edges: when
-one folds back onto the other). Counter-clockwise is the positive orientation (area > 0); a
+is within :math:`10^{-9} L` (``L`` the diagonal of the bounding box), neighbouring edges
+excepted (one folding back onto the other makes the edge after it touch, or, with 3
+vertices, the area zero). Counter-clockwise is the positive orientation (area > 0); a
 clockwise input is reversed keeping its first vertex first. Edge numbers in messages are the
 input's. The test is all pairs of edges after a bounding-box filter, :math:`O(k^2)` at worst.
 
@@ -156,8 +157,10 @@ def _meeting_point(a0, a1, b0, b1) -> np.ndarray:
         t = float(_cross(b0 - a0, eb)) / den
         if 0.0 <= t <= 1.0:
             return a0 + t * ea
-    cands = [(_point_segment(p, s0, s1)[0], p) for p, s0, s1 in
-             ((a0, b0, b1), (a1, b0, b1), (b0, a0, a1), (b1, a0, a1))]
+    cands = [
+        (_point_segment(p, s0, s1)[0], p)
+        for p, s0, s1 in ((a0, b0, b1), (a1, b0, b1), (b0, a0, a1), (b1, a0, a1))
+    ]
     return min(cands, key=lambda c: float(c[0]))[1]
 
 
@@ -186,9 +189,7 @@ def check_polygon(vertices, what: str = "vertices") -> np.ndarray:
     short = np.flatnonzero(edge <= tol)
     if short.size:
         i = int(short[0])
-        raise GeometryError(
-            what, simple, f"vertices {i} and {(i + 1) % k} coincide at {_pt(V[i])}"
-        )
+        raise GeometryError(what, simple, f"vertices {i} and {(i + 1) % k} coincide at {_pt(V[i])}")
     hit = _edge_pairs(V, tol)
     if hit is not None:
         i, j, p, crossing = hit
@@ -197,12 +198,6 @@ def check_polygon(vertices, what: str = "vertices") -> np.ndarray:
     area = signed_area(V)
     if abs(area) <= tol * tol / REL_TOL:
         raise GeometryError(what, "a polygon of non-zero area", f"area {area:.3g} m^2")
-    p, n = np.roll(V, 1, axis=0), np.roll(V, -1, axis=0)  # neighbouring edges fold back?
-    near = np.minimum(_point_segment(p, V, n)[0], _point_segment(n, p, V)[0])
-    fold = np.flatnonzero((np.sum((V - p) * (n - V), axis=1) < 0.0) & (near <= tol))
-    if fold.size:
-        i = int(fold[0])
-        raise GeometryError(what, simple, f"edges {(i - 1) % k} and {i} overlap at {_pt(V[i])}")
     if area < 0.0:
         V = np.vstack([V[:1], V[:0:-1]])
     return V
@@ -337,7 +332,7 @@ def _merge(pieces: dict, owner: dict, a: int, b: int, V: np.ndarray, new_id: int
     merged = P1 + Q1[1:-1]
     del pieces[x], pieces[y], owner[(a, b)], owner[(b, a)]
     pieces[new_id] = merged
-    for s, t in zip(merged, merged[1:] + merged[:1]):
+    for s, t in zip(merged, merged[1:] + merged[:1], strict=True):
         owner[(s, t)] = new_id
     return True
 
@@ -354,7 +349,7 @@ def convex_pieces(ccw: np.ndarray) -> tuple[np.ndarray, ...]:
     pieces = {t: list(tri) for t, tri in enumerate(tris)}
     owner = {}
     for t, tri in pieces.items():
-        for s, u in zip(tri, tri[1:] + tri[:1]):
+        for s, u in zip(tri, tri[1:] + tri[:1], strict=True):
             owner[(s, u)] = t
     new_id = len(tris)
     for a, b in diags:
