@@ -237,6 +237,17 @@ def test_point_distance_gradient_equals_central_differences_off_the_medial_axis(
     assert checked > 1000
 
 
+def test_point_distance_sign_at_the_heights_of_vertices():
+    """Points level with vertices (where the crossing ray passes through a vertex)."""
+    V = check_polygon(U_SHAPE)
+    xs = np.linspace(-0.5, 3.5, 41)
+    P = np.array([[x, y] for y in (0.0, 1.0, 2.0) for x in xs])
+    d, _ = point_distance(P, V)
+    np.testing.assert_allclose(d, shapely_sdf(P, V), rtol=0, atol=1e-12)
+    d, _ = point_distance([[0.5, 1.0], [1.5, 1.5], [2.5, 2.0 - 1e-9]], V)
+    np.testing.assert_allclose(d, [-0.5, 0.5, -1e-9], atol=1e-15)
+
+
 def test_point_distance_on_the_boundary_is_zero_with_the_outward_normal():
     V = check_polygon(L_SHAPE)
     d, g = point_distance([[1.0, 0.0], [0.2, 1.0], [1.0, 0.2]], V)
