@@ -361,6 +361,10 @@ class Obstacles(Constraint):
             return None
         return float(np.min(self.distances(Q)[0]))
 
+    def per_obstacle(self, Q) -> np.ndarray:
+        """Least footprint distance [m] to each obstacle at each state: ``(N, M)``."""
+        return self.distances(Q)[0].min(axis=2)
+
 
 # -- footprint from the URDF -----------------------------------------------------------------
 def cover_rectangle(center, half, yaw: float) -> np.ndarray:
