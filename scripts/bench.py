@@ -11,6 +11,7 @@ Usage::
     python scripts/bench.py [--out bench.json] [--repeats 5] [--quick]
                             [--no-casadi] [--no-batch] [--no-scaling]
     python scripts/bench.py --constraints [--out bench_constraints.json]   # issue 12
+    python scripts/bench.py --worlds [--out bench_worlds.json] [--repeats 5]
 
 What it measures:
 
@@ -29,6 +30,10 @@ What it measures:
   the metric against the Jacobian (TIAGo, car), car parking against the ball per evaluation,
   the fixed iteration (compiled and Python loop) against CasADi + IPOPT, and the first
   ``nhplan run configs/ball_planning.yaml`` with an empty compile cache against a warm one.
+* ``--worlds`` (only that): the cost of many obstacles, TPCAP case 5 (53 polygons) against
+  case 1 (3 polygons): CPU time of the planner's constrained evaluation (endpoint, Jacobian,
+  metric, the constraints' augmented state), the two runs timed in alternation; target
+  ``case5 / case1 <= 2`` (spatial culling). It needs polygon obstacles and polygon footprints.
 * the same batch with plots off on a Dask cluster (a ``dask scheduler`` and 1 or 2
   ``dask worker`` subprocesses on 127.0.0.1, ``--scheduler``) against the local pool with as
   many processes: cases/s of the whole command, the first batch on fresh workers (cold) and a
@@ -764,6 +769,81 @@ def bench_cluster(log):
     return out
 
 
+# -- worlds: the cost of many obstacles ----------------------------------------------------------
+WORLD_CASES = (1, 5)  # TPCAP case 1: 3 obstacles, case 5: 53
+
+
+def world_evaluation(n: int, folder: Path):
+    """The constrained evaluation of TPCAP case ``n`` as the planner makes it every step
+    (``Walk.evaluate`` of nhplan/endogenous/planner.py), from the run file scripts/tpcap.py
+    writes (same horizon, basis and steps for every case: only the world differs).
+
+    Raises:
+        SystemExit: the run file is refused (before polygon obstacles exist), saying so.
+    """
+    sys.path.insert(0, str(ROOT / "scripts"))
+    import tpcap
+
+    from nhplan.exceptions import ConfigError
+    from nhplan.run import build_space, load_run, load_system_for
+
+    case = tpcap.load_case(tpcap.CASES / f"Case{n}.csv")
+    path = folder / f"tpcap_case{n}.yaml"
+    urdf = os.path.relpath(tpcap.CAR_URDF, folder)
+    path.write_text(tpcap.yaml_text(tpcap.run_yaml(case, urdf)), encoding="utf-8")
+    try:
+        config = load_run(path)
+        system = load_system_for(config)
+        space = build_space(config, system)
+        constraints, _ = config.task.constraints(config, system)
+    except ConfigError as exc:
+        raise SystemExit(
+            "bench.py --worlds: needs polygon obstacles and polygon footprints in run files; "
+            f"the TPCAP run was refused: {exc}"
+        ) from None
+    opts = config.task.options_for("dc")
+    lam = np.asarray(config.lambda0, dtype=float)
+    windows = min(opts.constraint_windows or space.steps, space.steps)
+
+    def evaluate():
+        return space.evaluate(
+            lam, jacobian=True, metric=True, constraints=constraints,
+            margin=opts.constraint_margin, windows=windows,
+        )  # fmt: skip
+
+    return case, evaluate
+
+
+def bench_worlds(repeats, log):
+    """TPCAP case 5 against case 1: CPU time per constrained evaluation, in alternation (the
+    median of the rounds' ratios); target case5 / case1 <= 2."""
+    inner = 5
+    with tempfile.TemporaryDirectory() as tmp:
+        built = {n: world_evaluation(n, Path(tmp)) for n in WORLD_CASES}
+
+    def timed(fn):
+        def run():
+            for _ in range(inner):
+                fn()
+
+        return run
+
+    fns = {f"case{n}": timed(ev) for n, (_, ev) in built.items()}
+    times = paired_cpu_times(fns, max(5, 2 * repeats))
+    per = {name: float(np.median(ts)) / inner for name, ts in times.items()}
+    ratio = float(np.median(times["case5"] / times["case1"]))
+    counts = {f"case{n}": len(case.obstacles) for n, (case, _) in built.items()}
+    log(
+        f"[worlds] TPCAP case 1 ({counts['case1']} obstacles) {per['case1'] * 1e3:.3f} ms, "
+        f"case 5 ({counts['case5']} obstacles) {per['case5'] * 1e3:.3f} ms per constrained "
+        f"evaluation: case5/case1 = {ratio:.2f} (target <= 2)"
+    )
+    return dict(
+        obstacles=counts, per_evaluation_s=per, ratio_case5_over_case1=ratio, target=2.0,
+        met=bool(ratio <= 2.0),
+    )  # fmt: skip
+
+
 def print_table(name, res):
     print(
         f"\n{name}: one endpoint+Jacobian+metric evaluation {res['one_evaluation_s'] * 1e3:.3f} ms "
@@ -800,7 +880,19 @@ def main(argv=None):
         action="store_true",
         help="only the constrained scenes against IPOPT (scripts/bench_constraints.py)",
     )
+    ap.add_argument(
+        "--worlds",
+        action="store_true",
+        help="only TPCAP case 5 (53 polygons) against case 1 (3) per constrained evaluation",
+    )
     args = ap.parse_args(argv)
+    if args.worlds:
+        res = bench_worlds(2 if args.quick else args.repeats, lambda m: print(m, file=sys.stderr))
+        print(f"worlds: case5/case1 = {res['ratio_case5_over_case1']:.2f} per evaluation "
+              f"(target <= 2: {'met' if res['met'] else 'NOT met'})")  # fmt: skip
+        Path(args.out).write_text(json.dumps({"machine": machine(), "worlds": res}, indent=2))
+        print(f"wrote {args.out}")
+        return
     if args.constraints:  # issue 12: its own module, its own output
         import bench_constraints
 
