@@ -178,6 +178,18 @@ def test_car_urdf_loads_as_the_competition_car(car):
         assert model.velocityLimit[model.idx_vs[j]] * 0.33 == pytest.approx(2.5, rel=1e-14)
 
 
+def test_nhplan_inspect_reads_the_car(capsys):
+    import json
+
+    from nhplan.cli import main
+
+    assert main(["inspect", str(URDF), "--system", "car", "--json"]) == 0
+    info = json.loads(capsys.readouterr().out)
+    assert info["wheelbase"] == pytest.approx(2.8, abs=1e-12)
+    assert info["mass"] == pytest.approx(1500.0, abs=1e-9)
+    assert sorted(w["lateral_offset"] for w in info["steered_wheels"]) == [-0.8, 0.8]
+
+
 def test_car_urdf_limits_in_the_planner_units(car):
     """Driving straight at 2.5 m/s and steering at 0.5 rad/s are on the velocity limits; the
     joint limit 0.75 of the inner wheel holds the bicycle angle to atan(L t / (L + y t)),
@@ -263,11 +275,16 @@ def test_bad_case_files_are_refused_naming_what_was_found(tmp_path, capsys):
 
 @pytest.mark.xfail(reason="polygon obstacles not merged yet", strict=True)
 def test_the_run_of_a_case_parses(tmp_path):
+    """Every case's run file reads, and its start is accepted (clear of every obstacle)."""
     from nhplan.config import load_run
+    from nhplan.run import load_system_for
 
-    for i in (1, 5, 13, 19):
+    for i in range(1, 21):
         out = tmp_path / f"case{i}.yaml"
         assert tpcap.main([str(DATA / f"Case{i}.csv"), "--out", str(out)]) == 0
         config = load_run(out)
         assert len(config.obstacles) == OBSTACLES[i - 1]
         assert tuple(config.q0) == (*case(i).start, 0.0)
+        system = load_system_for(config)
+        constraints, _ = config.task.constraints(config, system)  # refuses a start in the world
+        assert {c.kind for c in constraints} == {"limit", "obstacle"}
