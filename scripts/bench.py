@@ -790,7 +790,8 @@ def world_evaluation(n: int, folder: Path):
     case = tpcap.load_case(tpcap.CASES / f"Case{n}.csv")
     path = folder / f"tpcap_case{n}.yaml"
     urdf = os.path.relpath(tpcap.CAR_URDF, folder)
-    path.write_text(tpcap.yaml_text(tpcap.run_yaml(case, urdf)), encoding="utf-8")
+    run = tpcap.run_yaml(case, urdf, horizon=20.0)  # the same T, basis and steps for both
+    path.write_text(tpcap.yaml_text(run), encoding="utf-8")
     try:
         config = load_run(path)
         system = load_system_for(config)

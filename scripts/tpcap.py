@@ -171,6 +171,12 @@ def nearest_angle(angle: float, reference: float) -> float:
     return angle + 2.0 * math.pi * round((reference - angle) / (2.0 * math.pi))
 
 
+def default_horizon(case: TpcapCase) -> float:
+    """``T`` [s]: twice the time the start-goal distance takes at the top speed, rounded up to
+    5 s, at least 20 s (parking manoeuvres are longer than the straight line)."""
+    return max(20.0, 5.0 * math.ceil(2.0 * case.distance() / case.vehicle.max_speed / 5.0))
+
+
 def initial_coefficients(case: TpcapCase, horizon: float, harmonics: int) -> list[float]:
     """``lambda0``: the constant speed that covers the start-goal distance along the start's
     heading (backwards when the goal lies behind) in ``horizon``, and a small first cosine of
@@ -189,7 +195,7 @@ def initial_coefficients(case: TpcapCase, horizon: float, harmonics: int) -> lis
 def run_yaml(
     case: TpcapCase,
     urdf,
-    horizon: float = 20.0,
+    horizon: float | None = None,
     harmonics: int = 4,
     steps: int = 300,
     velocity_limits: bool = True,
@@ -199,11 +205,13 @@ def run_yaml(
     Args:
         case: a loaded case.
         urdf: ``robot.urdf`` as written (relative to the run file, or absolute).
-        horizon, harmonics, steps: ``horizon``, ``basis.harmonics``, ``steps``.
+        horizon, harmonics, steps: ``horizon`` (None: :func:`default_horizon`),
+            ``basis.harmonics``, ``steps``.
         velocity_limits: ``task.constraints.velocity_limits`` (the URDF's wheel and steering
             rate limits: ``|v| <= 2.5`` m/s, ``|delta'| <= 0.5`` rad/s).
     """
     x0, y0, yaw0 = case.start
+    horizon = default_horizon(case) if horizon is None else float(horizon)
     goal_yaw = nearest_angle(case.goal[2], yaw0)
     footprint = vehicle_rectangle((0.0, 0.0, 0.0), case.vehicle)
     return {
@@ -339,7 +347,7 @@ def main(argv=None) -> int:
     ap.add_argument("case", nargs="?", help="a TPCAP case file (CaseN.csv)")
     ap.add_argument("--out", help="write the nhplan run file here")
     ap.add_argument("--urdf", default=str(CAR_URDF), help="the car's URDF (default: %(default)s)")
-    ap.add_argument("--horizon", type=float, default=20.0)
+    ap.add_argument("--horizon", type=float, help="T [s] (default: 2 x distance / 2.5 m/s, >= 20)")
     ap.add_argument("--harmonics", type=int, default=4)
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--summary", action="store_true", help="print a table of the 20 cases")

@@ -148,6 +148,15 @@ def test_vehicle_rectangle_closed_form():
     assert np.abs((big - np.array([7.0e9, -8.7e9])) - (rect - axle)).max() < 4e-6
 
 
+def test_default_horizon(cases):
+    assert [tpcap.default_horizon(c) for c in cases] == [
+        20.0 if c.distance() <= 25.0 else 5.0 * math.ceil(0.8 * c.distance() / 5.0) for c in cases
+    ]
+    assert tpcap.default_horizon(cases[18]) == 35.0  # 38.5 m: 30.8 s rounded up
+    assert tpcap.run_yaml(cases[10], "car.urdf")["horizon"] == 25.0  # 30.2 m
+    assert tpcap.run_yaml(cases[0], "car.urdf", horizon=12)["horizon"] == 12.0
+
+
 def test_goal_yaw_is_taken_nearest_the_start():
     assert tpcap.nearest_angle(-3.0, 3.0) == pytest.approx(-3.0 + 2 * math.pi)
     assert tpcap.nearest_angle(0.5, -0.2) == 0.5
