@@ -17,6 +17,7 @@ from .base import (
     penalty,
     stack,
 )
+from .footprint import footprint_polygons
 from .limits import JointLimits, VelocityLimits
 from .obstacles import (
     Box,
@@ -43,6 +44,7 @@ __all__ = [
     "cover_rectangle",
     "footprint_from_robot",
     "footprint_from_system",
+    "footprint_polygons",
     "integrand",
     "penalty",
     "stack",
