@@ -39,6 +39,58 @@ def _jsonable(value):
     return value
 
 
+def _footprint(system: System) -> dict | None:
+    """The ``robot.footprint: auto`` of a wheeled system (base frame): its convex pieces, their
+    extent, the outline of their union and the notes; ``{"error": ...}`` where the URDF gives
+    none; None for a system without a planar base."""
+    if getattr(system, "base", None) is None:
+        return None
+    from shapely.geometry import Polygon as ShapelyPolygon
+    from shapely.ops import unary_union
+
+    from ..constraints.footprint import footprint_polygons
+    from ..exceptions import GeometryError
+
+    try:
+        pieces, notes = footprint_polygons(system)
+    except GeometryError as exc:
+        return {"error": str(exc)}
+    union = unary_union([ShapelyPolygon(p) for p in pieces])
+    parts = getattr(union, "geoms", [union])
+    outline = [np.round(np.asarray(g.simplify(0.0).exterior.coords)[:-1], 9) for g in parts]
+    allp = np.vstack(pieces)
+    return {
+        "pieces": [np.round(p, 9) for p in pieces],
+        "extent": {
+            "x": [allp[:, 0].min(), allp[:, 0].max()],
+            "y": [allp[:, 1].min(), allp[:, 1].max()],
+        },  # fmt: skip
+        "outline": outline,
+        "notes": list(notes),
+    }
+
+
+def _footprint_lines(fp: dict | None) -> list[str]:
+    if fp is None:
+        return []
+    if "error" in fp:
+        return [f"  footprint (auto): none: {fp['error']}"]
+
+    def num(v):
+        return f"{round(v, 6) + 0.0:.6g}"
+
+    (x0, x1), (y0, y1) = fp["extent"]["x"], fp["extent"]["y"]
+    lines = [
+        f"  footprint (auto, base frame): {len(fp['pieces'])} convex pieces, "
+        f"x from {num(x0)} to {num(x1)} m, y from {num(y0)} to {num(y1)} m"
+    ]
+    for i, ring in enumerate(fp["outline"]):
+        pts = ", ".join(f"({round(x, 4) + 0.0:g}, {round(y, 4) + 0.0:g})" for x, y in ring)
+        lines.append(f"    outline {i} ({len(ring)} vertices) [m]: {pts}")
+    lines += [f"    note: {n}" for n in fp["notes"]]
+    return lines
+
+
 def inspect_json(system: System, q0=None) -> dict:
     """The system's :meth:`describe` at ``q0`` (default zeros) as JSON-safe data.
 
@@ -54,6 +106,9 @@ def inspect_json(system: System, q0=None) -> dict:
     A = system.constraint_matrix(q)
     info["A"] = A
     info["AG_max"] = float(np.abs(A @ system.G(q)).max()) if A.size else 0.0
+    footprint = _footprint(system)
+    if footprint is not None:
+        info["footprint"] = footprint
     return _jsonable(info)
 
 
@@ -98,6 +153,7 @@ def inspect_text(system: System, q0=None) -> str:
         if key in info:
             value = ", ".join(info[key]) if isinstance(info[key], list) else info[key]
             lines.append(f"  {key.replace('_', ' ')}: {value}")
+    lines += _footprint_lines(info.get("footprint"))
     lines.append(f"  at q0 = {info['q0']}:")
     if "y0" in info:
         lines.append(f"  y0 = k(q0) = {[round(v, 9) + 0.0 for v in info['y0']]}")
