@@ -396,7 +396,22 @@ def _listed(names, most: int = 4) -> str:
     return text + (f" and {len(names) - most} more" if len(names) > most else "")
 
 
-def _base_fallback(robot, data, root: int, lacking: list[str]):
+def _lacking(robot, base_links: set, have: set, root: int) -> list[str]:
+    """The base links whose outline must come from elsewhere: those whose collision mesh is
+    missing and, when the base body (the links on the root joint) has no usable collision
+    geometry, its links with any geometry (or the root link)."""
+    lost = {link for link, kind, _, _ in robot.missing_meshes if kind == "collision"}
+    out = {link for link in base_links & lost if link not in have}
+    on_root = {f.name for f in robot.model.frames if f.parentJoint == root} & base_links
+    if not have & on_root:
+        links = {link.name: link for link in robot.urdf.robot.links}
+        out |= {n for n in on_root & set(links) if links[n].visuals or links[n].collisions}
+        if not out:
+            out = {robot.root_link}
+    return sorted(out)
+
+
+def _base_fallback(robot, data, root: int, keep: dict, lacking: list[str]):
     """Pieces (root frame) for the base links in ``lacking`` (no usable collision geometry):
     their visual geometry, else the box of the base body's inertia; and the note that says
     which."""
@@ -404,7 +419,7 @@ def _base_fallback(robot, data, root: int, lacking: list[str]):
     pieces, used = [], set()
     for g in vis.geometryObjects if vis is not None else ():
         link = robot.model.frames[g.parentFrame].name
-        if link in lacking and g.parentJoint == root:
+        if link in lacking and _chain(robot.model, g.parentJoint, root, keep) == []:
             piece = _piece(g, data.oMi, [])
             if piece is not None:
                 pieces.append(piece)
@@ -459,18 +474,11 @@ def footprint_polygons(system) -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]
         if piece is not None:
             pieces.append(piece)
             have.add(model.frames[g.parentFrame].name)
-    urdf_links = {link.name: link for link in robot.urdf.robot.links}
-    lacking = sorted(
-        name
-        for name in base_links & set(urdf_links)
-        if name not in have and (urdf_links[name].visuals or urdf_links[name].collisions)
-    )
-    if not have & base_links and not lacking:
-        lacking = [robot.root_link]
+    lacking = _lacking(robot, base_links, have, root)
     notes = []
     if lacking:
-        extra, note = _base_fallback(robot, data, root, lacking)
-        if not extra and not have & base_links:
+        extra, note = _base_fallback(robot, data, root, keep, lacking)
+        if not extra and not have & base_links - set(lacking):
             raise GeometryError(
                 "robot.footprint",
                 f"collision, visual or inertial geometry on the base of {robot.source}, or "
