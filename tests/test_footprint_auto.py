@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from helpers import URDF, edited_urdf
 from shapely import affinity
-from shapely.geometry import MultiPoint, box
+from shapely.geometry import MultiPoint, Point, box
 from shapely.geometry import Polygon as ShapelyPolygon
 from shapely.ops import unary_union
 
@@ -292,3 +292,47 @@ def test_inspect_has_no_footprint_without_a_base(capsys):
     assert main(["inspect", str(URDF / "planar_3r.urdf"), "--system", "manipulator",
                  "--frame", "ee", "--json"]) == 0  # fmt: skip
     assert "footprint" not in json.loads(capsys.readouterr().out)
+
+
+# -- the published URDFs -----------------------------------------------------------------------
+def _published():
+    import yaml
+
+    robots = yaml.safe_load((PUBLISHED / "manifest.yaml").read_text())["robots"]
+    return [(r["file"], r["kind"], r["options"] or {}) for r in robots if r["expect"] == "load"]
+
+
+@pytest.mark.parametrize(("file", "kind", "options"), _published(), ids=lambda v: str(v))
+def test_published_footprints_are_convex_and_hold_every_wheel_centre(file, kind, options):
+    system = load(PUBLISHED / file, kind, **options)
+    pieces, notes = footprint_polygons(system)
+    assert pieces and all(is_convex_ccw(p) and np.all(np.isfinite(p)) for p in pieces)
+    assert all(isinstance(n, str) and "\n" not in n for n in notes)
+    shape = union(pieces)
+    # the centre of every rolling wheel the system found (its own numbers from the URDF) lies
+    # in the footprint, on the ground under the wheel -- or a note says the wheel's collision
+    # mesh is missing
+    child = {j.name: j.child for j in system.robot.urdf.robot.joints}
+    for wheel in system.axle.rolling:
+        x, y = system.base.in_axle(np.array([wheel.centre[0], wheel.centre[1], 0.0]))
+        if holds(shape, Point(x, y)):
+            continue
+        link = child[wheel.joint]
+        assert any(f"'{link}'" in n and "collision meshes not found" in n for n in notes), (
+            wheel.joint, x, y, notes)  # fmt: skip
+
+
+def test_inspect_says_when_the_urdf_gives_no_footprint(tmp_path, capsys):
+    inertial = """    <inertial>
+      <origin xyz="0.25 0 0.05" rpy="0 0 0"/>
+      <mass value="20.0"/>
+      <inertia ixx="0.25" ixy="0" ixz="0" iyy="0.85" iyz="0" izz="1.0"/>
+    </inertial>
+"""
+    path = edited_urdf(
+        tmp_path, "car.urdf", URDF / "car.urdf", NO_COLLISION, (CAR_VISUALS, ""), (inertial, "")
+    )
+    code = main(["inspect", str(path), "--system", "car"])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "  footprint (auto): none: robot.footprint: expected collision, visual" in out

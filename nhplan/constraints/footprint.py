@@ -493,6 +493,13 @@ def footprint_polygons(system) -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]
             f"footprint: its pieces cover only {100 * share:.0f}% of their hull (the base's "
             f"extent): a collision mesh may be missing; for the true outline give {_FIX}"
         )
+    lost = {link for link, kind, _, _ in robot.missing_meshes if kind == "collision"} - have
+    moving = {f.name for f in model.frames if _chain(model, f.parentJoint, root, keep)}
+    if lost & moving:
+        notes.append(
+            f"footprint: {_listed(sorted(lost & moving))} (moving with the base) left out: "
+            f"collision meshes not found; for the true outline give {_FIX}"
+        )
     if left_out:
         notes.append(
             f"footprint: links moved by {', '.join(left_out)} (not a wheel or a steering joint) "
