@@ -336,3 +336,15 @@ def test_inspect_says_when_the_urdf_gives_no_footprint(tmp_path, capsys):
     out = capsys.readouterr().out
     assert code == 0
     assert "  footprint (auto): none: robot.footprint: expected collision, visual" in out
+
+
+def test_inspect_lists_the_pieces_without_shapely(car, monkeypatch):
+    from nhplan.systems import inspect as inspect_module
+
+    pieces, _ = footprint_polygons(car)
+    for name in ("shapely", "shapely.geometry", "shapely.ops"):
+        monkeypatch.setitem(__import__("sys").modules, name, None)
+    outline = inspect_module._outline(pieces)
+    assert len(outline) == len(pieces) == 5
+    for a, b in zip(outline, pieces, strict=True):
+        np.testing.assert_allclose(a, b, atol=1e-9)

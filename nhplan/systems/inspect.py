@@ -39,15 +39,25 @@ def _jsonable(value):
     return value
 
 
+def _outline(pieces) -> list[np.ndarray]:
+    """Outlines ``(k, 2)`` of the union of the pieces (shapely, where installed), else the
+    pieces themselves."""
+    try:
+        from shapely.geometry import Polygon as ShapelyPolygon
+        from shapely.ops import unary_union
+    except ImportError:  # not a dependency of nhplan: list the pieces
+        return [np.round(p, 9) for p in pieces]
+    union = unary_union([ShapelyPolygon(p) for p in pieces])
+    parts = getattr(union, "geoms", [union])
+    return [np.round(np.asarray(g.simplify(0.0).exterior.coords)[:-1], 9) for g in parts]
+
+
 def _footprint(system: System) -> dict | None:
     """The ``robot.footprint: auto`` of a wheeled system (base frame): its convex pieces, their
     extent, the outline of their union and the notes; ``{"error": ...}`` where the URDF gives
     none; None for a system without a planar base."""
     if getattr(system, "base", None) is None:
         return None
-    from shapely.geometry import Polygon as ShapelyPolygon
-    from shapely.ops import unary_union
-
     from ..constraints.footprint import footprint_polygons
     from ..exceptions import GeometryError
 
@@ -55,9 +65,7 @@ def _footprint(system: System) -> dict | None:
         pieces, notes = footprint_polygons(system)
     except GeometryError as exc:
         return {"error": str(exc)}
-    union = unary_union([ShapelyPolygon(p) for p in pieces])
-    parts = getattr(union, "geoms", [union])
-    outline = [np.round(np.asarray(g.simplify(0.0).exterior.coords)[:-1], 9) for g in parts]
+    outline = _outline(pieces)
     allp = np.vstack(pieces)
     return {
         "pieces": [np.round(p, 9) for p in pieces],
