@@ -241,20 +241,11 @@ def test_mobile_manipulator_leaves_the_arm_out_with_a_note():
 
 
 # -- the private hull and the sweep -----------------------------------------------------------
-def test_private_hull_matches_shapely():
-    rng = np.random.default_rng(3)
-    for _ in range(20):
-        P = rng.normal(size=(40, 2))
-        h = fp_module._hull(P)
-        assert is_convex_ccw(h)
-        assert ShapelyPolygon(h).symmetric_difference(MultiPoint(P).convex_hull).area < 1e-12
-
-
 def test_sweep_contains_every_intermediate_rotation():
     rng = np.random.default_rng(4)
     P = rng.normal(size=(6, 3))
     point, axis = np.array([0.3, -0.2, 0.0]), np.array([0.0, 0.0, 1.0])
-    S = fp_module._hull(fp_module._swept(P, point, axis, -0.9, 1.3)[:, :2])
+    S = fp_module.convex_hull(fp_module._swept(P, point, axis, -0.9, 1.3)[:, :2])
     shape = ShapelyPolygon(S)
     for a in np.linspace(-0.9, 1.3, 500):
         c, s = math.cos(a), math.sin(a)

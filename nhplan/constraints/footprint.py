@@ -33,6 +33,7 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from ..exceptions import GeometryError
+from ..geometry import convex_hull, disc_polygon
 
 #: sides of the circumscribed polygons of circles
 SIDES = 16
@@ -153,34 +154,12 @@ def footprint_from_system(system, base_link: str | None = None) -> np.ndarray:
 
 
 # -- convex pieces: ``robot.footprint: auto`` --------------------------------------------------
-def _hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull ``(k, 2)`` of planar points, counter-clockwise, collinear points dropped
-    (Andrew's monotone chain)."""
-    P = np.unique(np.asarray(points, dtype=float).reshape(-1, 2), axis=0)
-    if len(P) < 3:
-        return P
-
-    def half(pts):
-        out: list = []
-        for p in pts:
-            while len(out) >= 2:
-                (ax, ay), (bx, by) = out[-2], out[-1]
-                if (bx - ax) * (p[1] - ay) - (by - ay) * (p[0] - ax) > 1e-15:
-                    break
-                out.pop()
-            out.append(p)
-        return out
-
-    lower, upper = half(P), half(P[::-1])
-    return np.array(lower[:-1] + upper[:-1])
-
-
 def _circle(r: float, sides: int = SIDES) -> np.ndarray:
-    """Vertices ``(sides, 2)`` of the regular polygon circumscribed about a circle of radius
-    ``r`` at the origin (it contains the circle)."""
-    a = 2.0 * math.pi * np.arange(sides) / sides
-    R = r / math.cos(math.pi / sides)
-    return R * np.column_stack([np.cos(a), np.sin(a)])
+    """The regular polygon circumscribed about a circle of radius ``r`` at the origin (it
+    contains the circle); the origin alone for ``r = 0``."""
+    if not r > 0.0:
+        return np.zeros((1, 2))
+    return disc_polygon((0.0, 0.0), float(r), sides)
 
 
 def _solid(geometry, M: np.ndarray):
@@ -318,12 +297,12 @@ def _piece(gobj, oMi, chain) -> np.ndarray | None:
         if kind == "wheel" and _on_axis(gobj.geometry, M, point, axis):
             continue
         P = _swept(P, point, axis, lo, hi)
-        flat = _hull(P[:, :2])  # the rest of the chain turns about vertical axes: prune
+        flat = convex_hull(P[:, :2])  # the rest of the chain turns about vertical axes: prune
         P = np.column_stack([flat, np.zeros(len(flat))])
     flat = P[:, :2]
     if grow > 0.0:
         flat = (flat[:, None, :] + _circle(grow)[None, :, :]).reshape(-1, 2)
-    hull = _hull(flat)
+    hull = convex_hull(flat)
     return hull if len(hull) >= 3 else None
 
 
@@ -364,7 +343,7 @@ def _inertia_box(model, root: int) -> np.ndarray | None:
         return None
     signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
     corners = (0.5 * signs * sides) @ axes.T + np.asarray(inertia.lever, dtype=float)
-    hull = _hull(corners[:, :2])
+    hull = convex_hull(corners[:, :2])
     return hull if len(hull) >= 3 else None
 
 
@@ -487,7 +466,7 @@ def footprint_polygons(system) -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]
             )
         pieces += extra
         notes.append(note)
-    share = _covered_share(pieces, _hull(np.vstack(pieces)))
+    share = _covered_share(pieces, convex_hull(np.vstack(pieces)))
     if share < COVER_SHARE:
         notes.append(
             f"footprint: its pieces cover only {100 * share:.0f}% of their hull (the base's "
@@ -507,5 +486,5 @@ def footprint_polygons(system) -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]
         )
     base = getattr(system, "base", None)
     if base is not None:
-        pieces = [_hull(np.array([base.in_axle([x, y, 0.0]) for x, y in p])) for p in pieces]
+        pieces = [convex_hull(np.array([base.in_axle([x, y, 0.0]) for x, y in p])) for p in pieces]
     return tuple(pieces), tuple(notes)
