@@ -22,6 +22,7 @@ from .scene import (
     TRACE_COLOR_NAMES,
     TRACE_COLORS,
     Motion,
+    add_map,
     add_obstacles,
     build_commands,
     floor_grid,
@@ -35,6 +36,7 @@ __all__ = [
     "TRACE_COLORS",
     "TRACE_COLOR_NAMES",
     "Motion",
+    "add_map",
     "add_obstacles",
     "build_commands",
     "encode_commands",
@@ -56,11 +58,17 @@ def motions_from_trajectories(system, trajectories: dict) -> list[Motion]:
 
 
 def write_animation(
-    path: str | os.PathLike, system, motions: list[Motion], title: str, obstacles=()
+    path: str | os.PathLike,
+    system,
+    motions: list[Motion],
+    title: str,
+    obstacles=(),
+    world_map=None,
 ) -> dict:
-    """Write ``animation.html`` atomically; returns the page metadata."""
+    """Write ``animation.html`` atomically (with ``obstacles`` and ``world_map`` on the floor,
+    see :func:`build_commands`); returns the page metadata."""
     from ..atomic import write_text
 
-    commands, meta = build_commands(system, motions, obstacles=obstacles)
+    commands, meta = build_commands(system, motions, obstacles=obstacles, world_map=world_map)
     write_text(path, render_html(commands, meta, title=title))
     return meta

@@ -17,6 +17,7 @@ import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
 from ..atomic import write_figure  # noqa: E402
+from . import floor  # noqa: E402
 from .names import COLORS, LABELS  # noqa: E402, F401 -- plots.COLORS / plots.LABELS
 
 
@@ -60,13 +61,16 @@ def _draw_path(ax, system, traj, goal, label, color, start=True):
     ax.grid(True, alpha=0.3)
 
 
-def plan_path(system, result, title: str = "", constraints=None) -> Figure:
-    """XY path of a plan, with its start and goal (and the obstacles of ``constraints``)."""
+def plan_path(
+    system, result, title: str = "", constraints=None, world_map=None, frame_offset=None
+) -> Figure:
+    """XY path of a plan, with its start and goal (and the obstacles of ``constraints`` over
+    the image of ``world_map``, see :func:`draw_world`)."""
     fig, ax = plt.subplots(figsize=(6, 5))
     inv = result.inverse
     _draw_path(ax, system, result.trajectory, result.goal, LABELS.get(inv, inv), COLORS.get(inv))
-    if constraints:
-        draw_world(ax, constraints, result.trajectory.q, COLORS.get(inv))
+    if constraints or world_map is not None:
+        draw_world(ax, constraints, result.trajectory.q, COLORS.get(inv), world_map, frame_offset)
     ax.set_title(title or f"path ({inv})")
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
@@ -227,11 +231,14 @@ def compare_immobilizations(system, results, title: str = "") -> Figure:
     return fig
 
 
-def compare_plans(system, results, title: str = "", constraints=None) -> Figure:
+def compare_plans(
+    system, results, title: str = "", constraints=None, world_map=None, frame_offset=None
+) -> Figure:
     """Plans side by side, as in the paper (one column per inverse): the XY path on top, then
     one panel per state (:func:`state_panel`,
     its unit on its axis, the same scale across the inverses); with ``constraints``, the
-    obstacles in the paths and the limits as bands."""
+    obstacles in the paths (over ``world_map``, see :func:`draw_world`) and the limits as
+    bands."""
     limits = state_limit_bands(system, constraints) if constraints else None
     ncol = len(results)
     n = np.asarray(results[0].trajectory.q).shape[1]
@@ -241,8 +248,9 @@ def compare_plans(system, results, title: str = "", constraints=None) -> Figure:
         inv = res.inverse
         top = fig.add_subplot(grid[0, c])
         _draw_path(top, system, res.trajectory, res.goal, LABELS.get(inv, inv), COLORS.get(inv))
-        if constraints:
-            draw_world(top, constraints, res.trajectory.q, COLORS.get(inv))
+        if constraints or world_map is not None:
+            draw_world(top, constraints, res.trajectory.q, COLORS.get(inv), world_map,
+                       frame_offset)  # fmt: skip
         top.set_title(f"{LABELS.get(inv, inv)}\nerror {res.error:.2e}, {res.iterations} it.")
     first_row: list = []
     for c, res in enumerate(results):
@@ -280,15 +288,13 @@ BAND_STYLE = {"color": "tab:red", "alpha": 0.12, "lw": 0, "zorder": 0}
 
 def box_corners(box) -> np.ndarray:
     """The four corners ``(4, 2)`` [m] of a :class:`~nhplan.constraints.Box`, counter-clockwise."""
-    half = 0.5 * np.asarray(box.size, dtype=float)
-    local = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float) * half
-    c, s = np.cos(box.yaw), np.sin(box.yaw)
-    return local @ np.array([[c, s], [-s, c]]) + np.asarray(box.center, dtype=float)
+    return floor.outline(box)
 
 
 def draw_obstacles(ax, obstacles) -> list:
-    """Filled patches of :class:`~nhplan.constraints.Disc` / ``Box`` obstacles on ``ax``; each
-    patch has the gid ``obstacle<i>`` (its index in ``world.obstacles``). Returns the patches."""
+    """Filled patches of :class:`~nhplan.constraints.Disc` / ``Box`` / ``Polygon`` obstacles on
+    ``ax`` (a polygon: its CCW ``vertices``); each patch has the gid ``obstacle<i>`` (its index
+    in ``world.obstacles``). Returns the patches."""
     from matplotlib.patches import Circle, Polygon
 
     patches = []
@@ -297,22 +303,44 @@ def draw_obstacles(ax, obstacles) -> list:
         if ob.kind == "disc":
             patch = Circle(tuple(ob.center), ob.radius, label=label, **OBSTACLE_STYLE)
         else:
-            patch = Polygon(box_corners(ob), closed=True, label=label, **OBSTACLE_STYLE)
+            patch = Polygon(floor.outline(ob), closed=True, label=label, **OBSTACLE_STYLE)
         patch.set_gid(f"obstacle{i}")
         ax.add_patch(patch)
         patches.append(patch)
     return patches
 
 
+def draw_map(ax, world_map, max_side: int = 2048):
+    """A map's image on the floor, under the obstacles and paths (gid ``map``): ``imshow`` at
+    its extent (:func:`nhplan.viz.floor.map_extent`), turned by its yaw about its origin, the
+    image reduced to at most ``max_side`` pixels a side (darkest pixel per block kept)."""
+    import matplotlib.transforms as mtransforms
+
+    rgba = np.asarray(world_map.image_rgba(), dtype=np.uint8)
+    extent = floor.map_extent(world_map, rgba.shape[:2])
+    image = ax.imshow(floor.reduced_image(rgba, max_side), extent=extent, origin="upper",
+                      interpolation="nearest", zorder=0, alpha=0.9)  # fmt: skip
+    yaw = floor.map_yaw(world_map)
+    if yaw:
+        turn = mtransforms.Affine2D().rotate_around(extent[0], extent[2], yaw)
+        image.set_transform(turn + ax.transData)
+    image.set_gid("map")
+    return image
+
+
 def draw_footprints(ax, obstacles, Q, color=None, count: int = 5) -> list:
-    """The footprint discs of an :class:`~nhplan.constraints.Obstacles` at ``count`` poses
-    evenly spread along the states ``Q`` (outlines, gid ``footprint``)."""
+    """The footprint at ``count`` poses evenly spread along the states ``Q`` (outlines, gid
+    ``footprint``): the discs of an :class:`~nhplan.constraints.Obstacles`, the polygons of
+    an exact footprint (a constraint whose ``footprint`` has ``pieces``: its ``outline()``, or
+    its pieces, placed at ``R(theta) v + (x, y)``)."""
     from matplotlib.patches import Circle
 
     Q = _finite_rows(np.atleast_2d(np.asarray(Q, dtype=float)))
     if not len(Q):
         return []
     idx = np.unique(np.linspace(0, len(Q) - 1, count).round().astype(int))
+    if hasattr(obstacles.footprint, "pieces"):
+        return _draw_footprint_polygons(ax, obstacles.footprint, Q[idx], color)
     centres = obstacles.centres(Q[idx])
     patches = []
     for k, row in enumerate(centres):
@@ -326,14 +354,88 @@ def draw_footprints(ax, obstacles, Q, color=None, count: int = 5) -> list:
     return patches
 
 
-def draw_world(ax, constraints, Q, color=None) -> None:
-    """The obstacles of every :class:`~nhplan.constraints.Obstacles` in ``constraints`` and the
-    footprint at a few poses of ``Q``."""
-    for con in constraints:
+def _draw_footprint_polygons(ax, footprint, Q, color) -> list:
+    from matplotlib.patches import Polygon
+
+    rings = footprint.outline() if hasattr(footprint, "outline") else footprint.pieces
+    patches = []
+    for k, q in enumerate(Q):
+        c, s = np.cos(q[2]), np.sin(q[2])
+        for j, ring in enumerate(rings):
+            world = np.asarray(ring, dtype=float) @ np.array([[c, s], [-s, c]]) + q[:2]
+            label = "footprint" if k == 0 and j == 0 else None
+            patch = Polygon(world, closed=True, fill=False, ec=color or "0.3", lw=0.7,
+                            alpha=0.7, label=label, zorder=2)  # fmt: skip
+            patch.set_gid("footprint")
+            ax.add_patch(patch)
+            patches.append(patch)
+    return patches
+
+
+def _reach(con) -> float:
+    """The footprint's largest distance [m] from the base frame's origin."""
+    fp = con.footprint
+    if hasattr(fp, "radius"):
+        return float(fp.radius)
+    fp = np.asarray(fp, dtype=float)
+    return float(np.max(np.hypot(fp[:, 0], fp[:, 1]) + fp[:, 2])) if fp.size else 0.0
+
+
+def _bounds(ob) -> tuple:
+    if hasattr(ob, "bounds"):
+        return tuple(ob.bounds())
+    if ob.kind == "disc":
+        (x, y), r = ob.center, ob.radius
+        return x - r, y - r, x + r, y + r
+    p = floor.outline(ob)
+    return (*p.min(axis=0), *p.max(axis=0))
+
+
+def draw_world(ax, constraints, Q, color=None, world_map=None, frame_offset=None) -> None:
+    """The obstacles of every obstacle constraint in ``constraints`` and the footprint at a
+    few poses of ``Q``, over ``world_map``'s image when given (:func:`draw_map`).
+
+    The view: everything, unless the world is much larger than what is already on ``ax`` (the
+    paths) and ``Q``; then the paths plus a margin of a few footprint widths and the obstacles
+    near them (:func:`nhplan.viz.floor.view_limits`). With ``frame_offset`` ``(x0, y0)``
+    non-zero (the plan's frame is the world's shifted by it), the axes say ``x - x0 [m]``.
+    """
+    drawn = np.array(ax.dataLim.get_points(), dtype=float)  # a copy: the paths drawn so far
+    drawn = drawn if np.all(np.isfinite(drawn)) else np.empty((0, 2))
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    boxes, reach = [], 0.0
+    if world_map is not None:
+        draw_map(ax, world_map)
+    for con in constraints or ():
         if con.kind == "obstacle" and hasattr(con, "obstacles"):
             draw_obstacles(ax, con.obstacles)
             draw_footprints(ax, con, Q, color)
-    ax.autoscale_view()
+            boxes.extend(_bounds(ob) for ob in con.obstacles)
+            reach = max(reach, _reach(con))
+    map_box = None
+    if world_map is not None:
+        corners = floor.map_corners(world_map)
+        map_box = (*corners.min(axis=0), *corners.max(axis=0))
+    path = np.vstack([drawn.reshape(-1, 2), Q[:, :2]]) if Q.shape[1] >= 2 else drawn
+    view = floor.view_limits(path, boxes, map_box, reach)
+    if view is None:
+        ax.autoscale_view()
+    else:  # the axes' box takes the aspect (a "datalim" aspect would widen to the whole map)
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_xlim(view[0], view[1])
+        ax.set_ylim(view[2], view[3])
+    _offset_labels(ax, frame_offset)
+
+
+def _offset_labels(ax, frame_offset) -> None:
+    """``x - x0 [m]``, ``y - y0 [m]`` on the axes for a non-zero ``frame_offset``."""
+    if frame_offset is None:
+        return
+    x0, y0 = (float(v) for v in frame_offset)
+    if x0:
+        ax.set_xlabel(f"x - {x0:.12g} [m]")
+    if y0:
+        ax.set_ylabel(f"y - {y0:.12g} [m]")
 
 
 def draw_limit_bands(ax, lower: float, upper: float) -> list:
@@ -422,18 +524,26 @@ def save(fig: Figure, path) -> None:
 
 
 def write_plan_plots(
-    out_dir, system, result, constraints=None, tolerance: float | None = None
+    out_dir,
+    system,
+    result,
+    constraints=None,
+    tolerance: float | None = None,
+    world_map=None,
+    frame_offset=None,
 ) -> list[str]:
     """``path.png``, ``controls.png``, ``states.png``, ``error.png`` of one plan (with
     ``constraints``: the obstacles in the path, the limits as bands in the states; with
-    ``tolerance``: the error it stopped below as a line)."""
+    ``world_map``: its image under the path; with ``tolerance``: the error it stopped below
+    as a line)."""
     from pathlib import Path
 
     out = Path(out_dir)
     inv = result.inverse
     limits = state_limit_bands(system, constraints) if constraints else None
+    world = {"world_map": world_map, "frame_offset": frame_offset}
     files = {
-        "path.png": plan_path(system, result, constraints=constraints),
+        "path.png": plan_path(system, result, constraints=constraints, **world),
         "controls.png": controls(system, result.trajectory, f"controls u(t) ({inv})"),
         "states.png": states(system, result.trajectory, f"states q(t) ({inv})", limits=limits),
         "error.png": error_history([result], f"error per iteration ({inv})", tolerance),

@@ -37,6 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import floor
 from .meshcat_import import import_meshcat, recording_viewer
 
 log = logging.getLogger(__name__)
@@ -54,6 +55,10 @@ NICE_CELLS = (0.01, 0.02, 0.025, 0.05, 0.1, 0.2, 0.25, 0.5, 1.0, 2.0, 2.5, 5.0, 
 #: thickness [m] and colour of the obstacles drawn on the floor
 OBSTACLE_HEIGHT = 0.02
 OBSTACLE_COLOR = 0x8C8C8C
+#: height [m] of a map's image (just under the floor grid, which stays visible) and its largest
+#: side [pixels] on the page (WebGL's textures are bounded)
+MAP_Z = -0.001
+MAP_MAX_SIDE = 4096
 #: the rolling body's markers: directions from its centre and colours
 _MARKER_DIRS = ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0), (0, 0, 1), (0, 0, -1))
 _MARKER_COLORS = (0xFF0000, 0xFFFF00, 0x00AA00, 0x00FFFF, 0x0000FF, 0xFF00FF)
@@ -141,9 +146,11 @@ def _legend(k: int, motion: Motion) -> dict:
 
 
 def add_obstacles(vis, obstacles) -> tuple[list[str], np.ndarray]:
-    """Flat shapes on the floor for :class:`~nhplan.constraints.Disc` / ``Box`` obstacles: a
-    cylinder of height :data:`OBSTACLE_HEIGHT` (meshcat's cylinders stand along their ``y``
-    axis, turned up to ``z``) or a box of that height turned by its yaw.
+    """Flat shapes on the floor for :class:`~nhplan.constraints.Disc` / ``Box`` / ``Polygon``
+    obstacles: a cylinder of height :data:`OBSTACLE_HEIGHT` (meshcat's cylinders stand along
+    their ``y`` axis, turned up to ``z``), a box of that height turned by its yaw, or a prism
+    of that height on the polygon (its convex ``pieces`` on top, its outline's edges as sides,
+    :func:`nhplan.viz.floor.prism`).
 
     Returns:
         The node paths (``/meshcat/nhplan/world/obstacleNNN``) and the ``(k, 3)`` points the
@@ -156,27 +163,83 @@ def add_obstacles(vis, obstacles) -> tuple[list[str], np.ndarray]:
     for i, ob in enumerate(obstacles):
         node = f"nhplan/world/obstacle{i:03d}"
         T = np.eye(4)
-        T[:2, 3] = ob.center
-        T[2, 3] = 0.5 * h
         material = mg.MeshLambertMaterial(color=OBSTACLE_COLOR, opacity=0.85)
         if ob.kind == "disc":
+            T[:2, 3] = ob.center
+            T[2, 3] = 0.5 * h
             geometry = mg.Cylinder(h, ob.radius)
             T[:3, :3] = np.array([[1.0, 0, 0], [0, 0, -1.0], [0, 1.0, 0]])  # y up -> z up
             r = ob.radius
             points.extend([[*(ob.center + [dx, dy]), 0.0] for dx in (-r, r) for dy in (-r, r)])
-        else:
+        elif ob.kind == "box":
+            T[:2, 3] = ob.center
+            T[2, 3] = 0.5 * h
             geometry = mg.Box([float(ob.size[0]), float(ob.size[1]), h])
             c, s = np.cos(ob.yaw), np.sin(ob.yaw)
             T[:2, :2] = [[c, -s], [s, c]]
-            half = 0.5 * np.asarray(ob.size, dtype=float)
-            for sx in (-1, 1):
-                for sy in (-1, 1):
-                    p = T[:2, :2] @ (half * [sx, sy]) + ob.center
-                    points.append([p[0], p[1], 0.0])
+            points.extend([x, y, 0.0] for x, y in floor.outline(ob))
+        else:  # a polygon: its vertices in the world, T the identity
+            ring = floor.outline(ob)
+            geometry = _flat_mesh(*floor.prism(ob.pieces, ring, h))
+            points.extend([x, y, 0.0] for x, y in ring)
         vis[node].set_object(geometry, material)
         vis[node].set_transform(T)
         nodes.append(f"/meshcat/{node}")
     return nodes, np.array(points, dtype=float).reshape(-1, 3)
+
+
+def _flat_mesh(vertices, faces, normals):
+    """A meshcat geometry of triangles with their own normals (``TriangularMeshGeometry``
+    sends none, and three.js would light the faces black)."""
+    import meshcat.geometry as mg
+
+    class FlatMesh(mg.TriangularMeshGeometry):
+        def lower(self, object_data):
+            data = super().lower(object_data)
+            data["data"]["attributes"]["normal"] = mg.pack_numpy_array(self.normals.T)
+            return data
+
+    mesh = FlatMesh(vertices, faces)
+    mesh.normals = np.asarray(normals, dtype=np.float32)
+    return mesh
+
+
+def add_map(vis, world_map) -> tuple[str, np.ndarray]:
+    """A map's image as a textured plane on the floor (``/meshcat/nhplan/world/map``): three.js'
+    ``PlaneGeometry`` of the map's size, centred on it and turned by its yaw, just under the
+    floor grid (``z`` = :data:`MAP_Z`), in an unlit material whose texture is the image as an
+    inline PNG (``data:image/png;base64,...``; the page fetches nothing), reduced to at most
+    :data:`MAP_MAX_SIDE` pixels a side (the darkest pixel of each block kept).
+
+    Returns:
+        The node path and the map's four corners ``(4, 3)`` on the floor.
+    """
+    import io
+
+    import meshcat.geometry as mg
+    from PIL import Image
+
+    rgba = np.asarray(world_map.image_rgba(), dtype=np.uint8)
+    x0, x1, y0, y1 = floor.map_extent(world_map, rgba.shape[:2])
+    corners = floor.map_corners(world_map, rgba.shape[:2])
+    buffer = io.BytesIO()
+    Image.fromarray(floor.reduced_image(rgba, MAP_MAX_SIDE), "RGBA").save(buffer, "PNG")
+    texture = mg.ImageTexture(mg.PngImage(buffer.getvalue()), magFilter=1003, minFilter=1006)
+
+    class Plane(mg.Geometry):
+        def lower(self, object_data):
+            return {"uuid": self.uuid, "type": "PlaneGeometry", "width": x1 - x0,
+                    "height": y1 - y0, "widthSegments": 1, "heightSegments": 1}  # fmt: skip
+
+    T = np.eye(4)
+    c, s = np.cos(floor.map_yaw(world_map)), np.sin(floor.map_yaw(world_map))
+    T[:2, :2] = [[c, -s], [s, c]]
+    T[:2, 3] = corners.mean(axis=0)
+    T[2, 3] = MAP_Z
+    node = "nhplan/world/map"
+    vis[node].set_object(Plane(), mg.MeshBasicMaterial(map=texture))
+    vis[node].set_transform(T)
+    return f"/meshcat/{node}", np.column_stack([corners, np.zeros(4)])
 
 
 def visual_model(robot):
@@ -366,6 +429,20 @@ def _framing(points: list, mobile: bool) -> dict:
     return {"centre": centre, "extent": extent, "grid": floor_grid(centre, extent)}
 
 
+def _map_view(points: list, world_points: list, corners: np.ndarray) -> np.ndarray:
+    """What the camera frames of a map: its ``corners`` when it is not much larger than the
+    motions' ``points`` (and the obstacles ``world_points``), else the corners of the view
+    :func:`nhplan.viz.floor.view_limits` gives."""
+    path = np.vstack([np.atleast_2d(p)[:, :2] for p in points]) if points else np.zeros((1, 2))
+    boxes = [(*w[:, :2].min(axis=0), *w[:, :2].max(axis=0)) for w in world_points if len(w)]
+    map_box = (*corners[:, :2].min(axis=0), *corners[:, :2].max(axis=0))
+    view = floor.view_limits(path, boxes, map_box)
+    if view is None:
+        return corners
+    x0, x1, y0, y1 = view
+    return np.array([[x0, y0, 0.0], [x1, y1, 0.0]])
+
+
 def _rename_deprecated_meshfile(commands: list[dict]) -> None:
     """meshcat-python still lowers STL/OBJ as ``_meshfile``; the viewer wants the new name."""
     for cmd in commands:
@@ -375,14 +452,21 @@ def _rename_deprecated_meshfile(commands: list[dict]) -> None:
                 geom["type"] = "_meshfile_geometry"
 
 
-def build_commands(system, motions: list[Motion], obstacles=()) -> tuple[list[dict], dict]:
+def build_commands(
+    system, motions: list[Motion], obstacles=(), world_map=None
+) -> tuple[list[dict], dict]:
     """Build the meshcat commands (lowered dicts) and the page metadata for ``motions``.
 
     Args:
         system: a :class:`~nhplan.systems.System` (its ``robot``, ``display_frame()`` and
             ``rolling_markers``).
         motions: the motions to play (same robot), the first in the URDF's colours.
-        obstacles: :class:`~nhplan.constraints.Disc` / ``Box`` obstacles drawn on the floor.
+        obstacles: :class:`~nhplan.constraints.Disc` / ``Box`` / ``Polygon`` obstacles drawn
+            on the floor.
+        world_map: a map (``image_rgba()``, ``resolution``, ``origin``) drawn as an image on
+            the floor (:func:`add_map`); the camera frames it unless it is much larger than
+            the motions (then the motions and the obstacles near them,
+            :func:`nhplan.viz.floor.view_limits`).
 
     Returns:
         ``(commands, meta)``; ``meta`` holds ``duration`` [s], ``labels`` and node paths.
@@ -406,10 +490,15 @@ def build_commands(system, motions: list[Motion], obstacles=()) -> tuple[list[di
         meta.setdefault("legend", []).append(_legend(k, motion))
         meta["nodes"][motion.label] = nodes
         meta["duration"] = max(meta["duration"], duration)
+    world_points = []
     if obstacles:
         meta["nodes"]["world"], corners = add_obstacles(vis, obstacles)
-        all_points.append(corners)
-    meta.update(_framing(all_points, rig.mobile))
+        world_points.append(corners)
+    if world_map is not None:
+        node, corners = add_map(vis, world_map)
+        meta["nodes"].setdefault("world", []).append(node)
+        world_points.append(_map_view(all_points, world_points, corners))
+    meta.update(_framing(all_points + world_points, rig.mobile))
     window.commands.append(SetAnimation(anim, play=True, repetitions=1000).lower())
     _rename_deprecated_meshfile(window.commands)
     return window.commands, meta
