@@ -205,7 +205,26 @@ def write_outcome(folder: Path, config: RunConfig, system, outcome: Outcome) -> 
         u=np.asarray(traj.u, dtype=float),
     )
     if config.output.plots:
-        config.task.write_plots(folder, system, outcome.result, outcome.constraints)
+        world = world_drawing(config)
+        config.task.write_plots(folder, system, outcome.result, outcome.constraints, world)
+
+
+def world_drawing(config: RunConfig) -> dict:
+    """What the plots and the page draw of the world besides its obstacles, as their keyword
+    arguments: ``world_map`` (the run's ``world.map``, loaded, in the plan's frame) and
+    ``frame_offset`` (where the plan's frame lies in the world's, when it is shifted); empty
+    for a run with neither."""
+    out: dict = {}
+    offset = getattr(config, "frame_offset", None)
+    path = getattr(config, "map", None)
+    if path is not None:
+        from .geometry.occupancy import load_map
+
+        world_map = load_map(path)
+        out["world_map"] = world_map.shifted(offset) if offset is not None else world_map
+    if offset is not None and np.any(np.asarray(offset, dtype=float) != 0.0):
+        out["frame_offset"] = tuple(float(v) for v in offset)
+    return out
 
 
 def write_run_files(out: Path, config: RunConfig, system, outcomes: list[Outcome]) -> None:
@@ -215,7 +234,8 @@ def write_run_files(out: Path, config: RunConfig, system, outcomes: list[Outcome
     if config.output.plots and len(results) > 1:
         from .viz import plots
 
-        fig = config.task.comparison(system, results, config.name, outcomes[0].constraints)
+        fig = config.task.comparison(system, results, config.name, outcomes[0].constraints,
+                                     world_drawing(config))  # fmt: skip
         plots.save(fig, out / "comparison.png")
     if config.output.animation:
         write_animation(out / "animation.html", config, system, outcomes)
@@ -242,4 +262,6 @@ def write_animation(path: Path, config: RunConfig, system, outcomes: list[Outcom
     title = f"{config.name} ({config.robot.system}, {task.kind})"
     obstacles = [ob.build() for ob in config.obstacles]  # drawn flat on the floor
     extra = {"obstacles": obstacles} if obstacles else {}
+    if "world_map" in (world := world_drawing(config)):
+        extra["world_map"] = world["world_map"]
     return _write(path, system, motions, title=title, **extra)

@@ -365,3 +365,33 @@ def test_huge_map_frames_the_motion_not_the_map(pioneer):
     _, meta = meshcat_export.build_commands(pioneer, _motion(pioneer), world_map=small)
     assert meta["extent"] == pytest.approx(3.5)
     np.testing.assert_allclose(meta["centre"][:2], [0.75, 0.3])
+
+
+def test_run_passes_the_map_and_frame_offset_to_the_drawing(monkeypatch):
+    """``nhplan.run.world_drawing``: nothing for a run without a map or offset; the map loaded
+    from ``config.map`` and shifted into the plan's frame, and the offset for the labels."""
+    import sys
+
+    from nhplan import run
+
+    loaded = []
+
+    class _Shiftable(_Map):
+        def shifted(self, offset):
+            x, y, yaw = self.origin
+            return _Map(self.occupied, self.resolution, (x - offset[0], y - offset[1], yaw))
+
+    def load_map(path):
+        loaded.append(path)
+        return _Shiftable(np.zeros((4, 4), dtype=bool), 0.5, (1e6 + 1.0, 2.0, 0.0))
+
+    fake = types.ModuleType("nhplan.geometry.occupancy")
+    fake.load_map = load_map
+    monkeypatch.setitem(sys.modules, "nhplan.geometry.occupancy", fake)
+    if "nhplan.geometry" not in sys.modules:
+        monkeypatch.setitem(sys.modules, "nhplan.geometry", types.ModuleType("nhplan.geometry"))
+    assert run.world_drawing(types.SimpleNamespace()) == {}
+    assert run.world_drawing(types.SimpleNamespace(map=None, frame_offset=(0.0, 0.0))) == {}
+    world = run.world_drawing(types.SimpleNamespace(map="/m/floor.yaml", frame_offset=(1e6, 0)))
+    assert loaded == ["/m/floor.yaml"] and world["frame_offset"] == (1e6, 0.0)
+    assert world["world_map"].origin == (1.0, 2.0, 0.0)

@@ -169,12 +169,14 @@ class Task:
         """More paths the page draws thin beside the motion (none here)."""
         return ()
 
-    def write_plots(self, folder, system, result, constraints=()) -> None:
-        """The PNG plots of one inverse."""
+    def write_plots(self, folder, system, result, constraints=(), world=None) -> None:
+        """The PNG plots of one inverse (``world``: what is drawn of the world besides the
+        obstacles, keyword arguments of the plots: ``world_map``, ``frame_offset``)."""
         raise NotImplementedError
 
-    def comparison(self, system, results, title: str, constraints=()):
-        """The side-by-side figure of the inverses (``comparison.png``)."""
+    def comparison(self, system, results, title: str, constraints=(), world=None):
+        """The side-by-side figure of the inverses (``comparison.png``; ``world`` as in
+        :meth:`write_plots`)."""
         raise NotImplementedError
 
     # -- from a record (result.json) alone ---------------------------------------------------

@@ -62,12 +62,12 @@ class Immobilization(Task):
             return tuple(floor_path(system, tr.q) for tr in trajectories[:-1])
         return ()
 
-    def write_plots(self, folder, system, result, constraints=()) -> None:
+    def write_plots(self, folder, system, result, constraints=(), world=None) -> None:
         from ..viz import plots
 
         plots.write_immobilization_plots(folder, system, result)
 
-    def comparison(self, system, results, title: str, constraints=()):
+    def comparison(self, system, results, title: str, constraints=(), world=None):
         from ..viz import plots
 
         return plots.compare_immobilizations(system, results, title=title)

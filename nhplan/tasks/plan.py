@@ -113,17 +113,19 @@ class PlanTask(Task):
     def trajectory(self, result):
         return result.trajectory
 
-    def write_plots(self, folder, system, result, constraints=()) -> None:
+    def write_plots(self, folder, system, result, constraints=(), world=None) -> None:
         from ..viz import plots
 
         extra = {"constraints": constraints} if constraints else {}
+        extra.update(world or {})
         tolerance = self.options.tol
         plots.write_plan_plots(folder, system, result, tolerance=tolerance, **extra)
 
-    def comparison(self, system, results, title: str, constraints=()):
+    def comparison(self, system, results, title: str, constraints=(), world=None):
         from ..viz import plots
 
         extra = {"constraints": constraints} if constraints else {}
+        extra.update(world or {})
         return plots.compare_plans(system, results, title=title, **extra)
 
     @classmethod
