@@ -214,6 +214,8 @@ def test_large_map_does_not_shrink_the_path_to_a_dot():
     assert x0 <= path[:, 0].min() and x1 >= path[:, 0].max()
     assert y0 <= path[:, 1].min() and y1 >= near.bounds()[3]
     assert max(x1 - x0, y1 - y0) < 20.0
+    # only what is in view is drawn: the near obstacle, not the far one (a map's many cells)
+    assert len(_by_gid(ax, "obstacle0")) == 1 and not _by_gid(ax, "obstacle1")
     # the window: closed form of floor.view_limits
     s = max(np.ptp(path[:, 0]), np.ptp(path[:, 1]), 2 * RECT.radius, 1.0)
     m = max(3 * RECT.radius, 0.1 * s)

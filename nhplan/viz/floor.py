@@ -128,6 +128,12 @@ def _meets(a, b) -> bool:
     return bool(a[0] <= b[2] and b[0] <= a[2] and a[1] <= b[3] and b[1] <= a[3])
 
 
+def in_view(box, view) -> bool:
+    """Whether ``box`` ``(xmin, ymin, xmax, ymax)`` reaches into ``view``
+    ``(xmin, xmax, ymin, ymax)`` (as :func:`view_limits` gives it)."""
+    return _meets(box, (view[0], view[2], view[1], view[3]))
+
+
 def view_limits(path_points, obstacle_boxes, map_box=None, reach: float = 0.0):
     """The view ``(xmin, xmax, ymin, ymax)`` [m] of a path in a world much larger than it, or
     None when the whole world fits (then everything is shown, as the axes' autoscale does).

@@ -291,15 +291,18 @@ def box_corners(box) -> np.ndarray:
     return floor.outline(box)
 
 
-def draw_obstacles(ax, obstacles) -> list:
+def draw_obstacles(ax, obstacles, only=None) -> list:
     """Filled patches of :class:`~nhplan.constraints.Disc` / ``Box`` / ``Polygon`` obstacles on
     ``ax`` (a polygon: its CCW ``vertices``); each patch has the gid ``obstacle<i>`` (its index
-    in ``world.obstacles``). Returns the patches."""
+    in ``world.obstacles``). With ``only`` (indices), just those (the ones in view). Returns
+    the patches."""
     from matplotlib.patches import Circle, Polygon
 
     patches = []
-    for i, ob in enumerate(obstacles):
-        label = "obstacle" if i == 0 else None
+    chosen = range(len(obstacles)) if only is None else only
+    for i in chosen:
+        ob = obstacles[i]
+        label = "obstacle" if not patches else None
         if ob.kind == "disc":
             patch = Circle(tuple(ob.center), ob.radius, label=label, **OBSTACLE_STYLE)
         else:
@@ -403,21 +406,20 @@ def draw_world(ax, constraints, Q, color=None, world_map=None, frame_offset=None
     drawn = np.array(ax.dataLim.get_points(), dtype=float)  # a copy: the paths drawn so far
     drawn = drawn if np.all(np.isfinite(drawn)) else np.empty((0, 2))
     Q = np.atleast_2d(np.asarray(Q, dtype=float))
-    boxes, reach = [], 0.0
-    if world_map is not None:
-        draw_map(ax, world_map)
-    for con in constraints or ():
-        if con.kind == "obstacle" and hasattr(con, "obstacles"):
-            draw_obstacles(ax, con.obstacles)
-            draw_footprints(ax, con, Q, color)
-            boxes.extend(_bounds(ob) for ob in con.obstacles)
-            reach = max(reach, _reach(con))
+    cons = [c for c in constraints or () if c.kind == "obstacle" and hasattr(c, "obstacles")]
+    boxes = [[_bounds(ob) for ob in con.obstacles] for con in cons]
+    reach = max((_reach(con) for con in cons), default=0.0)
     map_box = None
     if world_map is not None:
+        draw_map(ax, world_map)
         corners = floor.map_corners(world_map)
         map_box = (*corners.min(axis=0), *corners.max(axis=0))
     path = np.vstack([drawn.reshape(-1, 2), Q[:, :2]]) if Q.shape[1] >= 2 else drawn
-    view = floor.view_limits(path, boxes, map_box, reach)
+    view = floor.view_limits(path, [b for bs in boxes for b in bs], map_box, reach)
+    for con, bs in zip(cons, boxes, strict=True):
+        seen = None if view is None else [i for i, b in enumerate(bs) if floor.in_view(b, view)]
+        draw_obstacles(ax, con.obstacles, seen)
+        draw_footprints(ax, con, Q, color)
     if view is None:
         ax.autoscale_view()
     else:  # the axes' box takes the aspect (a "datalim" aspect would widen to the whole map)
