@@ -17,6 +17,7 @@ from .base import (
     penalty,
     stack,
 )
+from .clearance import Clearance, Footprint, certified_clearance
 from .limits import JointLimits, VelocityLimits
 from .obstacles import (
     Box,
@@ -31,14 +32,17 @@ __all__ = [
     "RK4_WEIGHTS",
     "Box",
     "CheckResult",
+    "Clearance",
     "Constraint",
     "ConstraintWarning",
     "Disc",
+    "Footprint",
     "JointLimits",
     "Obstacles",
     "Penalty",
     "VelocityLimits",
     "augmented_state",
+    "certified_clearance",
     "check",
     "cover_rectangle",
     "footprint_from_robot",

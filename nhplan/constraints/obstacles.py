@@ -188,6 +188,13 @@ class Obstacles(Constraint):
             for i in range(k)
         )
 
+    @property
+    def width(self) -> float:
+        """The footprint's half-extent [m]: the largest ``hypot(x_i, y_i) + r_i`` of its discs
+        (used by the detour escape)."""
+        F = self.footprint
+        return float(np.max(np.hypot(F[:, 0], F[:, 1]) + F[:, 2]))
+
     def centres(self, Q: np.ndarray) -> np.ndarray:
         """World centres of the footprint discs ``(N, k, 2)`` at states ``Q`` ``(N, n)``."""
         Q = np.atleast_2d(np.asarray(Q, dtype=float))

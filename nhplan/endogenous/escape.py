@@ -96,10 +96,7 @@ def detour_targets(constraints, ev, margin: float) -> list[Detour]:
     node = j // 4 + int(round(_STAGE_T[j % 4]))
     q = ev.q[node]
     normal = np.array([-np.sin(q[2]), np.cos(q[2])])
-    width = max(
-        float(np.max(np.hypot(c.footprint[:, 0], c.footprint[:, 1]) + c.footprint[:, 2]))
-        for c in obs
-    )
+    width = max(float(c.width) for c in obs)
     reach = sum(_extent(ob) for c in obs for ob in c.obstacles)
     reach += 2.0 * width + max(c.clearance for c in obs) + 2.0 * margin
     shifts = reach * np.arange(1, _SHIFT_SAMPLES + 1) / _SHIFT_SAMPLES

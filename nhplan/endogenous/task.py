@@ -15,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..constraints.base import Constraint, check
+from ..constraints.clearance import Clearance, certified_clearance
+from ..constraints.obstacles import Obstacles
 from ..exceptions import InputError
 from .options import PlanOptions
 from .results import ConstraintReport
@@ -62,16 +64,36 @@ def check_start(cons, space) -> None:
         )
 
 
+def node_derivatives(ev) -> np.ndarray:
+    """The state derivatives on the grid nodes in units of one step, ``h f_k`` ``(N + 1, n)``:
+    RK4's first stage ``q_k + h f_k / 2`` gives ``h f_k = 2 (Q_stage[k, 1] - q_k)``; the last
+    node takes the last step's third-stage slope ``Q_stage[N - 1, 3] - q_{N - 1}``."""
+    q, Qs = ev.q, ev.Q_stage
+    return np.vstack([2.0 * (Qs[:, 1] - q[:-1]), Qs[-1:, 3] - q[-2:-1]])
+
+
 def dense_check(cons, ev) -> ConstraintReport:
-    """The dense check on every RK4 stage point and the final node (docs/constraints.md)."""
+    """The dense check on every RK4 stage point and the final node, and for the obstacles the
+    clearance certified over the interpolated motion between the nodes (docs/constraints.md):
+    ``min_clearance`` is the lesser of the two, and ``satisfied`` also needs the certified one
+    within ``CHECK_TOL`` of each constraint's clearance."""
     n, m = ev.q.shape[1], ev.u.shape[1]
     Q = np.vstack([ev.Q_stage.reshape(-1, n), ev.q[-1:]])
     U = np.vstack([ev.U_stage.reshape(-1, m), ev.u[-1:]])
     res = check(cons, Q, U)
+    ok = bool(res.satisfied(CHECK_TOL))
+    least = res.min_clearance
+    worlds = [c for c in cons if isinstance(c, (Clearance, Obstacles)) and c.obstacles]
+    if worlds:
+        t, dq = np.arange(len(ev.q), dtype=float), node_derivatives(ev)
+        for c in worlds:
+            cert = certified_clearance(c, t, ev.q, dq)
+            least = cert if least is None else min(least, cert)
+            ok = ok and cert >= c.clearance - CHECK_TOL
     return ConstraintReport(
-        satisfied=bool(res.satisfied(CHECK_TOL)),
+        satisfied=ok,
         max_limit_violation=float(res.max_violation),
-        min_clearance=None if res.min_clearance is None else float(res.min_clearance),
+        min_clearance=None if least is None else float(least),
     )
 
 
