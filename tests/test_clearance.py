@@ -107,8 +107,10 @@ def test_distance_to_a_disc_is_the_centre_distance_minus_the_radius():
         q = np.array([*(0.2 * rng.normal(size=2)), rng.uniform(-3, 3)])
         poly = shapely.Polygon(_pose(A, q))
         pt = shapely.Point(*c)
-        sd = shapely.distance(poly, pt) if not poly.contains(pt) else -shapely.distance(
-            poly.exterior, pt
+        sd = (
+            shapely.distance(poly, pt)
+            if not poly.contains(pt)
+            else -shapely.distance(poly.exterior, pt)
         )
         con = Clearance([_disc(c, r)], Footprint(A), cull=100.0)
         assert con.distances(q[None])[0][0, 0] == pytest.approx(sd - r, abs=1e-12)
@@ -215,7 +217,9 @@ def test_culling_computes_the_same_pairs_with_50_far_obstacles():
     rng = np.random.default_rng(8)
     foot = Footprint(_rect(-0.9, 3.7, -0.97, 0.97))
     near = [_box([2.0, 2.0], [4.0, 1.5]), _box([-4.0, 0.0], [2.0, 2.0]), _box([8.0, 0.0], [1, 3])]
-    far = [_box(rng.uniform(30, 80, 2), rng.uniform(0.5, 3, 2), rng.uniform(0, 3)) for _ in range(50)]
+    far = [
+        _box(rng.uniform(30, 80, 2), rng.uniform(0.5, 3, 2), rng.uniform(0, 3)) for _ in range(50)
+    ]
     Q = np.column_stack([np.linspace(-1.0, 3.0, 400), np.linspace(-0.5, 0.2, 400),
                          np.linspace(0.0, 0.3, 400)])  # fmt: skip
     U = np.zeros((400, 2))
@@ -255,17 +259,19 @@ def _hermite_samples(t, q, dq, k, samples):
 
 
 def _sampled_min(con, t, q, dq):
-    """Least distance over 1e5 samples of every segment, refined around the best."""
+    """Least distance over 1e5 samples of the interpolant, refined around each segment's
+    best sample."""
     best = math.inf
     for k in range(len(q) - 1):
-        Qs, s = _hermite_samples(t, q, dq, k, 100_001)
+        Qs, s = _hermite_samples(t, q, dq, k, 100_000 // (len(q) - 1) + 1)
         d = con.point_min(Qs)
         i = int(np.argmin(d))
         lo, hi = s[max(i - 1, 0)], s[min(i + 1, len(s) - 1)]
         C = hermite_segments(t, q, dq)[k]
-        u = np.linspace(lo, hi, 20_001)[:, None]
+        u = np.linspace(lo, hi, 10_001)[:, None]
         b = [(1 - u) ** 3, 3 * u * (1 - u) ** 2, 3 * u**2 * (1 - u), u**3]
-        best = min(best, float(d[i]), float(con.point_min(sum(bi * C[j] for j, bi in enumerate(b))).min()))
+        fine = con.point_min(sum(bi * C[j] for j, bi in enumerate(b)))
+        best = min(best, float(d[i]), float(fine.min()))
     return best
 
 

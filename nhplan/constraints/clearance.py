@@ -214,10 +214,10 @@ def _vertex_edge(P, pm, E0, E1, em):
     dist = np.where(pm[:, :, None] & em[:, None, :], dist, np.inf)
     R, K, L = dist.shape
     flat = np.argmin(dist.reshape(R, -1), axis=1)
-    k, l = np.divmod(flat, L)
+    k, j = np.divmod(flat, L)
     rows = np.arange(R)
-    near = E0[rows, l] + t[rows, k, l, None] * e[rows, l]
-    return dist[rows, k, l], P[rows, k], near
+    near = E0[rows, j] + t[rows, k, j, None] * e[rows, j]
+    return dist[rows, k, j], P[rows, k], near
 
 
 def _separation(E0, E1, em, P, pm):
@@ -236,16 +236,16 @@ def _separation(E0, E1, em, P, pm):
     return smin[rows, k], n[rows, k], P[rows, j[rows, k]]
 
 
-def pair_distance(F: _Pieces, O: _Pieces, Q, fi, oi, gradient: bool = True):
+def pair_distance(F: _Pieces, W: _Pieces, Q, fi, oi, gradient: bool = True):
     """Exact signed distances ``(R,)`` between footprint pieces ``fi`` at the poses ``Q``
     ``(R, >=3)`` and obstacle pieces ``oi`` (module doc), and ``d d / d(x, y, theta)``
     ``(R, 3)`` (None without ``gradient``)."""
     A = _world_vertices(F.V, Q, fi)
     A1 = np.take_along_axis(A, F.nxt[fi][..., None], axis=1)
     am, aem = F.vm[fi], F.em[fi]
-    B = O.V[oi]
-    B1 = np.take_along_axis(B, O.nxt[oi][..., None], axis=1)
-    bm, bem = O.vm[oi], O.em[oi]
+    B = W.V[oi]
+    B1 = np.take_along_axis(B, W.nxt[oi][..., None], axis=1)
+    bm, bem = W.vm[oi], W.em[oi]
     d1, wa1, wb1 = _vertex_edge(A, am, B, B1, bem)  # A's vertices, B's edges
     d2, wb2, wa2 = _vertex_edge(B, bm, A, A1, aem)  # B's vertices, A's edges
     use1 = d1 <= d2
@@ -255,7 +255,7 @@ def pair_distance(F: _Pieces, O: _Pieces, Q, fi, oi, gradient: bool = True):
     on_a = sa >= sb
     sep = np.where(on_a, sa, sb)
     apart = sep > 0.0
-    d = np.where(apart, dist, sep) - O.r[oi]
+    d = np.where(apart, dist, sep) - W.r[oi]
     if not gradient:
         return d, None
     wa = np.where(use1[:, None], wa1, wa2)
@@ -340,12 +340,12 @@ class Clearance(Constraint):
     def _bounds(self, Q):
         """Centre distances ``(N, P)`` and the lower and upper bounds of every pair's distance
         (``P = pieces x footprint pieces``, obstacle-major)."""
-        F, O = self.footprint._padded, self._O
+        F, W = self.footprint._padded, self._O
         cf = _world_vertices(F.centre[None], Q, np.zeros(len(Q), dtype=int))  # (N, nf, 2)
-        rel = cf[:, None, :, :] - O.centre[None, :, None, :]  # (N, no, nf, 2)
+        rel = cf[:, None, :, :] - W.centre[None, :, None, :]  # (N, no, nf, 2)
         rho = np.hypot(rel[..., 0], rel[..., 1])
-        lo = rho - F.rad[None, None, :] - O.rad[None, :, None]
-        hi = rho - O.r[None, :, None]
+        lo = rho - F.rad[None, None, :] - W.rad[None, :, None]
+        hi = rho - W.r[None, :, None]
         N = len(Q)
         return lo.reshape(N, -1), hi.reshape(N, -1)
 
@@ -489,9 +489,7 @@ def hermite_segments(t, q, dq) -> np.ndarray:
     ``q`` ``(N, n)`` at times ``t`` ``(N,)`` with derivatives ``dq`` ``(N, n)``."""
     t, q, dq = np.asarray(t, float), np.asarray(q, float), np.asarray(dq, float)
     dt = np.diff(t)[:, None]
-    return np.stack(
-        [q[:-1], q[:-1] + dt * dq[:-1] / 3.0, q[1:] - dt * dq[1:] / 3.0, q[1:]], axis=1
-    )
+    return np.stack([q[:-1], q[:-1] + dt * dq[:-1] / 3.0, q[1:] - dt * dq[1:] / 3.0, q[1:]], axis=1)
 
 
 def certified_clearance(con, t, q, dq, max_splits: int = MAX_SPLITS) -> float:
