@@ -195,9 +195,11 @@ def test_pioneer_goes_around_a_disc_on_its_straight_line(inverse):
     fine = _fine_unicycle(space, res.lam, 8)
     np.testing.assert_allclose(fine[-1], res.y, atol=1e-6)  # the same motion
     assert least_distance(fine) >= clearance
-    assert res.constraints.min_clearance == pytest.approx(
-        least_distance(_dense(space, res.lam, [obstacles]))
-    )
+    # the reported clearance is the lesser of the stage points' and the one certified between
+    # the nodes, which follows the 8x finer motion to its interpolation error
+    least = res.constraints.min_clearance
+    assert least <= least_distance(_dense(space, res.lam, [obstacles])) + 1e-12
+    assert least == pytest.approx(least_distance(fine), abs=1e-4)
 
 
 @pytest.mark.parametrize("compiled", [True, False])
