@@ -341,10 +341,13 @@ class Clearance(Constraint):
         """Centre distances ``(N, P)`` and the lower and upper bounds of every pair's distance
         (``P = pieces x footprint pieces``, obstacle-major)."""
         F, W = self.footprint._padded, self._O
-        cf = _world_vertices(F.centre[None], Q, np.zeros(len(Q), dtype=int))  # (N, nf, 2)
-        rel = cf[:, None, :, :] - W.centre[None, :, None, :]  # (N, no, nf, 2)
-        rho = np.hypot(rel[..., 0], rel[..., 1])
-        lo = rho - F.rad[None, None, :] - W.rad[None, :, None]
+        c, s = np.cos(Q[:, 2:3]), np.sin(Q[:, 2:3])
+        fx, fy = F.centre[None, :, 0], F.centre[None, :, 1]
+        cx = (Q[:, :1] + c * fx - s * fy)[:, None, :]  # (N, 1, nf)
+        cy = (Q[:, 1:2] + s * fx + c * fy)[:, None, :]
+        dx, dy = cx - W.centre[None, :, None, 0], cy - W.centre[None, :, None, 1]
+        rho = np.sqrt(dx * dx + dy * dy)  # (N, no, nf)
+        lo = rho - (F.rad[None, None, :] + W.rad[None, :, None])
         hi = rho - W.r[None, :, None]
         N = len(Q)
         return lo.reshape(N, -1), hi.reshape(N, -1)
@@ -384,7 +387,8 @@ class Clearance(Constraint):
 
     def values(self, Q, U):
         Q, U = as_batch(Q, U)
-        return self.clearance - self.distances(Q, gradient=False)[0]
+        # with the gradient: the integrand asks for the Jacobians at the same points next
+        return self.clearance - self.distances(Q)[0]
 
     def jacobians(self, Q, U):
         Q, U = as_batch(Q, U)
