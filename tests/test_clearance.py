@@ -137,11 +137,11 @@ def test_derivatives_match_central_differences():
         ],
         axis=-1,
     )
-    err = np.abs(fd - dq[:, :, :3]).max(axis=-1)
-    # a finite difference across a switch of the active feature is not a derivative: at most
-    # a few of the 40 x 6 pairs may straddle one
-    assert np.mean(err < 1e-6) > 0.97
-    assert np.median(err) < 1e-8
+    # 40 poses x 6 pairs, a fifth of them overlapping, none within 1e-6 of a switch of the
+    # active feature (where a difference quotient is no derivative)
+    d = con.distances(Q)[0]
+    assert 0.1 < np.mean(d < 0.0) < 0.9
+    np.testing.assert_allclose(dq[:, :, :3], fd, rtol=0, atol=1e-8)
 
 
 def test_a_car_rectangle_against_a_box_in_closed_form():
