@@ -23,7 +23,7 @@ from nhplan.constraints import (
     augmented_state,
     certified_clearance,
 )
-from nhplan.constraints.clearance import hermite_segments
+from nhplan.constraints.certify import hermite_segments
 from nhplan.exceptions import GeometryError
 
 
@@ -369,3 +369,41 @@ def test_augmented_state_is_zero_when_clear_and_has_the_exact_derivative_when_no
         for e in np.eye(2)
     ]  # fmt: skip
     np.testing.assert_allclose(dz, fd, rtol=1e-6, atol=1e-10)
+
+
+def test_a_straight_pass_along_a_wall_is_certified_without_splitting():
+    # the Lipschitz bound alone would need intervals of 2e-6 m here; the bound along the
+    # direction of the distance is exact for a motion parallel to the wall
+    foot = Footprint(_rect(-0.9, 3.7, -0.97, 0.97))
+    con = Clearance([_box([2.0, -2.0], [20.0, 1.0])], foot, 0.02)  # top face at y = -1.5
+    N = 101
+    t = np.linspace(0.0, 8.0, N)
+    q = np.column_stack([np.linspace(0.0, 4.0, N), np.zeros(N), np.zeros(N)])
+    dq = np.tile([0.5, 0.0, 0.0], (N, 1))
+    cert = certified_clearance(con, t, q, dq)
+    assert cert == pytest.approx(1.5 - 0.97, abs=1e-12)
+    assert con.pairs_computed == N  # the nodes only
+
+
+def test_the_swept_bound_is_below_every_sampled_distance():
+    rng = np.random.default_rng(11)
+    foot = Footprint([_random_convex(rng, 5, [0.0, 0.0], 0.4), _rect(0.3, 0.8, -0.2, 0.2)])
+    obs = [_Piece(_random_convex(rng, 6, [1.5, 1.0], 0.4)), _disc([-1.0, -1.2], 0.3)]
+    con = Clearance(obs, foot, cull=100.0)
+    for _ in range(20):
+        C = np.cumsum(rng.normal(scale=[0.2, 0.2, 0.3], size=(1, 4, 3)), axis=1)
+        s = np.linspace(0.0, 1.0, 2001)[:, None]
+        b = [(1 - s) ** 3, 3 * s * (1 - s) ** 2, 3 * s**2 * (1 - s), s**3]
+        Qs = sum(bi * C[0, i] for i, bi in enumerate(b))
+        D = con.distances(Qs, gradient=False)[0]  # (2001, P), all exact
+        n = rng.normal(size=(1, con.size, 2))
+        n /= np.linalg.norm(n, axis=2, keepdims=True)
+        assert np.all(con.swept_bound(C, n)[0] <= D.min(axis=0) + 1e-12)
+        # along the direction of the distance at the start, it is tight for a short segment
+        short = C[:, :1] + 1e-3 * (C - C[:, :1])
+        _, n0 = con.pair_table(short[:, 0], normals=True)
+        d0 = con.distances(short[:, 0], gradient=False)[0]
+        exact = np.any(n0 != 0.0, axis=2)  # the pairs that can hold the minimum there
+        assert exact.any()
+        sb = con.swept_bound(short, n0)
+        assert np.all(sb[exact] >= d0[exact] - 2e-3) and np.all(sb[~exact] == -np.inf)

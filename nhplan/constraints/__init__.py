@@ -17,7 +17,8 @@ from .base import (
     penalty,
     stack,
 )
-from .clearance import Clearance, Footprint, certified_clearance
+from .certify import certified_clearance
+from .clearance import Clearance, Footprint
 from .limits import JointLimits, VelocityLimits
 from .obstacles import (
     Box,

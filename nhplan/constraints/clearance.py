@@ -53,7 +53,7 @@ footprint's radius), and the signed distance is 1-Lipschitz in the footprint's d
 (it is a maximum of separations along directions, each of which moves by at most the
 displacement), so :math:`\min_{[t_a, t_b]} d \ge (d_a + d_b - L) / 2`. A branch and bound
 (de Casteljau halving of the intervals whose bound is below the best value found) tightens it
-to ``1e-6`` m.
+to ``1e-6`` m (:mod:`.certify`).
 """
 
 from __future__ import annotations
@@ -64,7 +64,6 @@ import numpy as np
 
 from ..exceptions import GeometryError
 from .base import Constraint, as_batch
-from .obstacles import Obstacles
 
 #: default culling margin [m]: pairs farther apart than ``clearance + cull`` are bounds only
 CULL = 0.25
@@ -398,18 +397,53 @@ class Clearance(Constraint):
         dq[:, :, :3] = -grad
         return dq, np.zeros((N, self.size, U.shape[1]))
 
+    def pair_table(self, Q, normals: bool = False):
+        """Every pair's distance at each state ``(N, P)`` [m]: exact for the pairs whose lower
+        bound is below the least upper bound at that state (they hold the minimum), the
+        bounding-circle lower bound elsewhere; with ``normals`` also the unit directions
+        ``dd/d(x, y)`` ``(N, P, 2)`` of the exact ones (zero elsewhere)."""
+        Q = np.atleast_2d(np.asarray(Q, dtype=float))
+        lo, hi = self._bounds(Q)
+        rows, pairs = np.nonzero(lo <= hi.min(axis=1, keepdims=True))
+        d, g = self._exact(Q, rows, pairs, normals)
+        lo[rows, pairs] = d
+        if not normals:
+            return lo, None
+        n = np.zeros(lo.shape + (2,))
+        n[rows, pairs] = g[:, :2]
+        return lo, n
+
     def point_min(self, Q) -> np.ndarray:
         """Exact least signed distance [m] over every pair at each state, ``(N,)`` (only
         the pairs whose lower bound is below the least upper bound are computed)."""
         Q = np.atleast_2d(np.asarray(Q, dtype=float))
         if not self.size:
             return np.full(len(Q), np.inf)
-        lo, hi = self._bounds(Q)
-        rows, pairs = np.nonzero(lo <= hi.min(axis=1, keepdims=True))
-        d, _ = self._exact(Q, rows, pairs, False)
-        out = np.full(len(Q), np.inf)
-        np.minimum.at(out, rows, d)
-        return out
+        return self.pair_table(Q)[0].min(axis=1)
+
+    def swept_bound(self, C, n) -> np.ndarray:
+        r"""Lower bounds ``(S, P)`` [m] of every pair's distance over Bezier segments ``C``
+        ``(S, 4, 3)`` of ``(x, y, theta)``, along fixed directions ``n`` ``(S, P, 2)`` (unit,
+        from the obstacle to the footprint; zero rows give ``-inf``): the separation
+        :math:`\min_i n \cdot a_i(t) - \max_b n \cdot b - r` bounded below by the control
+        points' least :math:`n \cdot p` (the curve lies in their hull) and each vertex's least
+        :math:`n \cdot R(\theta) v` over the hull's range of :math:`\theta`."""
+        F, W = self.footprint._padded, self._O
+        oi, fi = np.divmod(np.arange(self.size), self._nf)
+        lo_t, hi_t = C[:, :, 2].min(axis=1), C[:, :, 2].max(axis=1)  # (S,)
+        np_ = np.einsum("spj,skj->spk", n, C[:, :, :2]).min(axis=2)  # (S, P)
+        V = F.V[fi]  # (P, K, 2)
+        rv = np.hypot(V[..., 0], V[..., 1])
+        beta = np.arctan2(V[..., 1], V[..., 0])[None] - np.arctan2(n[..., 1], n[..., 0])[..., None]
+        x0, x1 = lo_t[:, None, None] + beta, hi_t[:, None, None] + beta  # cos(theta + beta)
+        k = np.ceil((x0 - math.pi) / (2.0 * math.pi))
+        wraps = math.pi + 2.0 * math.pi * k <= x1
+        cmin = np.where(wraps, -1.0, np.minimum(np.cos(x0), np.cos(x1)))
+        rot = (rv[None] * cmin).min(axis=2)  # (S, P)
+        B = W.V[oi]  # (P, L, 2)
+        hb = np.where(W.vm[oi][None], np.einsum("spj,plj->spl", n, B), -np.inf).max(axis=2)
+        out = np_ + rot - hb - W.r[oi][None]
+        return np.where(np.any(n != 0.0, axis=2), out, -np.inf)
 
     def min_clearance(self, Q) -> float | None:
         """Least footprint-obstacle signed distance [m] over the states ``Q`` (exact), None
@@ -445,95 +479,3 @@ def _take(P: _Pieces, order) -> _Pieces:
     for name in ("V", "vm", "em", "nxt", "centre", "rad", "r"):
         setattr(P, name, getattr(P, name)[order])
     return P
-
-
-# -- clearance between checked points --------------------------------------------------------
-#: target gap of the certificate [m] and the pruning slack
-_GAP, _SLACK = 1e-6, 1e-7
-#: cap on the exact evaluations of one certificate
-MAX_SPLITS = 200_000
-
-
-def _least(con, Q) -> np.ndarray:
-    """Least signed distance per state ``(N,)`` of a :class:`Clearance` or
-    :class:`~nhplan.constraints.obstacles.Obstacles`."""
-    if isinstance(con, Clearance):
-        return con.point_min(Q)
-    d, _ = con.distances(Q)
-    return d.reshape(len(Q), -1).min(axis=1)
-
-
-def _lever(con) -> float:
-    """Largest distance of a footprint point that the distance depends on from the base
-    origin [m]."""
-    if isinstance(con, Obstacles):
-        return float(np.max(np.hypot(con.footprint[:, 0], con.footprint[:, 1])))
-    return con.footprint.radius
-
-
-def _travel(C, lever):
-    """Bound ``L`` ``(S,)`` of every footprint point's path over Bezier segments ``C``
-    ``(S, 4, 3)`` (control points of ``(x, y, theta)``)."""
-    dc = np.diff(C, axis=1)
-    return np.hypot(dc[..., 0], dc[..., 1]).sum(axis=1) + lever * np.abs(dc[..., 2]).sum(axis=1)
-
-
-def _halve(C):
-    """De Casteljau halves of Bezier segments ``(S, 4, k)``: ``(left, right, midpoint)``."""
-    p01, p12, p23 = 0.5 * (C[:, 0] + C[:, 1]), 0.5 * (C[:, 1] + C[:, 2]), 0.5 * (C[:, 2] + C[:, 3])
-    a, b = 0.5 * (p01 + p12), 0.5 * (p12 + p23)
-    m = 0.5 * (a + b)
-    left = np.stack([C[:, 0], p01, a, m], axis=1)
-    right = np.stack([m, b, p23, C[:, 3]], axis=1)
-    return left, right, m
-
-
-def hermite_segments(t, q, dq) -> np.ndarray:
-    """Bezier control points ``(N - 1, 4, n)`` of the cubic Hermite interpolant of the nodes
-    ``q`` ``(N, n)`` at times ``t`` ``(N,)`` with derivatives ``dq`` ``(N, n)``."""
-    t, q, dq = np.asarray(t, float), np.asarray(q, float), np.asarray(dq, float)
-    dt = np.diff(t)[:, None]
-    return np.stack([q[:-1], q[:-1] + dt * dq[:-1] / 3.0, q[1:] - dt * dq[1:] / 3.0, q[1:]], axis=1)
-
-
-def certified_clearance(con, t, q, dq, max_splits: int = MAX_SPLITS) -> float:
-    r"""A certified lower bound [m] of the least footprint-obstacle signed distance over the
-    cubic Hermite motion through the nodes ``q`` ``(N, n)`` at times ``t`` ``(N,)`` with the
-    derivatives ``dq`` ``(N, n)`` (module doc), within ``1e-6`` m of the true minimum unless
-    ``max_splits`` exact evaluations did not suffice.
-
-    Args:
-        con: a :class:`Clearance` or an :class:`~nhplan.constraints.obstacles.Obstacles`.
-    """
-    q = np.atleast_2d(np.asarray(q, dtype=float))
-    lever = _lever(con)
-    d_nodes = _least(con, q)
-    best = float(np.min(d_nodes))
-    if len(q) < 2:
-        return best
-    C = hermite_segments(t, q, dq)[:, :, :3]
-    da, db = d_nodes[:-1], d_nodes[1:]
-    floor, spent = math.inf, 0
-    while len(C):
-        bound = 0.5 * (da + db - _travel(C, lever))
-        keep = bound < best - _SLACK
-        if np.any(~keep):
-            floor = min(floor, float(np.min(bound[~keep])))
-        C, da, db, bound = C[keep], da[keep], db[keep], bound[keep]
-        if not len(C) or best - float(np.min(bound)) <= _GAP or spent >= max_splits:
-            break
-        if spent + len(C) > max_splits:  # the lowest bounds first, the others stay bounds
-            order = np.argsort(bound)
-            sel, rest = order[: max_splits - spent], order[max_splits - spent :]
-            floor = min(floor, float(np.min(bound[rest])))
-            C, da, db = C[sel], da[sel], db[sel]
-        left, right, mid = _halve(C)
-        qm = np.zeros((len(C), q.shape[1]))
-        qm[:, :3] = mid
-        dm = _least(con, qm)
-        spent += len(C)
-        best = min(best, float(np.min(dm)))
-        C = np.concatenate([left, right])
-        da, db = np.concatenate([da, dm]), np.concatenate([dm, db])
-    rest = 0.5 * (da + db - _travel(C, lever)) if len(C) else np.array([math.inf])
-    return float(min(best, floor, float(np.min(rest))))

@@ -15,7 +15,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..constraints.base import Constraint, check
-from ..constraints.clearance import Clearance, certified_clearance
+from ..constraints.certify import certified_clearance
+from ..constraints.clearance import Clearance
 from ..constraints.obstacles import Obstacles
 from ..exceptions import InputError
 from .options import PlanOptions
