@@ -1,5 +1,5 @@
 r"""Exact clearance between a polygonal footprint and the world's obstacles, with spatial
-culling, and the clearance certified over the continuous motion between checked points.
+culling.
 
 Footprint. The robot is the union of convex counter-clockwise pieces :math:`A_f` with vertices
 :math:`v` in the *base frame*, the frame whose world pose is ``q[0:3] = (x, y, theta)``; a
@@ -44,16 +44,8 @@ and its derivative 0, exact for the penalty (zero with its derivative for
 ``g + margin < 0`` whenever the planner's margin is below ``cull``). :meth:`Clearance.min_clearance`
 computes every pair whose lower bound is below the least upper bound, so it stays exact.
 
-Certified clearance between checked points. Between nodes ``q_a, q_b`` (times ``t_a, t_b``,
-derivatives ``f_a, f_b``) the motion is the cubic Hermite interpolant, a Bezier curve with the
-control points :math:`q_a, q_a + \Delta t f_a / 3, q_b - \Delta t f_b / 3, q_b`. A footprint
-point ``v`` travels at most :math:`L = \ell(x, y) + \rho_F\, \ell(\theta)` over the interval
-(:math:`\ell` the length of the control polygon, which bounds the curve's, :math:`\rho_F` the
-footprint's radius), and the signed distance is 1-Lipschitz in the footprint's displacement
-(it is a maximum of separations along directions, each of which moves by at most the
-displacement), so :math:`\min_{[t_a, t_b]} d \ge (d_a + d_b - L) / 2`. A branch and bound
-(de Casteljau halving of the intervals whose bound is below the best value found) tightens it
-to ``1e-6`` m (:mod:`.certify`).
+The clearance over the motion between checked points is certified in :mod:`.certify`, from
+:meth:`Clearance.pair_table` and :meth:`Clearance.swept_bound`.
 """
 
 from __future__ import annotations
