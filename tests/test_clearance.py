@@ -407,3 +407,29 @@ def test_the_swept_bound_is_below_every_sampled_distance():
         assert exact.any()
         sb = con.swept_bound(short, n0)
         assert np.all(sb[exact] >= d0[exact] - 2e-3) and np.all(sb[~exact] == -np.inf)
+
+
+def test_the_pioneer_plans_around_a_disc_with_a_rectangular_footprint():
+    from test_planner_constraints import ROOT, _fine_unicycle, _quiet_load
+
+    from nhplan import plan_motion
+    from nhplan.endogenous import EndogenousSpace, TrigonometricBasis
+
+    robot = _quiet_load(ROOT / "urdf" / "pioneer2dx.urdf", "differential_drive")
+    space = EndogenousSpace(robot, np.zeros(3), 8.0, TrigonometricBasis(2), steps=100)
+    lam0 = np.zeros(space.s)
+    lam0[0] = 3.0 / np.sqrt(8.0)  # straight through the disc to x = 3
+    goal = np.array([3.0, 0.0, 0.0])
+    foot = Footprint(_rect(-0.25, 0.2, -0.2, 0.2))
+    con = Clearance([_disc([1.5, 0.05], 0.4)], foot, clearance=0.05)
+    assert con.min_clearance(space.rollout(lam0).q) < 0.0
+    res = plan_motion(space, lam0, goal, inverse="pinv", mode="adaptive", constraints=[con])
+    assert res.converged, res.reason
+    assert res.constraints.satisfied and res.constraints.min_clearance >= 0.05 - 1e-6
+    fine = _fine_unicycle(space, res.lam, 8)  # an independent 8x finer RK4 of the same motion
+    least = min(
+        shapely.distance(shapely.Polygon(foot.world(q)[0]), shapely.Point(1.5, 0.05)) - 0.4
+        for q in fine
+    )
+    assert least >= 0.05 - 1e-6
+    assert res.constraints.min_clearance == pytest.approx(least, abs=1e-4)

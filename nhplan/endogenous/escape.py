@@ -70,8 +70,10 @@ def _obstacle_values(cons, Q, U):
 
 
 def _extent(ob) -> float:
-    """A diameter bound of a disc or box [m]."""
-    return 2.0 * ob.radius if ob.kind == "disc" else float(np.hypot(*ob.size))
+    """A diameter bound of an obstacle [m] (a polygon's own ``diameter``)."""
+    if ob.kind == "disc":
+        return 2.0 * ob.radius
+    return float(np.hypot(*ob.size)) if ob.kind == "box" else float(ob.diameter)
 
 
 def detour_targets(constraints, ev, margin: float) -> list[Detour]:
