@@ -17,6 +17,8 @@ from .base import (
     penalty,
     stack,
 )
+from .certify import certified_clearance
+from .clearance import Clearance, Footprint
 from .footprint import footprint_polygons
 from .limits import JointLimits, VelocityLimits
 from .obstacles import (
@@ -33,15 +35,18 @@ __all__ = [
     "RK4_WEIGHTS",
     "Box",
     "CheckResult",
+    "Clearance",
     "Constraint",
     "ConstraintWarning",
     "Disc",
+    "Footprint",
     "JointLimits",
     "Obstacles",
     "Penalty",
     "Polygon",
     "VelocityLimits",
     "augmented_state",
+    "certified_clearance",
     "check",
     "cover_rectangle",
     "footprint_from_robot",
