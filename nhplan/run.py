@@ -140,9 +140,10 @@ def _with_source(config: RunConfig, exc: InputError) -> InputError:
 
 
 def _outcome(config: RunConfig, system, inverse: str, result, wall: float, constraints,
-             frame: LocalFrame = LocalFrame()):  # fmt: skip
+             frame: LocalFrame | None = None):  # fmt: skip
     """The :class:`Outcome` of one solved inverse (``config`` in the frame ``frame``)."""
     task = config.task
+    frame = frame if frame is not None else LocalFrame()
     record = frame.record_to_world(task.record(config, result, wall))
     q = np.asarray(task.trajectory(result).q, dtype=float)
     warnings = tuple(system.limit_violations(q))
@@ -181,7 +182,7 @@ def execute_run(
         system = load_system_for(config)
     frame = LocalFrame.of(config, system)
     work = frame.to_local(config)  # the run in the frame it is computed in
-    constraints, notes = check_against(work, system)  # before anything is written
+    constraints, notes = check_against(config, system)  # before anything is written
     for line in notes:
         (notify or log.warning)(line)
     out.mkdir(parents=True, exist_ok=True)

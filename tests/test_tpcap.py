@@ -282,7 +282,6 @@ def test_bad_case_files_are_refused_naming_what_was_found(tmp_path, capsys):
     assert not (tmp_path / "x.yaml").exists()
 
 
-@pytest.mark.xfail(reason="polygon obstacles not merged yet", strict=True)
 def test_the_run_of_a_case_parses(tmp_path):
     """Every case's run file reads, and its start is accepted (clear of every obstacle)."""
     from nhplan.config import load_run

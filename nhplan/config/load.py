@@ -82,14 +82,18 @@ def load_system_for(config: RunConfig):
 
 def check_against(config: RunConfig, system) -> tuple[list, tuple[str, ...]]:
     """Phase 2: the task checks the lengths against ``system``, builds the run's constraint
-    objects and checks the start against them; returns them and the constraint layer's
-    warning lines (not yet shown).
+    objects (in the frame the run is computed in, :mod:`nhplan.tasks.frame`) and checks the
+    start against them; returns them and the constraint layer's warning lines (not yet
+    shown).
 
     Raises:
         ConfigError: naming the key path.
     """
+    from ..tasks.frame import LocalFrame
+
     config.task.check(config, system)
-    return config.task.constraints(config, system)
+    work = LocalFrame.of(config, system).to_local(config)  # as the run computes it
+    return config.task.constraints(work, system)
 
 
 def load_run(path: str | Path, check_system: bool = True) -> RunConfig:

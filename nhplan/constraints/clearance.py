@@ -69,7 +69,9 @@ def _rot(v: np.ndarray) -> np.ndarray:
 
 
 def _area2(P: np.ndarray) -> float:
-    return float(np.sum(P[:, 0] * np.roll(P[:, 1], -1) - np.roll(P[:, 0], -1) * P[:, 1]))
+    """Twice the signed area, about the first vertex (exact for map-sized coordinates)."""
+    R = P - P[0]
+    return float(np.sum(R[:, 0] * np.roll(R[:, 1], -1) - np.roll(R[:, 0], -1) * R[:, 1]))
 
 
 def convex_ccw(piece, what: str = "footprint piece") -> np.ndarray:
@@ -88,7 +90,7 @@ def convex_ccw(piece, what: str = "footprint piece") -> np.ndarray:
     if not np.all(np.isfinite(P)):
         raise GeometryError(what, "finite numbers", piece)
     a2 = _area2(P)
-    if not abs(a2) > 1e-12 * max(1.0, float(np.max(np.abs(P)))) ** 2:
+    if not abs(a2) > 1e-12 * max(1.0, float(np.max(np.abs(P - P[0])))) ** 2:
         raise GeometryError(what, "a polygon of non-zero area", piece)
     if a2 < 0.0:
         P = P[::-1].copy()

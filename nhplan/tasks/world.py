@@ -46,7 +46,7 @@ def obstacle_name(config, j: int) -> str:
     """``world.obstacles[j]`` (with its kind and place), or the map's cells for ``j`` past the
     list."""
     if j < len(config.obstacles):
-        ob = config.obstacles[j]
+        ob = config.obstacles[j].shifted([-v for v in config.frame_offset])  # as written
         return f"world.obstacles[{j}] ({ob.kind} at {list(ob.center)})"
     return "world.map (its occupied cells)"
 
