@@ -38,3 +38,15 @@ def test_a_robot_whose_files_all_resolve_gives_no_warning(tmp_path):
         warnings.simplefilter("always")
         cluster._prepare([_job(0, data, tmp_path)], tmp_path / "out", lambda job, r: None)
     assert not [w for w in caught if issubclass(w.category, MeshWarning)]
+
+
+def test_a_case_with_a_map_is_refused_before_it_is_sent(tmp_path):
+    data = absolute_run(CONFIGS / "pioneer_map_doorway.yaml")
+    data["world"]["map"] = str(CONFIGS / "maps" / "corridor.yaml")
+    rows = []
+    ready, _ = cluster._prepare([_job(0, data, tmp_path)], tmp_path / "out",
+                                lambda job, r: rows.append(r))  # fmt: skip
+    assert not ready
+    ((row,),) = rows
+    assert row.status == "invalid"
+    assert "world.map" in row.message and "without --scheduler" in row.message

@@ -48,7 +48,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..bundle import RobotBundle, pack_folder, pack_robot, referenced_files, unpack
-from ..exceptions import NhplanError
+from ..exceptions import ConfigError, NhplanError
 from .case import failure_status, run_case
 from .folder import publish_case
 from .jobs import ClientRobot, Ending, Job, OnRows, RemoteJob, Row, WorkerRobot, failure_rows
@@ -195,6 +195,10 @@ def _pack(job: Job, by_path: dict[tuple, RobotBundle]):
     from ..config import parse_run
 
     config = parse_run(job.data, source=job.source, base_dir=job.base_dir)
+    if config.map is not None:  # its files are not sent yet: refused, not failed on a worker
+        raise ConfigError("world.map", "a run without a map on a Dask cluster (maps are read "
+                          "by local batches only; run this batch without --scheduler)",
+                          config.map, source=job.source)  # fmt: skip
     urdf, dirs = config.robot.urdf, config.robot.package_dirs
     if (urdf, dirs) not in by_path:  # the files the client's load would read
         by_path[urdf, dirs] = pack_robot(urdf, package_dirs=dirs)
