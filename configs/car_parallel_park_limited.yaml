@@ -1,6 +1,7 @@
 # Parallel parking of the car-like robot with its URDF's steering limit (issue 12): the front
 # wheels' steering joints stay within +-0.7 rad on the whole trajectory, and the car parks
-# sideways by 0.5 m into the gap between two parked cars (boxes), keeping 2 cm from both.
+# sideways by 0.5 m into the gap between two parked cars (boxes), keeping 2 cm from both (its
+# footprint: the body and the wheels, the front ones over their whole steering range).
 # Same start, goal, horizon and basis as car_parallel_park.yaml (which steers to 1.57 rad).
 # Within the steering limit both inverses first back up by ~1.4 m, past the rear car's corner
 # (DC passes 4 cm from it: clearance plus the solver's margin, the constraint is active). With

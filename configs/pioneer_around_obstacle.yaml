@@ -1,6 +1,6 @@
 # The Pioneer 2DX drives to a goal 3 m ahead with a disc obstacle (r = 0.4 m) on the straight
-# line between (issue 12): the footprint (covering discs from the URDF's collision boxes) keeps
-# 5 cm from the disc. T = 8 s, H = 2 (s = 10), adaptive continuation; both inverses.
+# line between (issue 12): the footprint (auto: the outline of the URDF's chassis and wheels)
+# keeps 5 cm from the disc. T = 8 s, H = 2 (s = 10), adaptive continuation; both inverses.
 name: pioneer_around_obstacle
 robot:
   urdf: ../urdf/pioneer2dx.urdf
