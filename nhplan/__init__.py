@@ -51,6 +51,8 @@ _LAZY = {
     "Disc": "nhplan.constraints",
     "Box": "nhplan.constraints",
     "Polygon": "nhplan.constraints",
+    "Clearance": "nhplan.constraints",
+    "Footprint": "nhplan.constraints",
 }
 
 __all__ = [

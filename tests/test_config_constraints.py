@@ -145,19 +145,25 @@ def test_limits_false_lets_the_start_outside_its_limits_through(write_run):
 
 
 def test_yaml_builds_the_api_objects(write_run):
-    """The YAML's Obstacles equals the Python API's (same g on random states), the footprint
-    defaulting to the URDF's collision geometry."""
+    """The YAML's obstacle constraint equals the Python API's (same g on random states): with
+    the default footprint (auto) a Clearance of the URDF's outline, with discs an Obstacles."""
     data = pioneer({"obstacles": [DISC, {**BOX, "yaw": "pi/10"}]}, {"clearance": 0.05})
     cfg = load_run(write_run(data))
     system = load_system_for(cfg)
     cons, notes = build_constraints(cfg, system)
+    assert [type(c) for c in cons] == [JointLimits, nhplan.Clearance]
+    assert cons[0].size == 0 and "no position limits" in notes[0]
+    obstacles = [nhplan.Disc([1.5, 0.0], 0.4), nhplan.Box([3.0, 1.0], [1.0, 0.5], yaw=np.pi / 10)]
+    pieces, _ = nhplan.constraints.footprint_polygons(system)
+    auto = nhplan.Clearance(obstacles, nhplan.Footprint(pieces), clearance=0.05)
+    rng = np.random.default_rng(3)
+    Q = rng.uniform([-1, -1, -np.pi], [4, 2, np.pi], size=(200, 3))
+    np.testing.assert_array_equal(cons[1].values(Q, np.zeros((200, 2))), auto.values(Q, Q[:, :2]))
+    data["robot"]["footprint"] = {"discs": footprint_from_system(system).tolist()}
+    cfg = load_run(write_run(data))
+    cons, _ = build_constraints(cfg, system)
     assert [type(c) for c in cons] == [JointLimits, Obstacles]
-    assert cons[0].size == 0 and len(notes) == 1 and "no position limits" in notes[0]
-    api = nhplan.Obstacles(
-        [nhplan.Disc([1.5, 0.0], 0.4), nhplan.Box([3.0, 1.0], [1.0, 0.5], yaw=np.pi / 10)],
-        footprint=footprint_from_system(system),
-        clearance=0.05,
-    )
+    api = nhplan.Obstacles(obstacles, footprint=footprint_from_system(system), clearance=0.05)
     rng = np.random.default_rng(3)
     Q = rng.uniform([-1, -1, -np.pi], [4, 2, np.pi], size=(200, 3))
     U = np.zeros((200, 2))

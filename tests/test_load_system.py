@@ -23,6 +23,7 @@ INTENDED = {
     "rolling_ball.urdf": ("rolling_ball", {}),
     "planar_3r.urdf": ("manipulator", {"frame": "ee"}),
     "car.urdf": ("car", {}),
+    "tpcap_car.urdf": ("car", {}),
 }
 
 

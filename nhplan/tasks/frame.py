@@ -24,6 +24,9 @@ import numpy as np
 
 #: the grid the offset is rounded to [m]
 ROUND_TO = 1000.0
+#: beyond this [m] a double's spacing exceeds 1e-4 m: no frame helps, the run stays as given
+#: (and its own checks refuse what overflows)
+FARTHEST = 1e12
 
 
 @dataclass(frozen=True)
@@ -37,6 +40,8 @@ class LocalFrame:
         """The frame a run is computed in: the start's ``(x, y)`` rounded to the kilometre, for
         a plan of a system with a mobile base (``q[0:2]`` its position); else the world's."""
         if system.robot.root == "fixed" or not hasattr(config.task, "goal"):
+            return cls()
+        if not all(abs(v) < FARTHEST for v in config.q0[:2]):
             return cls()
         x0, y0 = (float(round(v / ROUND_TO) * ROUND_TO) for v in config.q0[:2])
         return cls((x0 + 0.0, y0 + 0.0))  # (-0.0 -> 0.0)
