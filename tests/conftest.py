@@ -51,6 +51,9 @@ def absolute_run(path: Path, overrides: dict | None = None) -> dict:
     urdf = data["robot"]["urdf"]
     if not urdf.startswith("erd:") and not Path(urdf).is_absolute():
         data["robot"]["urdf"] = str((Path(path).parent / urdf).resolve())
+    world_map = (data.get("world") or {}).get("map")
+    if world_map is not None and not Path(world_map).is_absolute():
+        data["world"]["map"] = str((Path(path).parent / world_map).resolve())
     for k, v in (overrides or {}).items():
         set_path(data, k, v)
     return data

@@ -33,7 +33,7 @@ RUNS = sorted(p.stem for p in CONFIGS.glob("*.yaml") if "base" not in yaml.safe_
 
 def api_constraints(cfg, system) -> dict:
     """The run's constraints built with the public API (no faces code)."""
-    from nhplan.constraints import footprint_from_system
+    from nhplan.constraints import footprint_polygons
 
     if not cfg.constrained:
         return {}
@@ -42,11 +42,19 @@ def api_constraints(cfg, system) -> dict:
         cons.append(nhplan.JointLimits(system))
     if opts is not None and opts.velocity_limits:
         cons.append(nhplan.VelocityLimits(system))
-    if cfg.obstacles:
+    if cfg.obstacles or cfg.map:
         obs = [nhplan.Disc(o.center, o.radius) if o.kind == "disc"
                else nhplan.Box(o.center, o.size, yaw=o.yaw) for o in cfg.obstacles]  # fmt: skip
-        foot = cfg.footprint or footprint_from_system(system)
-        cons.append(nhplan.Obstacles(obs, foot, clearance=opts.clearance if opts else 0.0))
+        if cfg.map:
+            from nhplan.geometry.occupancy import load_map
+
+            obs += [nhplan.Box(c, size, yaw) for c, size, yaw in load_map(cfg.map).rectangles()]
+        clearance = opts.clearance if opts else 0.0
+        if cfg.footprint is not None and cfg.footprint.kind == "discs":
+            cons.append(nhplan.Obstacles(obs, cfg.footprint.discs, clearance=clearance))
+        else:  # auto: the outline of the URDF's geometry that moves with the base
+            pieces, _ = footprint_polygons(system)
+            cons.append(nhplan.Clearance(obs, nhplan.Footprint(pieces), clearance=clearance))
     o = cfg.task.options
     return {
         "constraints": cons,

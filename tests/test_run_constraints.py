@@ -27,14 +27,18 @@ def _record(out, inv):
 
 
 def _disc_clearance(q, footprint, center, radius):
-    """Least distance [m] from the footprint discs (base frame) to a disc obstacle, along the
-    states ``q`` -- written out here, not with the constraint layer."""
+    """Least distance [m] from the footprint (its convex pieces in the base frame) to a disc
+    obstacle, along the states ``q`` -- with shapely, not with the constraint layer."""
+    import shapely
+    from shapely import affinity
+
+    shape = shapely.union_all([shapely.Polygon(P) for P in footprint.pieces])
+    centre = shapely.Point(center)
     best = math.inf
     for x, y, th in q[:, :3]:
-        for fx, fy, fr in footprint:
-            px = x + math.cos(th) * fx - math.sin(th) * fy
-            py = y + math.sin(th) * fx + math.cos(th) * fy
-            best = min(best, math.hypot(px - center[0], py - center[1]) - radius - fr)
+        placed = affinity.translate(affinity.rotate(shape, th, origin=(0, 0), use_radians=True),
+                                    x, y)  # fmt: skip
+        best = min(best, placed.distance(centre) - radius)
     return best
 
 
@@ -114,9 +118,10 @@ def test_path_and_comparison_draw_the_obstacles(tmp_path, write_run):
     c, s = math.cos(math.pi / 6), math.sin(math.pi / 6)
     corner = (2.0 + 0.3 * c - 0.1 * s, 1.2 + 0.3 * s + 0.1 * c)  # (+half length, +half width)
     np.testing.assert_allclose(box[0].get_xy()[2], corner, atol=1e-12)
-    assert len(feet) == 5 * len(cons[0].footprint)
-    # the first footprint disc at the start (0, 0, theta = 0): at its base-frame offset
-    np.testing.assert_allclose(feet[0].center, cons[0].footprint[0, :2], atol=1e-15)
+    rings = cons[0].footprint.outline()
+    assert len(feet) == 5 * len(rings)
+    # the footprint at the start (0, 0, theta = 0): its outline in the base frame
+    np.testing.assert_allclose(feet[0].get_xy()[: len(rings[0])], rings[0], atol=1e-12)
     plots.save(fig, tmp_path / "path.png")
     assert (tmp_path / "path.png").stat().st_size > 5000
     cmp = plots.compare_plans(system, results, constraints=cons)
