@@ -50,6 +50,9 @@ _LAZY = {
     "Obstacles": "nhplan.constraints",
     "Disc": "nhplan.constraints",
     "Box": "nhplan.constraints",
+    "Polygon": "nhplan.constraints",
+    "Clearance": "nhplan.constraints",
+    "Footprint": "nhplan.constraints",
 }
 
 __all__ = [

@@ -17,11 +17,15 @@ from .base import (
     penalty,
     stack,
 )
+from .certify import certified_clearance
+from .clearance import Clearance, Footprint
+from .footprint import footprint_polygons
 from .limits import JointLimits, VelocityLimits
 from .obstacles import (
     Box,
     Disc,
     Obstacles,
+    Polygon,
     cover_rectangle,
     footprint_from_robot,
     footprint_from_system,
@@ -31,18 +35,23 @@ __all__ = [
     "RK4_WEIGHTS",
     "Box",
     "CheckResult",
+    "Clearance",
     "Constraint",
     "ConstraintWarning",
     "Disc",
+    "Footprint",
     "JointLimits",
     "Obstacles",
     "Penalty",
+    "Polygon",
     "VelocityLimits",
     "augmented_state",
+    "certified_clearance",
     "check",
     "cover_rectangle",
     "footprint_from_robot",
     "footprint_from_system",
+    "footprint_polygons",
     "integrand",
     "penalty",
     "stack",
