@@ -33,6 +33,7 @@ SHORT = {
     "tiago_reach_limited": {"steps": 40},
     "turtlebot3_plan": {"steps": 50},
     "mit_racecar_plan": {"steps": 50},
+    "pioneer_map_doorway": {"steps": 100},
 }
 
 
