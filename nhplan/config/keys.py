@@ -190,6 +190,13 @@ RUN_KEYS: tuple[Key, ...] = (
         default=OWNER, owner="constraints", check="boolean"),
     Key("task.constraints.velocity_limits", "boolean", "the URDF's joint velocity limits",
         default=OWNER, owner="constraints", check="boolean"),
+    Key("task.constraints.speed_limits", "mapping control -> number", "caps on the "
+        "controls by name, each > 0 [the control's unit]: `v`, `omega` (differential drive); "
+        "`v`, `steering_rate` (car); an arm joint's name (docs/trajectories.md)",
+        default="none", owner="constraints", check="caps", nullable=True, omit_none=True),
+    Key("task.constraints.acceleration_limits", "mapping control -> number", "caps on the "
+        "controls' time derivatives by name, each > 0 [the control's unit per s]",
+        default="none", owner="constraints", check="caps", nullable=True, omit_none=True),
     Key("task.constraints.clearance", "number", "least footprint-obstacle distance [m], >= 0",
         default="0", owner="constraints", check="number"),
     Key("task.constraints.margin", "number", "nhplan extension: the solver's "

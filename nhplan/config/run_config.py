@@ -129,6 +129,9 @@ class ConstraintsConfig:
     limits: bool = True
     velocity_limits: bool = False
     clearance: float = 0.0
+    #: ``speed_limits`` / ``acceleration_limits``: (control name, cap) pairs, None: none
+    speed_limits: tuple[tuple[str, float], ...] | None = None
+    acceleration_limits: tuple[tuple[str, float], ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -195,6 +198,12 @@ class RunConfig:
 
 
 def _plain(value: Any) -> Any:
+    if (
+        isinstance(value, tuple)
+        and value
+        and all(isinstance(v, tuple) and len(v) == 2 and isinstance(v[0], str) for v in value)
+    ):  # (name, number) pairs: a mapping in the file (speed_limits)
+        return dict(value)
     return list(value) if isinstance(value, tuple) else value
 
 

@@ -346,6 +346,8 @@ def _constraints(c: Checker, value: Any) -> ConstraintsConfig:
         limits=_read(c, t, f"{p}.limits", ConstraintsConfig.limits),
         velocity_limits=_read(c, t, f"{p}.velocity_limits", ConstraintsConfig.velocity_limits),
         clearance=clearance,
+        speed_limits=_read(c, t, f"{p}.speed_limits"),
+        acceleration_limits=_read(c, t, f"{p}.acceleration_limits"),
     )
 
 

@@ -194,6 +194,13 @@ class Checker:
             raise self.fail(path, "a number > 0", value)
         return x
 
+    def caps(self, value: Any, path: str) -> tuple[tuple[str, float], ...]:
+        """A mapping name -> number > 0 (``task.constraints.speed_limits``), as pairs in the
+        file's order; each cap named ``path.name`` when refused."""
+        if not self.mapping(value, path):
+            raise self.fail(path, "a mapping control name -> number > 0", value)
+        return tuple((k, self.positive(v, f"{path}.{k}")) for k, v in value.items())
+
     def vector(self, value: Any, path: str) -> tuple[float, ...]:
         if not isinstance(value, list | tuple):
             raise self.fail(path, "a list of numbers", value)

@@ -19,6 +19,7 @@ from .base import (
 )
 from .certify import certified_clearance
 from .clearance import Clearance, Footprint
+from .controls import AccelerationLimits, SpeedLimits
 from .footprint import footprint_polygons
 from .limits import JointLimits, VelocityLimits
 from .obstacles import (
@@ -33,6 +34,7 @@ from .obstacles import (
 
 __all__ = [
     "RK4_WEIGHTS",
+    "AccelerationLimits",
     "Box",
     "CheckResult",
     "Clearance",
@@ -44,6 +46,7 @@ __all__ = [
     "Obstacles",
     "Penalty",
     "Polygon",
+    "SpeedLimits",
     "VelocityLimits",
     "augmented_state",
     "certified_clearance",

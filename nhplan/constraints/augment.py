@@ -45,6 +45,7 @@ class Tightened(Constraint):
         self.con = con
         self.margin = margin
         self.kind = con.kind
+        self.rate = con.rate
         self.names = con.names
 
     def values(self, Q, U):

@@ -56,9 +56,13 @@ class Constraint(ABC):
         names: one label per constraint function, with its unit (``"q[3] <= 0.7 [rad]"``).
         kind: ``"limit"`` (joint, steering and velocity limits) or ``"obstacle"`` (clearance to
             the world); :func:`check` reports the two separately.
+        rate: True for a constraint on the controls' time derivative: its ``values`` and
+            ``jacobians`` take ``u'`` where the others take ``u`` (``g(q, u') <= 0``;
+            :class:`~nhplan.constraints.controls.AccelerationLimits`).
     """
 
     kind: str = "limit"
+    rate: bool = False
     names: tuple[str, ...] = ()
 
     @property

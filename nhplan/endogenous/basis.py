@@ -33,6 +33,15 @@ class Basis(ABC):
     def evaluate(self, t: np.ndarray, horizon: float) -> np.ndarray:
         """Basis functions at times ``t`` [s], shape ``(len(t), s_per_input)``."""
 
+    def derivative(self, t: np.ndarray, horizon: float) -> np.ndarray:
+        """Time derivatives of the basis functions at times ``t`` [s], ``(len(t), s_per_input)``
+        [1/s per function]: ``u'(t) = P'(t) lambda``.
+
+        Raises:
+            NotImplementedError: a basis without a derivative.
+        """
+        raise NotImplementedError(f"{type(self).__name__}: no time derivative")
+
     def size(self, m: int) -> int:
         """Dimension ``s`` of the coefficient vector for ``m`` inputs."""
         return m * self.s_per_input
@@ -99,6 +108,20 @@ class TrigonometricBasis(Basis):
             c = np.sqrt(2.0 / T)
             out[:, 1::2] = c * np.sin(kwt)
             out[:, 2::2] = c * np.cos(kwt)
+        return out
+
+    def derivative(self, t: np.ndarray, horizon: float) -> np.ndarray:
+        r"""Closed form: :math:`\tfrac{d}{dt}\sin(k\omega t) = k\omega\cos(k\omega t)`,
+        :math:`\tfrac{d}{dt}\cos(k\omega t) = -k\omega\sin(k\omega t)`, the constant's 0."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        T = float(horizon)
+        out = np.zeros((t.shape[0], self.s_per_input))
+        if self.harmonics:
+            kw = (2.0 * np.pi / T) * np.arange(1, self.harmonics + 1)
+            kwt = np.outer(t, kw)
+            c = np.sqrt(2.0 / T) * kw[None, :]
+            out[:, 1::2] = c * np.cos(kwt)
+            out[:, 2::2] = -c * np.sin(kwt)
         return out
 
     def __repr__(self) -> str:

@@ -61,6 +61,8 @@ class Evaluation:
         dz: ``dz_j(T)/dlam``, ``(windows, s)``, with constraints and the Jacobian; else None.
         Q_stage: with constraints, the RK4 stage states ``(steps, 4, n)`` (the dense check).
         U_stage: with constraints, the stage controls ``(steps, 4, m)``.
+        Ud_stage: with a constraint on the controls' rates (``rate``), ``u'`` at the stage
+            times ``(steps, 4, m)``; else None.
     """
 
     lam: np.ndarray
@@ -74,6 +76,7 @@ class Evaluation:
     dz: np.ndarray | None = None
     Q_stage: np.ndarray | None = None
     U_stage: np.ndarray | None = None
+    Ud_stage: np.ndarray | None = None
 
     @property
     def finite(self) -> bool:
@@ -112,6 +115,16 @@ def _check_vector(name: str, value, length: int, source: str) -> np.ndarray:
     if not np.all(np.isfinite(arr)):
         raise InputError(f"{source}: {name}: expected finite numbers, found {arr.tolist()}")
     return arr
+
+
+def _stages(nodes: np.ndarray, mid: np.ndarray) -> np.ndarray:
+    """Values on the nodes ``(N + 1, k)`` and the midpoints ``(N, k)`` at the four RK4 stage
+    times of each step, ``(N, 4, k)``: ``t_k, t_k + h/2, t_k + h/2, t_{k+1}``."""
+    out = np.empty((mid.shape[0], 4, mid.shape[1]))
+    out[:, 0] = nodes[:-1]
+    out[:, 1] = out[:, 2] = mid
+    out[:, 3] = nodes[1:]
+    return out
 
 
 class EndogenousSpace:
@@ -229,7 +242,7 @@ class EndogenousSpace:
         aug = {}
         if constrained:
             aug = self._augmented(
-                constraints, margin, windows, ro.Q_stage, ro.S_stage, u_nodes, u_mid, with_sens
+                lam, constraints, (margin, windows), ro, (u_nodes, u_mid), with_sens
             )
         Q = ro.Q
         qT = Q[-1]
@@ -238,24 +251,38 @@ class EndogenousSpace:
         R = self.metric_from_states(Q) if metric else None
         return Evaluation(lam=lam, y=y, J=J, R=R, q=Q, u=u_nodes, S=ro.S_all, **aug)
 
-    def _augmented(self, constraints, margin, windows, Q_stage, S_stage, u_nodes, u_mid, with_sens):
-        """The augmented states ``z`` (one per window) and ``dz/dlam`` from the stage arrays."""
+    def _augmented(self, lam, constraints, how, ro, u, with_sens):
+        """The augmented states ``z`` (one per window) and ``dz/dlam`` from the stage arrays;
+        the constraints on ``u'`` (``rate``) take ``u' = P'(t) lam`` at the stage times."""
         from ..constraints.augment import augmented_windows, tightened
 
-        N, m = self.steps, self.m
-        U_stage = np.empty((N, 4, m))
-        U_stage[:, 0] = u_nodes[:-1]
-        U_stage[:, 1] = U_stage[:, 2] = u_mid
-        U_stage[:, 3] = u_nodes[1:]
-        P_stage = None
-        if with_sens:
-            P_stage = np.empty((N, 4, self._p_nodes.shape[1]))
-            P_stage[:, 0] = self._p_nodes[:-1]
-            P_stage[:, 1] = P_stage[:, 2] = self._p_mid
-            P_stage[:, 3] = self._p_nodes[1:]
+        (margin, windows), (u_nodes, u_mid) = how, u
+        Q_stage, S_stage, m = ro.Q_stage, ro.S_stage, self.m
+        U_stage = _stages(u_nodes, u_mid)
+        P_stage = _stages(self._p_nodes, self._p_mid) if with_sens else None
         cons = tightened(constraints, margin, self.q0, m)
-        z, dz = augmented_windows(cons, Q_stage, U_stage, self.h, P_stage, S_stage, windows)
-        return {"z": z, "dz": dz, "Q_stage": Q_stage, "U_stage": U_stage}
+        plain = [c for c in cons if not c.rate]
+        rates = [c for c in cons if c.rate]
+        if len(plain) == len(cons):  # the path of every run without a rate constraint
+            z, dz = augmented_windows(cons, Q_stage, U_stage, self.h, P_stage, S_stage, windows)
+            return {"z": z, "dz": dz, "Q_stage": Q_stage, "U_stage": U_stage}
+        z, dz = augmented_windows(plain, Q_stage, U_stage, self.h, P_stage, S_stage, windows)
+        pd_nodes, pd_mid = self._rate_basis()
+        Ud_stage = _stages(self.basis.controls(pd_nodes, lam, m),
+                           self.basis.controls(pd_mid, lam, m))  # fmt: skip
+        Pd_stage = _stages(pd_nodes, pd_mid) if with_sens else None
+        zr, dzr = augmented_windows(rates, Q_stage, Ud_stage, self.h, Pd_stage, S_stage, windows)
+        z = z + zr
+        dz = None if dz is None else dz + dzr
+        return {"z": z, "dz": dz, "Q_stage": Q_stage, "U_stage": U_stage, "Ud_stage": Ud_stage}
+
+    def _rate_basis(self):
+        """``P'`` of one input on the grid nodes and the midpoints, computed once."""
+        if getattr(self, "_pd", None) is None:
+            t_mid = self.t[:-1] + 0.5 * self.h
+            self._pd = (self.basis.derivative(self.t, self.horizon),
+                        self.basis.derivative(t_mid, self.horizon))  # fmt: skip
+        return self._pd
 
     def metric_from_states(self, Q: np.ndarray) -> np.ndarray:
         r""":math:`\mathscr R = \sum_k w_k P_k^T F(q_k) P_k` (trapezoid) for node states ``Q``."""

@@ -457,7 +457,7 @@ class Continuation:
             report = dense_check(self.constraints, ev)
             err = task_error(ev, goal)
             if not run.converged and not report.satisfied and err < opts.tol:
-                reason = reasons.constraints_violated(reason)
+                reason = reasons.constraints_violated(reason, report.violated)
         if run.converged:
             reason = reasons.CONVERGED
         return PlanResult(

@@ -65,7 +65,8 @@ def after_escapes(reason: str, tried: int) -> str:
     return f"{reason} (after {tried} detour restarts)"
 
 
-def constraints_violated(reason: str) -> str:
+def constraints_violated(reason: str, names=()) -> str:
     """The task error is below ``tol`` but a constraint does not hold (the walk stopped for
-    ``reason``)."""
-    return f"constraints violated ({reason})"
+    ``reason``); ``names``: the violated constraint functions, worst first, when known."""
+    which = f": {', '.join(names)}" if names else ""
+    return f"constraints violated ({reason}){which}"

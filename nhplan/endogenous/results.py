@@ -31,11 +31,15 @@ class ConstraintReport:
         max_limit_violation: largest ``max(g, 0)`` of the joint/steering/velocity limits
             [rad, m/s or rad/s]; 0 when every limit holds (or there are none).
         min_clearance: least footprint-obstacle signed distance [m]; None without obstacles.
+        violated: when not satisfied, the names of the most violated constraint functions
+            with their largest violation, worst first (``"+v <= 0.3 [m/s] by 0.012"``);
+            empty otherwise.
     """
 
     satisfied: bool
     max_limit_violation: float
     min_clearance: float | None
+    violated: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -73,16 +73,47 @@ def node_derivatives(ev) -> np.ndarray:
     return np.vstack([2.0 * (Qs[:, 1] - q[:-1]), Qs[-1:, 3] - q[-2:-1]])
 
 
+def _dense_points(ev):
+    """The states, controls and (with a rate constraint) control rates the dense check
+    takes: every RK4 stage point and the final node."""
+    n, m = ev.q.shape[1], ev.u.shape[1]
+    Q = np.vstack([ev.Q_stage.reshape(-1, n), ev.q[-1:]])
+    U = np.vstack([ev.U_stage.reshape(-1, m), ev.u[-1:]])
+    Ud = None
+    if ev.Ud_stage is not None:  # u'(T) is the last stage's (t_N), already a stage point
+        Ud = np.vstack([ev.Ud_stage.reshape(-1, m), ev.Ud_stage[-1:, 3]])
+    return Q, U, Ud
+
+
+def violated_names(cons, Q, U, Ud=None, tol: float = CHECK_TOL, most: int = 3):
+    """The names of the constraint functions above ``tol`` on the points, with their largest
+    violation, worst first (at most ``most``): ``("+v <= 0.3 [m/s] by 0.0123", ...)``."""
+    found = []
+    for c in cons:
+        if not c.size:
+            continue
+        g = np.asarray(c.values(Q, Ud if c.rate else U), dtype=float).max(axis=0)
+        g = np.where(np.isfinite(g), g, np.inf)
+        found += [(float(gi), name) for gi, name in zip(g, c.names, strict=True) if gi > tol]
+    found.sort(key=lambda x: -x[0])
+    return tuple(f"{name} by {gi:.3g}" for gi, name in found[:most])
+
+
 def dense_check(cons, ev) -> ConstraintReport:
     """The dense check on every RK4 stage point and the final node, and for the obstacles the
     clearance certified over the interpolated motion between the nodes (docs/constraints.md):
     ``min_clearance`` is the lesser of the two, and ``satisfied`` also needs the certified one
-    within ``CHECK_TOL`` of each constraint's clearance."""
-    n, m = ev.q.shape[1], ev.u.shape[1]
-    Q = np.vstack([ev.Q_stage.reshape(-1, n), ev.q[-1:]])
-    U = np.vstack([ev.U_stage.reshape(-1, m), ev.u[-1:]])
-    res = check(cons, Q, U)
+    within ``CHECK_TOL`` of each constraint's clearance. Constraints on the controls' rates
+    (``rate``) are checked on ``u'`` at the same points."""
+    Q, U, Ud = _dense_points(ev)
+    plain = [c for c in cons if not c.rate]
+    res = check(plain, Q, U)
+    worst = float(res.max_violation)
     ok = bool(res.satisfied(CHECK_TOL))
+    if len(plain) < len(cons):
+        rated = check([c for c in cons if c.rate], Q, Ud)
+        worst = max(worst, float(rated.max_violation))
+        ok = ok and bool(rated.satisfied(CHECK_TOL))
     least = res.min_clearance
     worlds = [c for c in cons if isinstance(c, (Clearance, Obstacles)) and c.obstacles]
     if worlds:
@@ -93,8 +124,9 @@ def dense_check(cons, ev) -> ConstraintReport:
             ok = ok and cert >= c.clearance - CHECK_TOL
     return ConstraintReport(
         satisfied=ok,
-        max_limit_violation=float(res.max_violation),
+        max_limit_violation=worst,
         min_clearance=None if least is None else float(least),
+        violated=() if ok else violated_names(cons, Q, U, Ud),
     )
 
 

@@ -32,11 +32,14 @@ def constraints_record(result) -> dict | None:
     if cons is None:
         return None
     clearance = cons.min_clearance
-    return {
+    block = {
         "satisfied": bool(cons.satisfied),
         "max_limit_violation": finite(cons.max_limit_violation),
         "min_clearance": None if clearance is None else finite(clearance),
     }
+    if not cons.satisfied and getattr(cons, "violated", ()):
+        block["violated"] = list(cons.violated)  # which constraint functions, worst first
+    return block
 
 
 def constraints_line(inverse: str, block: dict) -> str:
@@ -45,7 +48,10 @@ def constraints_line(inverse: str, block: dict) -> str:
     clear = block["min_clearance"]
     clear_txt = "no obstacles" if clear is None else f"least clearance {clear:.4g} m"
     viol_txt = number_text(block["max_limit_violation"], ".3g")
-    return f"[{inverse}] constraints {state}: {clear_txt}, largest limit violation {viol_txt}"
+    which = f"; violated: {', '.join(block['violated'])}" if block.get("violated") else ""
+    return (
+        f"[{inverse}] constraints {state}: {clear_txt}, largest limit violation {viol_txt}{which}"
+    )
 
 
 @dataclass(frozen=True)

@@ -12,6 +12,7 @@ import warnings
 
 import numpy as np
 
+from ..exceptions import ConfigError
 from .base import fail
 
 
@@ -88,6 +89,47 @@ def _obstacles(config, system):
     return Clearance(obstacles, footprint, clearance=clearance), notes
 
 
+def control_caps(config, system, key: str, caps) -> dict:
+    """``task.constraints.<key>`` as control name -> cap, every name a control of ``system``
+    (:func:`~nhplan.constraints.controls.control_index`).
+
+    Raises:
+        ConfigError: an unknown control name, naming the key and the valid names.
+    """
+    from ..config.yaml_io import did_you_mean
+    from ..constraints.controls import control_choices, control_index
+
+    index = control_index(system)
+    seen: dict[int, str] = {}
+    for name, _ in caps:
+        path = f"task.constraints.{key}"
+        if name not in index:
+            valid = ", ".join(control_choices(system))
+            raise ConfigError(path, f"a control of the {system.kind} system ({valid})", name,
+                              source=config.source, hint=did_you_mean(name, index))  # fmt: skip
+        if index[name] in seen:
+            raise fail(config, f"{path}.{name}", "one cap per control",
+                       f"a second cap for {seen[index[name]]!r}")  # fmt: skip
+        seen[index[name]] = name
+    return dict(caps)
+
+
+def _control_limits(config, system) -> list:
+    """``speed_limits`` and ``acceleration_limits`` of ``task.constraints`` as constraints."""
+    from ..constraints.controls import AccelerationLimits, SpeedLimits
+
+    opts, out = config.constraints, []
+    if opts is None:
+        return out
+    if opts.speed_limits:
+        out.append(SpeedLimits(system, control_caps(config, system, "speed_limits",
+                                                    opts.speed_limits)))  # fmt: skip
+    if opts.acceleration_limits:
+        caps = control_caps(config, system, "acceleration_limits", opts.acceleration_limits)
+        out.append(AccelerationLimits(system, caps))
+    return out
+
+
 def build_constraints(config, system) -> tuple[list, tuple[str, ...]]:
     """The run's :mod:`nhplan.constraints` objects for ``plan_motion(..., constraints=...)``
     (none for a run without ``world`` and ``task.constraints``) and the warning lines of the
@@ -108,6 +150,7 @@ def build_constraints(config, system) -> tuple[list, tuple[str, ...]]:
             out.append(JointLimits(system))
         if opts is not None and opts.velocity_limits:
             out.append(VelocityLimits(system))
+    out += _control_limits(config, system)
     lines = _caught_lines(caught)
     if config.has_world:
         con, notes = _obstacles(config, system)
