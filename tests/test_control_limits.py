@@ -29,10 +29,10 @@ LAM0 = np.array([0.2, 0, 0, 0, 0, 0, 0.1, 0, 0, 0])
 GOAL = np.array([1.0, 1.0, np.pi / 2])
 
 
-def _load(path, kind):
+def _load(path, kind, **options):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return nhplan.load_system(path, kind)
+        return nhplan.load_system(path, kind, **options)
 
 
 def _quiet(make):
@@ -109,6 +109,8 @@ def test_control_names_per_kind_and_refusals(pioneer):
     car = _load(ROOT / "urdf" / "car.urdf", "car")
     assert control_index(car) == {"v": 0, "delta'": 1, "steering_rate": 1}  # delta: a state
     assert control_index(pioneer) == {"v": 0, "omega": 1}
+    arm = _load(ROOT / "urdf" / "planar_3r.urdf", "manipulator", frame="ee")
+    assert control_index(arm)["joint2'"] == control_index(arm)["joint2"] == 1
     np.testing.assert_array_equal(SpeedLimits(car, {"steering_rate": 0.5}).caps_array(),
                                   [np.inf, 0.5])  # fmt: skip
     with pytest.raises(InputError, match=r"\(v, omega\), found 'speed'"):
@@ -310,3 +312,20 @@ def test_a_limit_that_cannot_hold_exits_1_naming_it(tmp_path, capsys):
     assert any(n.startswith("+v <= 0.15 [m/s]") for n in rec["constraints"]["violated"])
     assert "violated: +v <= 0.15 [m/s]" in text
     assert (out / "pinv" / "trajectory.npz").exists()
+
+
+def test_stop_reason_and_constraints_line_name_the_violated_limit():
+    from nhplan.endogenous import reasons
+    from nhplan.tasks.plan import constraints_line
+
+    names = ("+v <= 0.15 [m/s] by 0.0694",)
+    assert reasons.constraints_violated("stalled", names) == (
+        "constraints violated (stalled): +v <= 0.15 [m/s] by 0.0694"
+    )
+    assert reasons.constraints_violated("stalled") == "constraints violated (stalled)"
+    block = {"satisfied": False, "max_limit_violation": 0.0694, "min_clearance": None}
+    plain = constraints_line("dc", block)
+    assert plain.endswith("largest limit violation 0.0694")
+    assert constraints_line("dc", {**block, "violated": list(names)}) == (
+        plain + "; violated: +v <= 0.15 [m/s] by 0.0694"
+    )
