@@ -329,3 +329,14 @@ def test_stop_reason_and_constraints_line_name_the_violated_limit():
     assert constraints_line("dc", {**block, "violated": list(names)}) == (
         plain + "; violated: +v <= 0.15 [m/s] by 0.0694"
     )
+
+
+def test_a_walk_that_keeps_the_limits_short_of_the_goal_names_them(pioneer):
+    """(1, 1, pi/2) in 5 s at most 0.15 m/s: DC keeps the cap and stops short, naming it."""
+    space = EndogenousSpace(pioneer, np.zeros(3), 5.0, TrigonometricBasis(2), steps=60)
+    con = SpeedLimits(pioneer, {"v": 0.15})
+    res = plan_motion(space, LAM0, GOAL, constraints=[con], inverse="dc", mode="adaptive",
+                      tol=1e-4, max_iterations=40)  # fmt: skip
+    assert not res.converged and res.constraints.satisfied and res.error > 1e-4
+    assert res.reason == "max_iterations (40); at their limits: +v <= 0.15 [m/s]"
+    assert np.abs(_resampled(space, res.lam)[:, 0]).max() > 0.15 - 0.03  # it is at the cap

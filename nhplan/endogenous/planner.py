@@ -68,6 +68,7 @@ from .inverses import right_inverse
 from .options import MODES, PlanOptions, with_overrides
 from .results import PlanResult
 from .task import (
+    binding_limits,
     check_constraints,
     check_start,
     dense_check,
@@ -458,6 +459,9 @@ class Continuation:
             err = task_error(ev, goal)
             if not run.converged and not report.satisfied and err < opts.tol:
                 reason = reasons.constraints_violated(reason, report.violated)
+            elif not run.converged and report.satisfied:
+                bound = binding_limits(self.constraints, ev, opts.constraint_margin)
+                reason = reasons.at_limits(reason, bound)
         if run.converged:
             reason = reasons.CONVERGED
         return PlanResult(

@@ -70,3 +70,9 @@ def constraints_violated(reason: str, names=()) -> str:
     ``reason``); ``names``: the violated constraint functions, worst first, when known."""
     which = f": {', '.join(names)}" if names else ""
     return f"constraints violated ({reason}){which}"
+
+
+def at_limits(reason: str, names) -> str:
+    """The walk stopped for ``reason`` short of the goal, every constraint held, with the
+    limits ``names`` at their bound."""
+    return f"{reason}; at their limits: {', '.join(names)}" if names else reason

@@ -87,7 +87,8 @@ def _dense_points(ev):
 
 def violated_names(cons, Q, U, Ud=None, tol: float = CHECK_TOL, most: int = 3):
     """The names of the constraint functions above ``tol`` on the points, with their largest
-    violation, worst first (at most ``most``): ``("+v <= 0.3 [m/s] by 0.0123", ...)``."""
+    violation, worst first (at most ``most``): ``("+v <= 0.3 [m/s] by 0.0123", ...)``; a
+    function within ``tol < 0`` of its bound without violating it, by its name alone."""
     found = []
     for c in cons:
         if not c.size:
@@ -96,7 +97,17 @@ def violated_names(cons, Q, U, Ud=None, tol: float = CHECK_TOL, most: int = 3):
         g = np.where(np.isfinite(g), g, np.inf)
         found += [(float(gi), name) for gi, name in zip(g, c.names, strict=True) if gi > tol]
     found.sort(key=lambda x: -x[0])
-    return tuple(f"{name} by {gi:.3g}" for gi, name in found[:most])
+    return tuple(f"{name} by {gi:.3g}" if gi > 0 else name for gi, name in found[:most])
+
+
+def binding_limits(cons, ev, margin: float) -> tuple[str, ...]:
+    """The limits (kind ``"limit"``) that reach their tightened bound somewhere on the dense
+    points (``g > -1.5 margin``, at least ``-CHECK_TOL``): what holds a walk that stopped
+    short of the goal with every constraint kept."""
+    limits = [c for c in cons if c.kind == "limit"]
+    if not limits:
+        return ()
+    return violated_names(limits, *_dense_points(ev), tol=-max(1.5 * margin, CHECK_TOL))
 
 
 def dense_check(cons, ev) -> ConstraintReport:
