@@ -340,3 +340,31 @@ def test_a_walk_that_keeps_the_limits_short_of_the_goal_names_them(pioneer):
     assert not res.converged and res.constraints.satisfied and res.error > 1e-4
     assert res.reason == "max_iterations (40); at their limits: +v <= 0.15 [m/s]"
     assert np.abs(_resampled(space, res.lam)[:, 0]).max() > 0.15 - 0.03  # it is at the cap
+
+
+def test_a_run_with_caps_writes_them_and_keeps_them(tmp_path, capsys):
+    """The YAML keys end to end: the resolved config.yaml has the caps as written, and the
+    coefficients in result.json, resampled 10x, keep them."""
+    caps = {
+        "speed_limits": {"v": 0.3, "omega": 1.0},
+        "acceleration_limits": {"v": 0.15, "omega": 0.3},
+    }
+    run = _run_file(tmp_path, caps, **{"horizon": 8.0, "steps": 200, "task.inverse": ["pinv"]})
+    out = tmp_path / "out"
+    code = main(["run", str(run), "--out", str(out)])
+    assert code == 0, capsys.readouterr().err
+    written = yaml.safe_load((out / "config.yaml").read_text())["task"]["constraints"]
+    assert written["speed_limits"] == {"v": 0.3, "omega": 1.0}
+    assert written["acceleration_limits"] == {"v": 0.15, "omega": 0.3}
+    rec = json.loads((out / "pinv" / "result.json").read_text())
+    assert rec["converged"] and rec["constraints"] == {
+        "satisfied": True, "max_limit_violation": 0.0, "min_clearance": None}  # fmt: skip
+    basis = TrigonometricBasis(2)
+    t = np.linspace(0.0, 8.0, 601)
+    lam = np.asarray(rec["lambda"]).reshape(2, -1)
+    u, ud = basis.evaluate(t, 8.0) @ lam.T, basis.derivative(t, 8.0) @ lam.T
+    assert np.abs(u[:, 0]).max() == pytest.approx(0.28, abs=0.01)  # at the cap less the margin
+    assert np.all(np.abs(u).max(axis=0) <= [0.3 + 1e-6, 1.0 + 1e-6])
+    assert np.abs(ud[:, 0]).max() <= 0.15 + 1e-6
+    with np.load(out / "pinv" / "trajectory.npz") as z:
+        np.testing.assert_allclose(z["u"], basis.evaluate(z["t"], 8.0) @ lam.T, atol=1e-12)
