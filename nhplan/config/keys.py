@@ -33,7 +33,13 @@ OWNER = object()
 _NONE = object()
 
 #: types whose values are numbers (a batch override written ``"-pi/2"`` is read as one)
-NUMERIC_TYPES = ("number", "integer", "list of numbers", "mapping joint -> number")
+NUMERIC_TYPES = (
+    "number",
+    "number or `auto`",
+    "integer",
+    "list of numbers",
+    "mapping joint -> number",
+)
 
 _PLAN = (PlanTask,)
 _IMMOBILIZE = (EndogenousImmobilization, HolonomicImmobilization)
@@ -149,8 +155,10 @@ RUN_KEYS: tuple[Key, ...] = (
     Key("q0", "list of numbers", "the initial state, n numbers; a number may also be written "
         "`pi/2`, `-pi`, `2*pi/3`, `1e-4`", check="vector",
         required="a list of numbers (the initial state)"),
-    Key("horizon", "number",
-        "T [s] > 0, the control horizon; not for a holonomic immobilization",
+    Key("horizon", "number or `auto`",
+        "T [s] > 0, the control horizon; not for a holonomic immobilization; plans: `auto`, "
+        "the shortest horizon that keeps the speed, velocity and acceleration limits (the "
+        "plan walked on a nominal horizon, then time rescaled; docs/trajectories.md)",
         check="positive", space=True, required="a number > 0 (the control horizon T [s])"),
     Key("basis", "mapping", "the control basis", space=True),
     Key("basis.kind", "choice", "{choices}", default=OWNER, owner="basis", check="choice",
@@ -185,6 +193,11 @@ RUN_KEYS: tuple[Key, ...] = (
     Key("task.damping", "number", "plan (nhplan extension): damped step allowed near "
         "singularities, >= 0 (0: none)", default=OWNER, owner="options", check="number",
         tasks=_PLAN),
+    # the timing of a plan (docs/trajectories.md)
+    Key("task.rest", "boolean", "plan: the controls are zero at t = 0 and t = T (start and "
+        "stop at rest), exactly: the basis functions that vanish there; `lambda0` and the "
+        "result's `lambda` stay in the full basis", default=OWNER, owner="run",
+        check="boolean", tasks=_PLAN),
     Key("task.constraints", "mapping", "plan: constraints on the motion", tasks=_PLAN),
     Key("task.constraints.limits", "boolean", "the URDF's joint position limits",
         default=OWNER, owner="constraints", check="boolean"),

@@ -139,7 +139,8 @@ class RunConfig:
     robot: RobotConfig
     q0: tuple[float, ...]
     task: Task
-    horizon: float | None = None
+    #: T [s], or ``"auto"`` (plans: the shortest horizon keeping the velocity-type limits)
+    horizon: float | str | None = None
     basis: BasisConfig = field(default_factory=BasisConfig)
     lambda0: tuple[float, ...] | None = None
     steps: int = 200
@@ -149,6 +150,8 @@ class RunConfig:
     obstacles: tuple[ObstacleConfig, ...] = ()
     constraints: ConstraintsConfig | None = None
     footprint: FootprintConfig | None = None
+    #: ``task.rest``: the controls are zero at both ends (plans)
+    rest: bool = False
     #: ``world.map``: the map_server YAML (absolute path), None without a map
     map: str | None = None
     #: the origin (x, y) [m] of the frame the run's numbers are in, within the world frame

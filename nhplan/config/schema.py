@@ -227,7 +227,14 @@ def parse_space(c: Checker, data: dict, task: Task) -> dict:
                 )
         return {}
     kw: dict[str, Any] = {}
-    kw["horizon"] = _required(c, data, "horizon")
+    plan = BY_PATH["task.rest"].takes(type(task))
+    if data.get("horizon") == "auto" and plan:
+        kw["horizon"] = "auto"  # the shortest horizon keeping the velocity-type limits
+    else:
+        kw["horizon"] = _required(c, data, "horizon")
+    task_d = data.get("task")
+    if plan and isinstance(task_d, dict) and "rest" in task_d:
+        kw["rest"] = _read(c, task_d, "task.rest", False)
     if "basis" in data:
         b = c.mapping(data["basis"], "basis")
         c.keys(b, "basis", names("basis"))

@@ -20,7 +20,7 @@ Modules:
   and results.
 """
 
-from .basis import Basis, TrigonometricBasis
+from .basis import Basis, RestBasis, TrigonometricBasis
 from .endpoint import EndogenousSpace, Evaluation
 from .immobilization import immobilize, immobilize_endogenous, immobilize_holonomic
 from .inverses import RightInverse, right_inverse
@@ -39,6 +39,7 @@ __all__ = [
     "PlanResult",
     "RightInverse",
     "Trajectory",
+    "RestBasis",
     "TrigonometricBasis",
     "immobilize",
     "immobilize_endogenous",

@@ -101,5 +101,81 @@ class TrigonometricBasis(Basis):
             out[:, 2::2] = c * np.cos(kwt)
         return out
 
+    def derivative(self, t: np.ndarray, horizon: float) -> np.ndarray:
+        """Time derivatives of the basis functions at ``t`` [1/s], ``(len(t), s_per_input)``."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        T = float(horizon)
+        out = np.zeros((t.shape[0], self.s_per_input))
+        if self.harmonics:
+            kw = 2.0 * np.pi / T * np.arange(1, self.harmonics + 1)
+            kwt = np.outer(t, kw)
+            c = np.sqrt(2.0 / T)
+            out[:, 1::2] = c * kw * np.cos(kwt)
+            out[:, 2::2] = -c * kw * np.sin(kwt)
+        return out
+
     def __repr__(self) -> str:
         return f"TrigonometricBasis(harmonics={self.harmonics})"
+
+
+class RestBasis(Basis):
+    r"""The functions of ``base`` that vanish at ``t = 0`` and ``t = T``: rest to rest.
+
+    ``p_rest(t) = N^T p(t)`` with ``N`` (``sp x k``) an orthonormal basis of the null space of
+    ``[p(0); p(T)]`` (from an SVD; for the trigonometric basis ``p(0) = p(T)``, so
+    ``k = sp - 1 = 2H``). Every control ``u = P_rest(t) mu`` is then zero at both ends by
+    construction, and the functions stay orthonormal on :math:`[0, T]`:
+    :math:`\int N^T p p^T N\,dt = N^T N = I_k`, so the metric and the inverses hold unchanged.
+    ``N`` is computed on ``T = 1``; it is the same for every horizon when the directions of
+    ``p(0)`` and ``p(T)`` do not depend on ``T`` (true for the trigonometric basis, whose
+    values there are :math:`T^{-1/2} (1, 0, \sqrt 2, 0, \sqrt 2, \dots)`).
+
+    A coefficient vector ``mu`` (``m k`` numbers) is ``lam = N mu`` per input in the full basis
+    (:meth:`expand`); :meth:`reduce` gives ``N^T lam``, so ``expand(reduce(lam))`` is the
+    projection ``N N^T lam`` onto the controls at rest at both ends.
+
+    Args:
+        base: the basis restricted (a :class:`TrigonometricBasis` with ``H >= 1``).
+
+    Raises:
+        InputError: when no function of ``base`` vanishes at both ends (``H = 0``).
+    """
+
+    name = "rest"
+
+    def __init__(self, base: Basis):
+        if not isinstance(base, Basis):
+            raise InputError(f"RestBasis: base: expected a Basis, found {type(base).__name__}")
+        ends = base.evaluate(np.array([0.0, 1.0]), 1.0)  # p(0), p(T) on T = 1
+        _, sv, vt = np.linalg.svd(ends, full_matrices=True)
+        rank = int(np.sum(sv > sv[0] * 1e-12 * ends.shape[1])) if sv.size and sv[0] > 0 else 0
+        null = vt[rank:].T
+        if null.shape[1] == 0:
+            raise InputError(
+                f"RestBasis: base: expected a basis with functions vanishing at t = 0 and "
+                f"t = T, found {base!r} (every function is constant; use harmonics >= 1)"
+            )
+        self.base = base
+        self.null = np.ascontiguousarray(null)
+
+    @property
+    def s_per_input(self) -> int:
+        return int(self.null.shape[1])
+
+    def evaluate(self, t: np.ndarray, horizon: float) -> np.ndarray:
+        return self.base.evaluate(t, horizon) @ self.null
+
+    def derivative(self, t: np.ndarray, horizon: float) -> np.ndarray:
+        """Time derivatives of the functions at ``t`` [1/s]: ``N^T p'(t)``."""
+        return self.base.derivative(t, horizon) @ self.null
+
+    def expand(self, mu, m: int) -> np.ndarray:
+        """The coefficients ``N mu`` (per input) in the full basis, ``(m sp,)``."""
+        return (np.asarray(mu, dtype=float).reshape(m, -1) @ self.null.T).reshape(-1)
+
+    def reduce(self, lam, m: int) -> np.ndarray:
+        """The coefficients ``N^T lam`` (per input) of the full-basis ``lam``, ``(m k,)``."""
+        return (np.asarray(lam, dtype=float).reshape(m, -1) @ self.null).reshape(-1)
+
+    def __repr__(self) -> str:
+        return f"RestBasis({self.base!r})"

@@ -56,15 +56,25 @@ def coefficient_count(config, m: int) -> int:
     return m * (2 * config.basis.harmonics + 1)
 
 
-def build_space(config, system):
-    """The endogenous space a run's ``q0``, ``horizon``, ``basis`` and ``steps`` give."""
-    from ..endogenous import EndogenousSpace, TrigonometricBasis
+def run_basis(config):
+    """The run's one-input basis: trigonometric, restricted to the functions that vanish at
+    both ends (:class:`~nhplan.endogenous.RestBasis`) with ``task.rest: true``."""
+    from ..endogenous import RestBasis, TrigonometricBasis
+
+    base = TrigonometricBasis(harmonics=config.basis.harmonics)
+    return RestBasis(base) if getattr(config, "rest", False) else base
+
+
+def build_space(config, system, horizon: float | None = None):
+    """The endogenous space a run's ``q0``, ``horizon`` (or the one given), ``basis`` and
+    ``steps`` give."""
+    from ..endogenous import EndogenousSpace
 
     return EndogenousSpace(
         system,
         np.asarray(config.q0, dtype=float),
-        horizon=config.horizon,
-        basis=TrigonometricBasis(harmonics=config.basis.harmonics),
+        horizon=config.horizon if horizon is None else horizon,
+        basis=run_basis(config),
         steps=config.steps,
     )
 

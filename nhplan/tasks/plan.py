@@ -17,12 +17,14 @@ from .base import (
     Progress,
     Task,
     as_list,
+    build_space,
     check_coefficients,
     check_memory,
     fail,
     finite,
     number_text,
 )
+from .timing import full_coefficients, has_velocity_limits, is_auto, nominal, rescale, split
 from .world import build_constraints, check_start
 
 
@@ -64,14 +66,31 @@ class PlanTask(Task):
             names = ", ".join(system.output_names)
             extra = f": {names}" if names else ""
             raise fail(config, "task.goal", f"{r} numbers (r{extra})", len(self.goal))
+        if getattr(config, "rest", False) and config.basis.harmonics < 1:
+            raise fail(
+                config,
+                "task.rest",
+                "basis.harmonics >= 1 with task.rest: true (with "
+                "H = 0 the only controls at rest at both ends are zero)",
+                "harmonics: 0",
+            )
         check_memory(config, system, s)
 
     def constraints(self, config, system) -> tuple[list, tuple[str, ...]]:
         """The run's constraint objects (its start checked against them) and the layer's
-        warning lines, not yet shown."""
+        warning lines, not yet shown; ``horizon: auto`` is refused without a velocity-type
+        limit among them."""
         out, lines = build_constraints(config, system)
+        if is_auto(config) and not has_velocity_limits(out, system.m):
+            raise fail(config, "horizon", "auto needs a speed, velocity or acceleration limit",
+                       "auto")  # fmt: skip
         check_start(config, system, out)
         return out, lines
+
+    def space(self, config, system):
+        """The endogenous space; None for ``horizon: auto`` (:meth:`solve` builds it on the
+        nominal horizon)."""
+        return None if is_auto(config) else super().space(config, system)
 
     def solve(self, config, system, inverse: str, space, constraints: list,
               progress: Progress | None = None):  # fmt: skip
@@ -85,9 +104,21 @@ class PlanTask(Task):
                 progress(_inv, iteration, error)
 
         options = self.options_for(inverse)
-        extra = {"constraints": constraints} if constraints else {}
-        return plan_motion(space, lam0, np.asarray(self.goal, dtype=float), options=options,
-                           callback=callback, **extra)  # fmt: skip
+        goal = np.asarray(self.goal, dtype=float)
+        auto = is_auto(config)
+        walk_constraints = constraints
+        if auto:  # walk without the velocity-type limits, which the rescaling keeps
+            horizon = nominal(config, system, goal, constraints)
+            space = build_space(config, system, horizon=horizon)
+            walk_constraints = split(constraints, system.m)[3]
+        if hasattr(space.basis, "reduce"):  # task.rest: lambda0 projected onto the rest basis
+            lam0 = space.basis.reduce(lam0, system.m)
+        extra = {"constraints": walk_constraints} if walk_constraints else {}
+        result = plan_motion(space, lam0, goal, options=options, callback=callback,
+                             **extra)  # fmt: skip
+        if auto:
+            result = rescale(config, system, result, space, goal, constraints, options.tol)
+        return full_coefficients(space.basis, result, system.m)
 
     def record_fields(self, config, result) -> dict:
         fields = {
@@ -99,6 +130,8 @@ class PlanTask(Task):
             "y_final": as_list(result.y),
             "lambda": as_list(result.lam),
         }
+        if is_auto(config):  # the horizon the rescaled plan uses
+            fields["horizon"] = float(result.trajectory.t[-1])
         block = constraints_record(result)
         if block is None and config.constrained:  # every constraint asked for was empty (no
             # limits in the URDF): the solver planned without any, and none can be violated
