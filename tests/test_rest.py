@@ -15,6 +15,8 @@ from nhplan.config import load_run
 from nhplan.constraints import VelocityLimits
 from nhplan.endogenous import EndogenousSpace, RestBasis, TrigonometricBasis, plan_motion
 from nhplan.endogenous.backend import reference_backend
+from nhplan.endogenous.fixed_compiled import covers
+from nhplan.endogenous.options import PlanOptions
 from nhplan.endogenous.rescale import (
     nominal_horizon,
     resample_times,
@@ -240,3 +242,18 @@ def test_run_without_the_new_keys_is_the_plain_solver(tmp_path):
                       options=config.task.options_for("dc"))  # fmt: skip
     assert rec["lambda"] == [float(v) for v in res.lam]
     assert rec["error"] == float(res.error) and "horizon" not in rec
+
+
+def test_rest_fixed_mode_compiled_loop_equals_the_python_walk():
+    sys_ = system("ball")
+    basis = RestBasis(TrigonometricBasis(3))
+    space = EndogenousSpace(sys_, np.zeros(sys_.n), 5.0, basis, steps=60)
+    lam0 = 0.2 * np.ones(space.s)
+    goal = np.asarray(space.endpoint(0.1 * np.arange(space.s) / space.s + lam0)[:])
+    opts = {"mode": "fixed", "gamma": 0.05, "max_iterations": 60, "tol": 1e-12}
+    assert covers(space, PlanOptions(**opts))  # the compiled loop takes the rest basis
+    fast = plan_motion(space, lam0, goal, fixed_compiled=True, **opts)
+    slow = plan_motion(space, lam0, goal, fixed_compiled=False, **opts)
+    assert fast.iterations == slow.iterations == 60
+    np.testing.assert_allclose(fast.lam, slow.lam, rtol=0, atol=1e-10)
+    assert fast.error < 0.5 * slow.error_history[0]
