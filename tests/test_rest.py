@@ -257,3 +257,36 @@ def test_rest_fixed_mode_compiled_loop_equals_the_python_walk():
     assert fast.iterations == slow.iterations == 60
     np.testing.assert_allclose(fast.lam, slow.lam, rtol=0, atol=1e-10)
     assert fast.error < 0.5 * slow.error_history[0]
+
+
+def test_rescaling_is_checked_again_and_says_what_failed():
+    from types import SimpleNamespace
+
+    from nhplan.constraints import JointLimits
+    from nhplan.tasks.base import build_space
+    from nhplan.tasks.timing import rescale
+
+    sys_ = system("car")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        vel, pos = VelocityLimits(sys_), JointLimits(sys_)
+    cfg = SimpleNamespace(q0=(0.0, 0.0, 0.0, 0.0), horizon="auto", rest=False, steps=60,
+                          basis=SimpleNamespace(harmonics=2))  # fmt: skip
+    space = build_space(cfg, sys_, horizon=4.0)
+    lam0 = np.zeros(space.s)
+    lam0[0], lam0[6] = 0.3, 0.3
+    goal = np.array([1.0, 0.8, 0.0])
+    walked = plan_motion(space, lam0, goal, mode="adaptive", tol=1e-6, max_iterations=200)
+    assert walked.converged
+    steer = np.abs(walked.trajectory.q[:, 3]).max()
+    ok = rescale(cfg, sys_, walked, space, goal, [vel], tol=1e-6)
+    assert ok.converged and ok.constraints.satisfied and ok.error < 1e-6
+    T = ok.trajectory.t[-1]
+    np.testing.assert_allclose(ok.trajectory.q, walked.trajectory.q, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(ok.lam, walked.lam / np.sqrt(T / 4.0), rtol=0, atol=1e-14)
+    tight = rescale(cfg, sys_, walked, space, goal, [vel], tol=0.5 * walked.error)
+    assert not tight.converged and "above the tolerance after rescaling to T =" in tight.reason
+    assert steer > 0.7  # the walk did not see the steering limit: the re-check finds it
+    bad = rescale(cfg, sys_, walked, space, goal, [vel, pos], tol=1e-6)
+    assert not bad.converged and not bad.constraints.satisfied
+    assert bad.reason.startswith("constraints violated after rescaling")

@@ -174,6 +174,8 @@ class PlanTask(Task):
             f"[{inverse}] {state}: error {error} after {rec['iterations']} "
             f"iterations, {rec['jacobian_evaluations']} Jacobians, {rec['wall_time_s']:.2f} s"
         ]
+        if "horizon" in rec:  # horizon: auto
+            lines.append(f"[{inverse}] horizon auto: T = {rec['horizon']:.4g} s")
         if "constraints" in rec:
             lines.append(constraints_line(inverse, rec["constraints"]))
         return lines
