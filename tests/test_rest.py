@@ -12,7 +12,7 @@ from conftest import CONFIGS, absolute_run
 from helpers import central_differences, system
 
 from nhplan.config import load_run
-from nhplan.constraints import VelocityLimits
+from nhplan.constraints import Constraint, VelocityLimits
 from nhplan.endogenous import EndogenousSpace, RestBasis, TrigonometricBasis, plan_motion
 from nhplan.endogenous.backend import reference_backend
 from nhplan.endogenous.fixed_compiled import covers
@@ -290,3 +290,48 @@ def test_rescaling_is_checked_again_and_says_what_failed():
     bad = rescale(cfg, sys_, walked, space, goal, [vel, pos], tol=1e-6)
     assert not bad.converged and not bad.constraints.satisfied
     assert bad.reason.startswith("constraints violated after rescaling")
+
+
+class _Caps(Constraint):
+    """Per-control caps ``|u_i| <= cap_i`` with the speed limits' ``caps_array`` (a stand-in
+    for the constraint layer's speed limits)."""
+
+    def __init__(self, caps):
+        self.caps = np.asarray(caps, dtype=float)
+        self.names = tuple(f"{s}u[{i}] <= {c:g}" for i, c in enumerate(caps) for s in "+-")
+
+    def caps_array(self):
+        return self.caps
+
+    def values(self, Q, U):
+        return np.repeat(U, 2, axis=1) * np.tile([1.0, -1.0], len(self.caps)) - np.repeat(
+            self.caps, 2
+        )
+
+    def jacobians(self, Q, U):
+        du = np.zeros((len(U), 2 * len(self.caps), len(self.caps)))
+        for i in range(len(self.caps)):
+            du[:, 2 * i, i], du[:, 2 * i + 1, i] = 1.0, -1.0
+        return np.zeros((len(U), du.shape[1], Q.shape[1])), du
+
+
+def test_auto_horizon_puts_the_largest_speed_on_its_cap(tmp_path, monkeypatch):
+    from nhplan.tasks import timing
+
+    monkeypatch.setattr(timing, "_control_limits", lambda: (_Caps, None))
+    quiet = {"animation": False, "plots": False}
+    path = _run(tmp_path, "pioneer_plan", {"horizon": "auto", "task.rest": True, "output": quiet})
+    config = load_run(path, check_system=False)
+    sys_ = system("pioneer")
+    caps = _Caps([0.3, 1.0])
+    result = config.task.solve(config, sys_, "dc", None, [caps])
+    fields = config.task.record_fields(config, result)
+    T = fields["horizon"]
+    assert result.converged and result.constraints.satisfied and T == result.trajectory.t[-1]
+    full = TrigonometricBasis(config.basis.harmonics)
+    t = resample_times(T, config.steps)
+    u = full.controls(full.evaluate(t, T), result.lam, 2)
+    ratio = np.abs(u).max(axis=0) / caps.caps
+    assert ratio.max() == pytest.approx(1.0, abs=1e-9) and np.all(ratio <= 1.0 + 1e-9)
+    np.testing.assert_allclose(u[[0, -1]], 0.0, atol=1e-12)
+    np.testing.assert_allclose(result.y, config.task.goal, atol=config.task.options.tol)
