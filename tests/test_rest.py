@@ -335,3 +335,25 @@ def test_auto_horizon_puts_the_largest_speed_on_its_cap(tmp_path, monkeypatch):
     assert ratio.max() == pytest.approx(1.0, abs=1e-9) and np.all(ratio <= 1.0 + 1e-9)
     np.testing.assert_allclose(u[[0, -1]], 0.0, atol=1e-12)
     np.testing.assert_allclose(result.y, config.task.goal, atol=config.task.options.tol)
+
+
+def test_a_plan_that_does_not_move_is_not_rescaled_and_says_so(monkeypatch):
+    from types import SimpleNamespace
+
+    from nhplan.tasks.base import build_space
+    from nhplan.tasks.timing import rescale
+
+    sys_ = system("pioneer")
+    cfg = SimpleNamespace(q0=(0.0, 0.0, 0.0), horizon="auto", rest=False, steps=40,
+                          basis=SimpleNamespace(harmonics=1))  # fmt: skip
+    space = build_space(cfg, sys_, horizon=2.0)
+    goal = np.zeros(3)
+    walked = plan_motion(space, np.zeros(space.s), goal, mode="adaptive", tol=1e-6)
+    caps = _Caps([0.3, 1.0])
+    import nhplan.tasks.timing as timing
+
+    monkeypatch.setattr(timing, "_control_limits", lambda: (_Caps, None))
+    out = rescale(cfg, sys_, walked, space, goal, [caps], tol=1e-6)
+    assert not out.converged and out.reason.startswith("not rescaled (")
+    assert out.constraints.satisfied  # checked as it is: zero controls keep the caps
+    assert out.trajectory.t[-1] == 2.0

@@ -18,6 +18,7 @@ import dataclasses
 
 import numpy as np
 
+from ..exceptions import InputError
 from .base import build_space
 
 #: the value of ``horizon`` that asks for the shortest horizon keeping the limits
@@ -107,6 +108,21 @@ def nominal(config, system, goal, constraints) -> float:
     return float(nominal_horizon(distance, rows, accel))
 
 
+def _report(space, lam, cons):
+    """The dense check of every constraint on the plan ``lam`` as it is, or None without
+    constraints; a rollout that cannot be checked is reported violated."""
+    from ..endogenous.results import ConstraintReport
+    from ..endogenous.task import dense_check
+
+    if not cons:
+        return None
+    try:
+        return dense_check(cons, space.evaluate(lam, jacobian=False, constraints=cons))
+    except InputError:
+        return ConstraintReport(satisfied=False, max_limit_violation=float("inf"),
+                                min_clearance=None)  # fmt: skip
+
+
 def rescale(config, system, result, space, goal, constraints, tol: float):
     """The walked plan ``result`` (on ``space``) rescaled to the shortest horizon keeping the
     velocity-type limits among ``constraints``, checked again with all of them.
@@ -120,12 +136,19 @@ def rescale(config, system, result, space, goal, constraints, tol: float):
     speed, accel, joint, _ = split(constraints, system.m)
     lam = result.lam
     cons = [c for c in constraints if c.size]
-    c = 0.0
-    if speed or accel:
-        c = time_scale(space.basis, space.horizon, space.steps, lam, system.m, speed, accel)
-    if joint:
-        ev0 = space.evaluate(lam, jacobian=False, constraints=joint)
-        c = max(c, _joint_ratio(joint, ev0))
+    c, why = 0.0, ""
+    try:
+        if speed or accel:
+            c = time_scale(space.basis, space.horizon, space.steps, lam, system.m, speed, accel)
+        if joint:
+            ev0 = space.evaluate(lam, jacobian=False, constraints=joint)
+            c = max(c, _joint_ratio(joint, ev0))
+    except InputError as exc:  # controls that do not move or a non-finite rollout
+        c, why = 0.0, str(exc)
+    if not (np.isfinite(c) and c > 0.0):  # nothing to rescale: the walk's plan, not converged
+        reason = f"not rescaled ({why or f'time scale {c}'}; the walk stopped: {result.reason})"
+        return dataclasses.replace(result, converged=False, reason=reason,
+                                   constraints=_report(space, lam, cons))  # fmt: skip
     new_space = build_space(config, system, horizon=c * space.horizon)
     new_lam = rescaled_coefficients(lam, c)
     ev = new_space.evaluate(new_lam, jacobian=False, constraints=cons or None)
