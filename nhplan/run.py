@@ -45,6 +45,7 @@ __all__ = [
     "solve",
     "write_animation",
     "write_outcome",
+    "write_robot_files",
     "write_run_files",
 ]
 
@@ -213,9 +214,37 @@ def write_outcome(folder: Path, config: RunConfig, system, outcome: Outcome) -> 
         q=outcome.frame.states_to_world(traj.q),
         u=np.asarray(traj.u, dtype=float),
     )
+    if config.output.csv or config.output.mcap:
+        write_robot_files(folder, config, system, outcome)
     if config.output.plots:
         world = world_drawing(config)
         config.task.write_plots(folder, system, outcome.result, outcome.constraints, world)
+
+
+def write_robot_files(folder: Path, config: RunConfig, system, outcome: Outcome) -> list[str]:
+    """``trajectory.csv`` and ``trajectory.mcap`` (``output.csv``, ``output.mcap``): the motion
+    resampled at ``output.rate_hz`` (docs/trajectories.md), for a task in the endogenous space
+    (a plan; an immobilization's last motion); none for a holonomic immobilization, whose
+    motion has no coefficients. Returns the names written."""
+    if not config.task.in_space:
+        return []
+    from .endogenous import TrigonometricBasis
+    from .export import resample, write_csv, write_mcap
+
+    lam = np.asarray(outcome.result.lam, dtype=float)
+    lam = lam[-1] if lam.ndim == 2 else lam  # an immobilization: its last coefficients
+    basis = TrigonometricBasis(harmonics=config.basis.harmonics)
+    traj = config.task.trajectory(outcome.result)
+    samples = resample(system, basis, config.horizon, lam, traj, config.output.rate_hz,
+                       outcome.frame)  # fmt: skip
+    written = []
+    if config.output.csv:
+        write_csv(folder / "trajectory.csv", samples)
+        written.append("trajectory.csv")
+    if config.output.mcap:
+        write_mcap(folder / "trajectory.mcap", samples)
+        written.append("trajectory.mcap")
+    return written
 
 
 def world_drawing(config: RunConfig) -> dict:

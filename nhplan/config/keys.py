@@ -224,6 +224,16 @@ RUN_KEYS: tuple[Key, ...] = (
         default=OWNER, owner="output", check="boolean"),
     Key("output.plots", "boolean", "write the PNG plots (nhplan extension)", default=OWNER,
         owner="output", check="boolean"),
+    # files a robot can play (docs/trajectories.md)
+    Key("output.csv", "boolean", "plans: write trajectory.csv, the motion resampled at "
+        "rate_hz (t, states, controls, every moving joint's position and velocity)",
+        default=OWNER, owner="output", check="boolean"),
+    Key("output.mcap", "boolean", "plans: write trajectory.mcap, ROS 2 messages (CDR) of the "
+        "motion resampled at rate_hz: /nhplan/path, /nhplan/cmd_vel, /nhplan/joint_trajectory, "
+        "/nhplan/joint_states", default=OWNER, owner="output", check="boolean"),
+    Key("output.rate_hz", "number", "the sample rate [Hz] > 0 of trajectory.csv and "
+        "trajectory.mcap (t = 0 to T inclusive)", default=OWNER, owner="output",
+        check="positive"),
 )  # fmt: skip
 
 BATCH_KEYS: tuple[Key, ...] = (

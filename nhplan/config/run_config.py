@@ -61,6 +61,10 @@ class BasisConfig:
 class OutputConfig:
     animation: bool = True
     plots: bool = True
+    # files a robot can play: trajectory.csv, trajectory.mcap, sampled at rate_hz [Hz]
+    csv: bool = False
+    mcap: bool = False
+    rate_hz: float = 50.0
 
 
 @dataclass(frozen=True)

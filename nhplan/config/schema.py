@@ -251,6 +251,9 @@ def parse_output(c: Checker, data: dict) -> dict:
         "output": OutputConfig(
             animation=_read(c, o, "output.animation", OutputConfig.animation),
             plots=_read(c, o, "output.plots", OutputConfig.plots),
+            csv=_read(c, o, "output.csv", OutputConfig.csv),
+            mcap=_read(c, o, "output.mcap", OutputConfig.mcap),
+            rate_hz=_read(c, o, "output.rate_hz", OutputConfig.rate_hz),
         )
     }
 
