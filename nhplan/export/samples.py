@@ -169,18 +169,17 @@ def resample(system, basis, horizon: float, lam, traj, rate_hz: float, frame=Non
     t_nodes = np.asarray(traj.t, dtype=float)
     q_nodes = np.asarray(traj.q, dtype=float)
     t = sample_times(horizon, rate_hz)
-    k_of = np.clip(np.searchsorted(t_nodes, t, side="right") - 1, 0, len(t_nodes) - 2)
+    k_of, taus = _node_before(t_nodes, t)
     Q = np.empty((len(t), system.n))
     u = lam_u(t)
-    for i, (ti, k) in enumerate(zip(t, k_of, strict=True)):
-        tau = ti - t_nodes[k]
+    for i, (k, tau) in enumerate(zip(k_of, taus, strict=True)):
         Q[i] = q_nodes[k] if tau == 0.0 else _rk4(system, lam_u, q_nodes[k], t_nodes[k], tau,
                                                   np.zeros(0, int))[0]  # fmt: skip
     joints, pos, vel = _moving_joints(system, Q, u)
     model = system.robot.model
     spin = [i for i, p in enumerate(pos) if np.ptp(p) == 0.0]  # held still: integrate
     if spin:
-        _integrate_spin(system, lam_u, t_nodes, q_nodes, t, k_of,
+        _integrate_spin(system, lam_u, t_nodes, q_nodes, k_of, taus,
                         [model.idx_vs[joints[i]] for i in spin], pos, spin)  # fmt: skip
     pose, twist, twist_frame = _pose_and_twist(system, Q, u)
     if frame is not None and not frame.identity:
@@ -199,7 +198,17 @@ def resample(system, basis, horizon: float, lam, traj, rate_hz: float, frame=Non
     )  # fmt: skip
 
 
-def _integrate_spin(system, lam_u, t_nodes, q_nodes, t, k_of, rows, pos, spin) -> None:
+def _node_before(t_nodes: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For each time of ``t``: the node at or before it and the time since (0 on a node, a
+    time within round-off of a node counting as on it)."""
+    eps = 1e-12 * max(1.0, float(t_nodes[-1]))
+    k = np.clip(np.searchsorted(t_nodes, t + eps, side="right") - 1, 0, len(t_nodes) - 1)
+    tau = t - t_nodes[k]
+    tau[np.abs(tau) <= eps] = 0.0
+    return k, tau
+
+
+def _integrate_spin(system, lam_u, t_nodes, q_nodes, k_of, taus, rows, pos, spin) -> None:
     """Replace ``pos[i]`` (``i`` in ``spin``) by the joint's value at ``q0`` plus the integral of
     its rate, RK4 stage by stage from the nodes."""
     rows = np.asarray(rows, dtype=int)
@@ -207,9 +216,8 @@ def _integrate_spin(system, lam_u, t_nodes, q_nodes, t, k_of, rows, pos, spin) -
     for k in range(len(t_nodes) - 1):
         h = t_nodes[k + 1] - t_nodes[k]
         at_nodes[k + 1] = at_nodes[k] + _rk4(system, lam_u, q_nodes[k], t_nodes[k], h, rows)[1]
-    integral = np.empty((len(t), len(rows)))
-    for i, (ti, k) in enumerate(zip(t, k_of, strict=True)):
-        tau = ti - t_nodes[k]
+    integral = np.empty((len(k_of), len(rows)))
+    for i, (k, tau) in enumerate(zip(k_of, taus, strict=True)):
         integral[i] = at_nodes[k]
         if tau != 0.0:
             integral[i] += _rk4(system, lam_u, q_nodes[k], t_nodes[k], tau, rows)[1]

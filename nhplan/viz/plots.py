@@ -18,6 +18,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from ..atomic import write_figure  # noqa: E402
 from . import floor  # noqa: E402
+from .controls_plot import controls  # noqa: E402, F401 -- plots.controls (controls.png)
 from .names import COLORS, LABELS  # noqa: E402, F401 -- plots.COLORS / plots.LABELS
 
 
@@ -75,17 +76,6 @@ def plan_path(
     ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
     return fig
-
-
-def controls(system, traj, title: str = "controls") -> Figure:
-    """Controls ``u(t)``."""
-    fig, ax = plt.subplots(figsize=(7, 4))
-    u = np.asarray(traj.u, dtype=float)
-    names = _names(system.control_names, u.shape[1], "u")
-    for j in range(u.shape[1]):
-        ok = np.isfinite(u[:, j])
-        ax.plot(traj.t[ok], u[ok, j], label=names[j])
-    return _finish(fig, ax, "t [s]", "u", title)
 
 
 def state_panel(ax, system, t, q, j: int, color=None, label=None, limits=None) -> None:
@@ -546,7 +536,9 @@ def write_plan_plots(
     world = {"world_map": world_map, "frame_offset": frame_offset}
     files = {
         "path.png": plan_path(system, result, constraints=constraints, **world),
-        "controls.png": controls(system, result.trajectory, f"controls u(t) ({inv})"),
+        "controls.png": controls(
+            system, result.trajectory, f"controls u(t) ({inv})", constraints=constraints
+        ),
         "states.png": states(system, result.trajectory, f"states q(t) ({inv})", limits=limits),
         "error.png": error_history([result], f"error per iteration ({inv})", tolerance),
     }
