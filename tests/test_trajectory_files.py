@@ -426,3 +426,62 @@ def test_differential_drive_wheel_limits_cap_no_single_control(tmp_path):
     Q = np.zeros((3, 3))
     assert len(con.joints) == 2  # the wheels' limits: each acts on v and omega together
     assert control_caps([con], Q, system.m) == ([], [])
+
+
+# -- an arm, an immobilization, a far start --------------------------------------------------
+def test_arm_joints_are_its_states_and_its_path_the_output_frame(tmp_path):
+    lam0 = [0.3, 0, 0, 0.2, 0, 0, -0.1, 0, 0]
+    data = _run(URDF / "planar_3r.urdf", "manipulator", [0.1, 0.5, 0.2], 2.0, 1, lam0,
+                [0.5, 0.5], steps=40)  # fmt: skip
+    data["robot"]["frame"] = "ee"
+    config, outcome, folder = _solve(tmp_path, data, rate=10.0)
+    from nhplan.config.load import load_system_for
+
+    system = load_system_for(config)
+    header, table = _read_csv(folder / "trajectory.csv")
+    n = system.n
+    q, u = table[:, 1 : 1 + n], table[:, 1 + n : 1 + 2 * n]
+    joints = [system.robot.model.names[j] for j in range(1, system.robot.model.njoints)]
+    assert header[1 + 2 * n :] == [f"{j}.{w}" for j in joints for w in ("position", "velocity")]
+    assert np.max(np.abs(table[:, 1 + 2 * n :: 2] - q)) < 1e-15  # positions: the states
+    assert np.array_equal(table[:, 2 + 2 * n :: 2], u)  # velocities: the controls (G = I)
+    msgs = _messages(folder / "trajectory.mcap")
+    assert msgs["/nhplan/cmd_vel"] == []  # a fixed root has no base to command
+    poses = msgs["/nhplan/path"][0].ros_msg.poses
+    xy = np.array([[p.pose.position.x, p.pose.position.y] for p in poses])
+    assert np.max(np.abs(xy - np.array([system.k(a)[:2] for a in q]))) < 1e-12
+
+
+def test_endogenous_immobilization_writes_its_last_motion(tmp_path):
+    lam0 = [1, 0, 0.5, 0, 0, 0.5, 0, 0, 0, 0]
+    data = {
+        "name": "imm", "robot": {"urdf": str(URDF / "pioneer2dx.urdf"),
+                                 "system": "differential_drive"},
+        "q0": [1, 0, math.pi / 4], "horizon": 5.0, "basis": {"kind": "trigonometric",
+                                                              "harmonics": 2},
+        "lambda0": lam0, "steps": 40,
+        "task": {"kind": "immobilize", "inverse": "dc", "theta_end": 0.2,
+                 "f0": [0, 0, 1, 0, 0, 0, 0, 0.1, 0, 1]},
+        "output": {"animation": False, "plots": False, "csv": True, "rate_hz": 10},
+    }  # fmt: skip
+    config = parse_run(data, base_dir=tmp_path)
+    (outcome,) = execute_run(config, tmp_path / "out")
+    header, table = _read_csv(tmp_path / "out" / "dc" / "trajectory.csv")
+    lam = np.asarray(outcome.result.lam)[-1]
+    P = TrigonometricBasis(2).matrix(table[:, 0], 5.0, 2)
+    assert np.max(np.abs(table[:, 4:6] - P @ lam)) < 1e-12
+    assert not (tmp_path / "out" / "dc" / "trajectory.mcap").exists()  # csv only
+
+
+def test_far_start_files_are_in_the_world_frame(tmp_path):
+    data = _turtlebot()
+    data["q0"] = [2000.2, -0.1, 0.3]
+    data["task"]["goal"] = [2000.6, 0.4, 1.2]
+    config, outcome, folder = _solve(tmp_path, data)
+    assert outcome.frame.offset == (2000.0, 0.0)
+    header, table = _read_csv(folder / "trajectory.csv")
+    npz = np.load(folder / "trajectory.npz")
+    assert np.array_equal(table[0, 1:4], npz["q"][0]) and table[0, 1] == 2000.2
+    assert np.array_equal(table[-1, 1:4], npz["q"][-1])
+    poses = _messages(folder / "trajectory.mcap")["/nhplan/path"][0].ros_msg.poses
+    assert np.array_equal([p.pose.position.x for p in poses], table[:, 1])
