@@ -485,3 +485,25 @@ def test_far_start_files_are_in_the_world_frame(tmp_path):
     assert np.array_equal(table[-1, 1:4], npz["q"][-1])
     poses = _messages(folder / "trajectory.mcap")["/nhplan/path"][0].ros_msg.poses
     assert np.array_equal([p.pose.position.x for p in poses], table[:, 1])
+
+
+def test_controls_plot_acceleration_caps_on_a_rate_panel(monkeypatch):
+    from nhplan.viz import controls_plot
+
+    class Accel:  # a per-control acceleration limit [unit/s]
+        def caps_array(self):
+            return np.array([2.0, np.inf, np.inf])
+
+    monkeypatch.setattr(controls_plot, "_acceleration_class", lambda: Accel)
+    system = _arm()
+    t = np.linspace(0, 1, 201)
+    traj = _traj(system, t)
+    speed, accel = controls_plot.control_caps([Accel()], traj.q, system.m)
+    assert speed == [] and [(i, c) for i, c, _ in accel] == [(0, 2.0)]
+    fig = controls_plot.controls(system, traj, constraints=[Accel()])
+    assert len(fig.axes) == system.m + 1
+    rate = fig.axes[-1]
+    assert rate.get_ylabel() == "joint1'' [rad/s^2]"
+    du = rate.lines[0].get_ydata()  # d/dt sin(t) = cos(t), central differences
+    assert np.max(np.abs(du[1:-1] - np.cos(t[1:-1]))) < 1e-4
+    assert sorted(float(line.get_ydata()[0]) for line in rate.lines[1:]) == [-2.0, 2.0]

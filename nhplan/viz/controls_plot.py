@@ -46,7 +46,8 @@ def _joint_caps(con, Q: np.ndarray, m: int) -> list[tuple[int, float, str]]:
         used = np.flatnonzero(np.any(rows != 0.0, axis=0))
         if len(used) != 1 or np.ptp(rows[:, used[0]]) != 0.0:
             continue
-        out.append((int(used[0]), float(w) / abs(float(rows[0, used[0]])), f"{joint}'"))
+        out.append((int(used[0]), float(w) / abs(float(rows[0, used[0]])),
+                    f"{joint} velocity limit"))  # fmt: skip
     return out
 
 
@@ -63,7 +64,7 @@ def control_caps(constraints, Q, m: int) -> tuple[list, list]:
         elif hasattr(con, "caps_array"):
             caps = np.asarray(con.caps_array(), dtype=float)
             is_accel = accel_cls is not None and isinstance(con, accel_cls)
-            found = [(i, float(c), "acceleration" if is_accel else "speed")
+            found = [(i, float(c), "acceleration limit" if is_accel else "speed limit")
                      for i, c in enumerate(caps) if np.isfinite(c)]  # fmt: skip
             (accel if is_accel else speed).extend(found)
     return speed, accel
@@ -87,7 +88,7 @@ def _panel(ax, t, x, name: str, caps) -> None:
     ok = np.isfinite(x)
     ax.plot(t[ok], x[ok], color="tab:blue")
     for k, (cap, label) in enumerate(caps):
-        ax.axhline(cap, label=f"+-{cap:.4g} ({label})", alpha=1.0 - 0.3 * k, **_CAP_STYLE)
+        ax.axhline(cap, label=f"\u00b1{cap:.4g} ({label})", alpha=1.0 - 0.3 * k, **_CAP_STYLE)
         ax.axhline(-cap, alpha=1.0 - 0.3 * k, **_CAP_STYLE)
     ax.set_ylabel(name)
     ax.grid(True, alpha=0.3)
@@ -96,9 +97,11 @@ def _panel(ax, t, x, name: str, caps) -> None:
 
 
 def _rate_name(name: str) -> str:
-    """``"v [m/s]"`` -> ``"v' [m/s/s]"``."""
+    """``"v [m/s]"`` -> ``"v' [m/s^2]"``."""
     bare, _, unit = name.partition(" [")
-    return f"{bare}' [{unit.rstrip(']')}/s]" if unit else f"{bare}'"
+    unit = unit.rstrip("]")
+    unit = f"{unit[:-2]}/s^2" if unit.endswith("/s") else f"{unit}/s"
+    return f"{bare}' [{unit}]" if name.count(" [") else f"{bare}'"
 
 
 def controls(system, traj, title: str = "controls", constraints=None) -> Figure:
