@@ -507,3 +507,14 @@ def test_controls_plot_acceleration_caps_on_a_rate_panel(monkeypatch):
     du = rate.lines[0].get_ydata()  # d/dt sin(t) = cos(t), central differences
     assert np.max(np.abs(du[1:-1] - np.cos(t[1:-1]))) < 1e-4
     assert sorted(float(line.get_ydata()[0]) for line in rate.lines[1:]) == [-2.0, 2.0]
+
+
+def test_the_same_plan_gives_the_same_mcap_bytes(turtlebot):
+    config, outcome, folder = turtlebot
+    from nhplan.config.load import load_system_for
+    from nhplan.export import mcap_bytes, resample
+
+    system = load_system_for(config)
+    lam = np.asarray(outcome.result.lam)
+    s = resample(system, TrigonometricBasis(2), 5.0, lam, outcome.result.trajectory, 20.0)
+    assert mcap_bytes(s) == (folder / "trajectory.mcap").read_bytes()
