@@ -1,10 +1,12 @@
 r"""Execute one validated run and write its files (README, "YAML runs").
 
 ``DIR/INV/result.json``, ``DIR/INV/trajectory.npz`` (``t``, ``q``, ``u``), ``DIR/INV/*.png``,
-``DIR/animation.html`` and ``DIR/config.yaml`` (the resolved run). Every file is written
-atomically, and ``DIR/INCOMPLETE`` stands from before the first file until after the last, so
-a run killed or failing mid-way leaves its folder marked. Numbers in JSON are always finite (a
-non-finite value would be written as ``null``, and never occurs for a solver result).
+``DIR/animation.html`` and ``DIR/config.yaml`` (the resolved run); with ``output.csv`` /
+``output.mcap``, ``DIR/INV/trajectory.csv`` / ``DIR/INV/trajectory.mcap`` (docs/trajectories.md).
+Every file is written atomically, and ``DIR/INCOMPLETE`` stands from before the first file
+until after the last, so a run killed or failing mid-way leaves its folder marked. Numbers in
+JSON are always finite (a non-finite value would be written as ``null``, and never occurs for a
+solver result).
 
 The run is read and checked by :func:`nhplan.config.load_run`; what differs between a plan and
 an immobilization (checks, solver, record, plots) is the run's task object
