@@ -235,9 +235,12 @@ def write_robot_files(folder: Path, config: RunConfig, system, outcome: Outcome)
 
     lam = np.asarray(outcome.result.lam, dtype=float)
     lam = lam[-1] if lam.ndim == 2 else lam  # an immobilization: its last coefficients
+    # the result's coefficients are in the full trigonometric basis (task.rest too) and its
+    # grid ends at the horizon used (horizon: auto too)
     basis = TrigonometricBasis(harmonics=config.basis.harmonics)
     traj = config.task.trajectory(outcome.result)
-    samples = resample(system, basis, config.horizon, lam, traj, config.output.rate_hz,
+    horizon = float(np.asarray(traj.t, dtype=float)[-1])
+    samples = resample(system, basis, horizon, lam, traj, config.output.rate_hz,
                        outcome.frame)  # fmt: skip
     written = []
     if config.output.csv:
