@@ -12,7 +12,7 @@ from conftest import CONFIGS, absolute_run
 from helpers import central_differences, system
 
 from nhplan.config import load_run
-from nhplan.constraints import Constraint, VelocityLimits
+from nhplan.constraints import VelocityLimits
 from nhplan.endogenous import EndogenousSpace, RestBasis, TrigonometricBasis, plan_motion
 from nhplan.endogenous.backend import reference_backend
 from nhplan.endogenous.fixed_compiled import covers
@@ -292,38 +292,14 @@ def test_rescaling_is_checked_again_and_says_what_failed():
     assert bad.reason.startswith("constraints violated after rescaling")
 
 
-class _Caps(Constraint):
-    """Per-control caps ``|u_i| <= cap_i`` with the speed limits' ``caps_array`` (a stand-in
-    for the constraint layer's speed limits)."""
+def test_auto_horizon_puts_the_largest_speed_on_its_cap(tmp_path):
+    from nhplan.constraints.controls import SpeedLimits
 
-    def __init__(self, caps):
-        self.caps = np.asarray(caps, dtype=float)
-        self.names = tuple(f"{s}u[{i}] <= {c:g}" for i, c in enumerate(caps) for s in "+-")
-
-    def caps_array(self):
-        return self.caps
-
-    def values(self, Q, U):
-        return np.repeat(U, 2, axis=1) * np.tile([1.0, -1.0], len(self.caps)) - np.repeat(
-            self.caps, 2
-        )
-
-    def jacobians(self, Q, U):
-        du = np.zeros((len(U), 2 * len(self.caps), len(self.caps)))
-        for i in range(len(self.caps)):
-            du[:, 2 * i, i], du[:, 2 * i + 1, i] = 1.0, -1.0
-        return np.zeros((len(U), du.shape[1], Q.shape[1])), du
-
-
-def test_auto_horizon_puts_the_largest_speed_on_its_cap(tmp_path, monkeypatch):
-    from nhplan.tasks import timing
-
-    monkeypatch.setattr(timing, "_control_limits", lambda: (_Caps, None))
     quiet = {"animation": False, "plots": False}
     path = _run(tmp_path, "pioneer_plan", {"horizon": "auto", "task.rest": True, "output": quiet})
     config = load_run(path, check_system=False)
     sys_ = system("pioneer")
-    caps = _Caps([0.3, 1.0])
+    caps = SpeedLimits(sys_, {"v": 0.3, "omega": 1.0})
     result = config.task.solve(config, sys_, "dc", None, [caps])
     fields = config.task.record_fields(config, result)
     T = fields["horizon"]
@@ -331,15 +307,16 @@ def test_auto_horizon_puts_the_largest_speed_on_its_cap(tmp_path, monkeypatch):
     full = TrigonometricBasis(config.basis.harmonics)
     t = resample_times(T, config.steps)
     u = full.controls(full.evaluate(t, T), result.lam, 2)
-    ratio = np.abs(u).max(axis=0) / caps.caps
+    ratio = np.abs(u).max(axis=0) / caps.caps_array()
     assert ratio.max() == pytest.approx(1.0, abs=1e-9) and np.all(ratio <= 1.0 + 1e-9)
     np.testing.assert_allclose(u[[0, -1]], 0.0, atol=1e-12)
     np.testing.assert_allclose(result.y, config.task.goal, atol=config.task.options.tol)
 
 
-def test_a_plan_that_does_not_move_is_not_rescaled_and_says_so(monkeypatch):
+def test_a_plan_that_does_not_move_is_not_rescaled_and_says_so():
     from types import SimpleNamespace
 
+    from nhplan.constraints.controls import SpeedLimits
     from nhplan.tasks.base import build_space
     from nhplan.tasks.timing import rescale
 
@@ -349,10 +326,7 @@ def test_a_plan_that_does_not_move_is_not_rescaled_and_says_so(monkeypatch):
     space = build_space(cfg, sys_, horizon=2.0)
     goal = np.zeros(3)
     walked = plan_motion(space, np.zeros(space.s), goal, mode="adaptive", tol=1e-6)
-    caps = _Caps([0.3, 1.0])
-    import nhplan.tasks.timing as timing
-
-    monkeypatch.setattr(timing, "_control_limits", lambda: (_Caps, None))
+    caps = SpeedLimits(sys_, {"v": 0.3, "omega": 1.0})
     out = rescale(cfg, sys_, walked, space, goal, [caps], tol=1e-6)
     assert not out.converged and out.reason.startswith("not rescaled (")
     assert out.constraints.satisfied  # checked as it is: zero controls keep the caps
