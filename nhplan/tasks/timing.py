@@ -31,12 +31,10 @@ def is_auto(config) -> bool:
 
 
 def _control_limits():
-    """The speed and acceleration limit classes, when the constraint layer has them."""
-    try:
-        from ..constraints import controls
-    except ImportError:  # the per-control limits are not part of this build
-        return None, None
-    return getattr(controls, "SpeedLimits", None), getattr(controls, "AccelerationLimits", None)
+    """The speed and acceleration limit classes (imported when a run needs them)."""
+    from ..constraints.controls import AccelerationLimits, SpeedLimits
+
+    return SpeedLimits, AccelerationLimits
 
 
 def _cap_rows(con, m: int):
