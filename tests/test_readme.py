@@ -58,3 +58,11 @@ def test_every_relative_link_of_the_pages_resolves():
         for target in re.findall(r"\]\(([^)#\s]+)(?:#[^)]*)?\)", page.read_text()):
             if "://" not in target:
                 assert (page.parent / target).exists(), (page.name, target)
+
+
+def test_layout_page_names_every_package():
+    layout = (ROOT / "docs" / "layout.md").read_text()
+    packages = sorted(p.name for p in (ROOT / "nhplan").iterdir()
+                      if (p / "__init__.py").exists())  # fmt: skip
+    missing = [name for name in packages if f"nhplan/{name}/" not in layout]
+    assert not missing, missing
