@@ -323,7 +323,9 @@ def test_dense_check_fails_a_plan_that_jumps_a_wall():
     con = Clearance([_box([0.3, 0.0], [0.01, 4.0])], foot, 0.0)
     q = np.array([[-0.6, 0.0, 0.0], [0.6, 0.0, 0.0]])  # one RK4 step of 1.2 m, straight
     stages = np.stack([q[0] + c * (q[1] - q[0]) for c in (0.0, 0.5, 0.5, 1.0)])[None]
-    ev = SimpleNamespace(q=q, u=np.zeros((2, 2)), Q_stage=stages, U_stage=np.zeros((1, 4, 2)))
+    ev = SimpleNamespace(
+        q=q, u=np.zeros((2, 2)), Q_stage=stages, U_stage=np.zeros((1, 4, 2)), Ud_stage=None
+    )
     point = con.point_min(np.vstack([stages[0], q[-1:]])).min()
     assert point == pytest.approx(0.195)  # stages at x = -0.6, 0, 0.6: clear of x = 0.3
     rep = dense_check([con], ev)

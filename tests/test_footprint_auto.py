@@ -181,16 +181,22 @@ def test_no_collision_nor_visual_uses_the_box_of_the_inertia(tmp_path):
     assert f"({a:.3g} x {b:.3g} m)" in notes[0] and "robot.footprint" in notes[0]
 
 
-def test_a_base_with_nothing_is_refused_naming_robot_footprint(tmp_path):
-    inertial = """    <inertial>
+CAR_INERTIAL = """    <inertial>
       <origin xyz="0.25 0 0.05" rpy="0 0 0"/>
       <mass value="20.0"/>
       <inertia ixx="0.25" ixy="0" ixz="0" iyy="0.85" iyz="0" izz="1.0"/>
     </inertial>
 """
-    path = edited_urdf(
-        tmp_path, "car.urdf", URDF / "car.urdf", NO_COLLISION, (CAR_VISUALS, ""), (inertial, "")
-    )
+
+
+def _bare_car(tmp_path):
+    """car.urdf without collision, visual or the base's inertial: no footprint to be had."""
+    edits = (NO_COLLISION, (CAR_VISUALS, ""), (CAR_INERTIAL, ""))
+    return edited_urdf(tmp_path, "car.urdf", URDF / "car.urdf", *edits)
+
+
+def test_a_base_with_nothing_is_refused_naming_robot_footprint(tmp_path):
+    path = _bare_car(tmp_path)
     try:
         system = load(path, "car")
     except nhplan.NhplanError:
@@ -314,15 +320,7 @@ def test_published_footprints_are_convex_and_hold_every_wheel_centre(file, kind,
 
 
 def test_inspect_says_when_the_urdf_gives_no_footprint(tmp_path, capsys):
-    inertial = """    <inertial>
-      <origin xyz="0.25 0 0.05" rpy="0 0 0"/>
-      <mass value="20.0"/>
-      <inertia ixx="0.25" ixy="0" ixz="0" iyy="0.85" iyz="0" izz="1.0"/>
-    </inertial>
-"""
-    path = edited_urdf(
-        tmp_path, "car.urdf", URDF / "car.urdf", NO_COLLISION, (CAR_VISUALS, ""), (inertial, "")
-    )
+    path = _bare_car(tmp_path)
     code = main(["inspect", str(path), "--system", "car"])
     out = capsys.readouterr().out
     assert code == 0

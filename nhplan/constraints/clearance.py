@@ -56,6 +56,7 @@ import numpy as np
 
 from ..exceptions import GeometryError
 from .base import Constraint, as_batch
+from .obstacles import _number
 
 #: default culling margin [m]: pairs farther apart than ``clearance + cull`` are bounds only
 CULL = 0.25
@@ -307,8 +308,8 @@ class Clearance(Constraint):
     def __init__(self, obstacles, footprint, clearance=0.0, cull: float = CULL):
         self.obstacles = tuple(obstacles)
         self.footprint = footprint if isinstance(footprint, Footprint) else Footprint(footprint)
-        self.clearance = _nonneg("clearance", clearance)
-        self.cull = _nonneg("cull", cull)
+        self.clearance = _number("clearance", clearance, nonneg=True)
+        self.cull = _number("cull", cull, nonneg=True)
         polys, discs, owner, labels = _obstacle_parts(self.obstacles)
         self._O = _Pieces(polys, discs)
         order = np.argsort(np.asarray(owner, dtype=int), kind="stable")
@@ -455,18 +456,6 @@ class Clearance(Constraint):
         out = np.full((N, len(self.obstacles)), np.inf)
         np.minimum.at(out, (rows, self._owner[pairs // self._nf]), d)
         return out
-
-
-def _nonneg(what, value) -> float:
-    if isinstance(value, bool):
-        raise GeometryError(what, "a number >= 0 [m]", value)
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise GeometryError(what, "a number >= 0 [m]", value) from None
-    if not (math.isfinite(x) and x >= 0.0):
-        raise GeometryError(what, "a finite number >= 0 [m]", value)
-    return x
 
 
 def _take(P: _Pieces, order) -> _Pieces:
