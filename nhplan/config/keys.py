@@ -33,7 +33,13 @@ OWNER = object()
 _NONE = object()
 
 #: types whose values are numbers (a batch override written ``"-pi/2"`` is read as one)
-NUMERIC_TYPES = ("number", "integer", "list of numbers", "mapping joint -> number")
+NUMERIC_TYPES = (
+    "number",
+    "number or `auto`",
+    "integer",
+    "list of numbers",
+    "mapping joint -> number",
+)
 
 _PLAN = (PlanTask,)
 _IMMOBILIZE = (EndogenousImmobilization, HolonomicImmobilization)
@@ -149,8 +155,10 @@ RUN_KEYS: tuple[Key, ...] = (
     Key("q0", "list of numbers", "the initial state, n numbers; a number may also be written "
         "`pi/2`, `-pi`, `2*pi/3`, `1e-4`", check="vector",
         required="a list of numbers (the initial state)"),
-    Key("horizon", "number",
-        "T [s] > 0, the control horizon; not for a holonomic immobilization",
+    Key("horizon", "number or `auto`",
+        "T [s] > 0, the control horizon; not for a holonomic immobilization; plans: `auto`, "
+        "the shortest horizon that keeps the speed, velocity and acceleration limits (the "
+        "plan walked on a nominal horizon, then time rescaled; docs/trajectories.md)",
         check="positive", space=True, required="a number > 0 (the control horizon T [s])"),
     Key("basis", "mapping", "the control basis", space=True),
     Key("basis.kind", "choice", "{choices}", default=OWNER, owner="basis", check="choice",
@@ -185,11 +193,23 @@ RUN_KEYS: tuple[Key, ...] = (
     Key("task.damping", "number", "plan (nhplan extension): damped step allowed near "
         "singularities, >= 0 (0: none)", default=OWNER, owner="options", check="number",
         tasks=_PLAN),
+    # the timing of a plan (docs/trajectories.md)
+    Key("task.rest", "boolean", "plan: the controls are zero at t = 0 and t = T (start and "
+        "stop at rest), exactly: the basis functions that vanish there; `lambda0` and the "
+        "result's `lambda` stay in the full basis", default=OWNER, owner="run",
+        check="boolean", tasks=_PLAN),
     Key("task.constraints", "mapping", "plan: constraints on the motion", tasks=_PLAN),
     Key("task.constraints.limits", "boolean", "the URDF's joint position limits",
         default=OWNER, owner="constraints", check="boolean"),
     Key("task.constraints.velocity_limits", "boolean", "the URDF's joint velocity limits",
         default=OWNER, owner="constraints", check="boolean"),
+    Key("task.constraints.speed_limits", "mapping control -> number", "caps on the "
+        "controls by name, each > 0 [the control's unit]: `v`, `omega` (differential drive); "
+        "`v`, `steering_rate` (car); an arm joint's name (docs/trajectories.md)",
+        default="none", owner="constraints", check="caps", nullable=True, omit_none=True),
+    Key("task.constraints.acceleration_limits", "mapping control -> number", "caps on the "
+        "controls' time derivatives by name, each > 0 [the control's unit per s]",
+        default="none", owner="constraints", check="caps", nullable=True, omit_none=True),
     Key("task.constraints.clearance", "number", "least footprint-obstacle distance [m], >= 0",
         default="0", owner="constraints", check="number"),
     Key("task.constraints.margin", "number", "nhplan extension: the solver's "
@@ -224,6 +244,16 @@ RUN_KEYS: tuple[Key, ...] = (
         default=OWNER, owner="output", check="boolean"),
     Key("output.plots", "boolean", "write the PNG plots (nhplan extension)", default=OWNER,
         owner="output", check="boolean"),
+    # files a robot can play (docs/trajectories.md)
+    Key("output.csv", "boolean", "plans: write trajectory.csv, the motion resampled at "
+        "rate_hz (t, states, controls, every moving joint's position and velocity)",
+        default=OWNER, owner="output", check="boolean"),
+    Key("output.mcap", "boolean", "plans: write trajectory.mcap, ROS 2 messages (CDR) of the "
+        "motion resampled at rate_hz: /nhplan/path, /nhplan/cmd_vel, /nhplan/joint_trajectory, "
+        "/nhplan/joint_states", default=OWNER, owner="output", check="boolean"),
+    Key("output.rate_hz", "number", "the sample rate [Hz] > 0 of trajectory.csv and "
+        "trajectory.mcap (t = 0 to T inclusive)", default=OWNER, owner="output",
+        check="positive"),
 )  # fmt: skip
 
 BATCH_KEYS: tuple[Key, ...] = (

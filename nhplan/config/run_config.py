@@ -61,6 +61,10 @@ class BasisConfig:
 class OutputConfig:
     animation: bool = True
     plots: bool = True
+    # files a robot can play: trajectory.csv, trajectory.mcap, sampled at rate_hz [Hz]
+    csv: bool = False
+    mcap: bool = False
+    rate_hz: float = 50.0
 
 
 @dataclass(frozen=True)
@@ -129,6 +133,9 @@ class ConstraintsConfig:
     limits: bool = True
     velocity_limits: bool = False
     clearance: float = 0.0
+    #: ``speed_limits`` / ``acceleration_limits``: (control name, cap) pairs, None: none
+    speed_limits: tuple[tuple[str, float], ...] | None = None
+    acceleration_limits: tuple[tuple[str, float], ...] | None = None
 
 
 @dataclass(frozen=True)
@@ -139,7 +146,8 @@ class RunConfig:
     robot: RobotConfig
     q0: tuple[float, ...]
     task: Task
-    horizon: float | None = None
+    #: T [s], or ``"auto"`` (plans: the shortest horizon keeping the velocity-type limits)
+    horizon: float | str | None = None
     basis: BasisConfig = field(default_factory=BasisConfig)
     lambda0: tuple[float, ...] | None = None
     steps: int = 200
@@ -149,6 +157,8 @@ class RunConfig:
     obstacles: tuple[ObstacleConfig, ...] = ()
     constraints: ConstraintsConfig | None = None
     footprint: FootprintConfig | None = None
+    #: ``task.rest``: the controls are zero at both ends (plans)
+    rest: bool = False
     #: ``world.map``: the map_server YAML (absolute path), None without a map
     map: str | None = None
     #: the origin (x, y) [m] of the frame the run's numbers are in, within the world frame
@@ -195,6 +205,12 @@ class RunConfig:
 
 
 def _plain(value: Any) -> Any:
+    if (
+        isinstance(value, tuple)
+        and value
+        and all(isinstance(v, tuple) and len(v) == 2 and isinstance(v[0], str) for v in value)
+    ):  # (name, number) pairs: a mapping in the file (speed_limits)
+        return dict(value)
     return list(value) if isinstance(value, tuple) else value
 
 

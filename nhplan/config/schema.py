@@ -227,7 +227,14 @@ def parse_space(c: Checker, data: dict, task: Task) -> dict:
                 )
         return {}
     kw: dict[str, Any] = {}
-    kw["horizon"] = _required(c, data, "horizon")
+    plan = BY_PATH["task.rest"].takes(type(task))
+    if data.get("horizon") == "auto" and plan:
+        kw["horizon"] = "auto"  # the shortest horizon keeping the velocity-type limits
+    else:
+        kw["horizon"] = _required(c, data, "horizon")
+    task_d = data.get("task")
+    if plan and isinstance(task_d, dict) and "rest" in task_d:
+        kw["rest"] = _read(c, task_d, "task.rest", False)
     if "basis" in data:
         b = c.mapping(data["basis"], "basis")
         c.keys(b, "basis", names("basis"))
@@ -251,6 +258,9 @@ def parse_output(c: Checker, data: dict) -> dict:
         "output": OutputConfig(
             animation=_read(c, o, "output.animation", OutputConfig.animation),
             plots=_read(c, o, "output.plots", OutputConfig.plots),
+            csv=_read(c, o, "output.csv", OutputConfig.csv),
+            mcap=_read(c, o, "output.mcap", OutputConfig.mcap),
+            rate_hz=_read(c, o, "output.rate_hz", OutputConfig.rate_hz),
         )
     }
 
@@ -346,6 +356,8 @@ def _constraints(c: Checker, value: Any) -> ConstraintsConfig:
         limits=_read(c, t, f"{p}.limits", ConstraintsConfig.limits),
         velocity_limits=_read(c, t, f"{p}.velocity_limits", ConstraintsConfig.velocity_limits),
         clearance=clearance,
+        speed_limits=_read(c, t, f"{p}.speed_limits"),
+        acceleration_limits=_read(c, t, f"{p}.acceleration_limits"),
     )
 
 
