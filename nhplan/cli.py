@@ -81,7 +81,9 @@ def _parser() -> argparse.ArgumentParser:
             formatter_class=argparse.RawDescriptionHelpFormatter,
         )
         sp.add_argument("--quiet", "-q", action="store_true", help="no progress on stderr")
-        sp.add_argument("--debug", action="store_true", help="tracebacks on internal errors")
+        sp.add_argument(
+            "--debug", action="store_true", help="tracebacks on internal errors, warnings in full"
+        )
         return sp
 
     r = add("run", "run one YAML run and write its result files")
@@ -187,8 +189,9 @@ def _as_flag(exc):
     return ConfigError(_ROBOT_FLAGS[head] + key[len(head) :], exc.expected, exc.found, exc.source)
 
 
-def _warnings_as_lines(rep) -> None:
-    """nhplan's warnings (a mesh that does not resolve, ...) as one line each on stderr."""
+def _warnings_as_lines(command: str, debug: bool = False) -> None:
+    """nhplan's warnings (a mesh that does not resolve, ...) as one line each on stderr,
+    ``nhplan <command>: warning: ...``; with ``debug`` a warning's full ``details`` follow."""
     import warnings
 
     from .exceptions import NhplanWarning
@@ -198,7 +201,10 @@ def _warnings_as_lines(rep) -> None:
     def show(message, category, filename, lineno, file=None, line=None):
         if issubclass(category, NhplanWarning):
             text = " ".join(str(message).split())
-            print(f"nhplan: warning: {text}", file=sys.stderr, flush=True)
+            print(f"nhplan {command}: warning: {text}", file=sys.stderr, flush=True)
+            details = " ".join(str(getattr(message, "details", "")).split())
+            if debug and details and details != text:
+                print(f"nhplan {command}: warning: {details}", file=sys.stderr, flush=True)
         else:
             previous(message, category, filename, lineno, file, line)
 
@@ -379,7 +385,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     rep = _Reporter(getattr(args, "quiet", False))
     logging.basicConfig(level=logging.WARNING, format="nhplan: %(message)s")
-    _warnings_as_lines(rep)
+    _warnings_as_lines(args.command, getattr(args, "debug", False))
     if not getattr(args, "quiet", False):  # "compiling nhplan's kernels, once" (compile_cache)
         logging.getLogger("nhplan.compile").setLevel(logging.INFO)
     old = None

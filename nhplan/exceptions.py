@@ -128,7 +128,20 @@ class NhplanWarning(UserWarning):
 
 
 class MeshWarning(NhplanWarning):
-    """Meshes of the URDF do not resolve to files: planning goes on without them."""
+    """Meshes of the URDF do not resolve to files: planning goes on without them.
+
+    Its text is one short line (the URDF's file name, how many links, the first files, the
+    fix); :attr:`details` is the full line naming every link and file, :attr:`missing` the
+    ``(link, kind, filename, where searched)`` tuples.
+    """
+
+    def __init__(self, message: str, details: str = "", missing: tuple = ()):
+        super().__init__(message)
+        self.details = details or message
+        self.missing = tuple(missing)
+
+    def __reduce__(self):
+        return (type(self), (str(self), self.details, self.missing))
 
 
 def os_error_text(exc: OSError) -> str:

@@ -295,13 +295,18 @@ def missing_meshes(urdf, urdf_file: pathlib.Path, package_dirs: list[str]) -> li
     return out
 
 
-#: links of the missing-mesh warning shown with their files; the rest by name only
+#: links of the missing-mesh warning's full list (:attr:`MeshWarning.details`) shown with their
+#: files; the rest by name only
 SHOWN = 5
+
+#: file names the short missing-mesh line shows
+SHORT_FILES = 3
 
 
 def warn_missing_meshes(missing: list[tuple], source: str, package_dirs: list[str]) -> None:
-    """One :class:`MeshWarning` line naming each link that has meshes that do not resolve, the
-    first :data:`SHOWN` with their files."""
+    """One short :class:`MeshWarning` line: the URDF's file name, how many links have meshes
+    that do not resolve, the first :data:`SHORT_FILES` file names and the fix; the full list
+    (every link, the first :data:`SHOWN` with their files) is its ``details``."""
     if not missing:
         return
     per_link: dict[str, list[str]] = {}
@@ -309,23 +314,56 @@ def warn_missing_meshes(missing: list[tuple], source: str, package_dirs: list[st
         files = per_link.setdefault(link, [])
         if filename not in files:
             files.append(filename)
+    packages = sorted({f.split("/")[2] for *_x, f, _w in missing if f.startswith("package://")})
+    warnings.warn(
+        MeshWarning(
+            _short_mesh_line(per_link, source, packages),
+            _full_mesh_line(per_link, source, packages, package_dirs),
+            tuple(missing),
+        ),
+        stacklevel=3,
+    )
+
+
+def _short_mesh_line(per_link: dict[str, list[str]], source: str, packages: list[str]) -> str:
+    """The warning's one short line (under 200 characters for any robot)."""
+    names = list(dict.fromkeys(f.replace("\\", "/").rsplit("/", 1)[-1] for fs in per_link.values()
+                               for f in fs))  # fmt: skip
+    shown = [names[0] if len(names[0]) <= 32 else names[0][:29] + "..."]
+    for n in names[1:SHORT_FILES]:  # the first files while the list stays short
+        if len(", ".join([*shown, n])) > 48:
+            break
+        shown.append(n)
+    more = f", +{len(names) - len(shown)} more" if len(names) > len(shown) else ""
+    fix = (
+        "set robot.package_dirs / --package-dir / ROS_PACKAGE_PATH"
+        if packages
+        else "put the files where the URDF names them"
+    )
+    name = pathlib.PurePath(source).name or source
+    name = name if len(name) <= 40 else name[:37] + "..."
+    return (
+        f"{name}: meshes of {len(per_link)} link(s) do not resolve "
+        f"({', '.join(shown)}{more}); {fix}"
+    )
+
+
+def _full_mesh_line(per_link, source: str, packages: list[str], package_dirs) -> str:
+    """Every link and (the first :data:`SHOWN`) their files, where packages were searched."""
     links = list(per_link)
     listed = "; ".join(f"link {link!r}: {', '.join(per_link[link])}" for link in links[:SHOWN])
     if len(links) > SHOWN:  # a robot with dozens of mesh links: their names only, not files
         listed += f"; and {len(links) - SHOWN} more link(s): {', '.join(map(repr, links[SHOWN:]))}"
-    packages = sorted({f.split("/")[2] for *_x, f, _w in missing if f.startswith("package://")})
     hint = (
         f" (package {', '.join(map(repr, packages))} not found in {package_dirs}; give "
         "robot.package_dirs / --package-dir or set ROS_PACKAGE_PATH)"
         if packages
         else ""
     )
-    warnings.warn(
+    return (
         f"{source}: {len(per_link)} link(s) have meshes that do not resolve{hint}; planning, "
         f"inspect and plots go on without them, the animation draws them from their collision "
-        f"geometry or as markers -- {listed}",
-        MeshWarning,
-        stacklevel=3,
+        f"geometry or as markers -- {listed}"
     )
 
 

@@ -118,7 +118,7 @@ def test_a_mesh_that_does_not_resolve_is_not_sent_and_the_worker_warns_as_the_cl
     with pytest.warns(MeshWarning) as theirs:
         robot = load_robot(local)
     assert len(mine) == len(theirs) == 1
-    lines = [str(w.message).replace(str(urdf), "URDF") for w in (*mine, *theirs)]
+    lines = [w.message.details.replace(str(urdf), "URDF") for w in (*mine, *theirs)]
     assert lines[0] == lines[1].replace(str(local), "URDF")  # the same warning
     assert "link 'base': meshes/nope.stl, /nope/b.stl; link 'arm': meshes/nope.stl" in lines[1]
     missed = [(link, name) for link, _kind, name, _where in robot.missing_meshes]
@@ -291,8 +291,8 @@ def test_a_package_mesh_missing_at_the_client_gives_the_worker_the_same_warning(
         robot = load_system_for(config).robot
     assert len(mine) == len(theirs) == 1
     for w in (*mine, *theirs):  # one line naming the same link and file
-        assert "1 link(s)" in str(w.message)
-        assert "link 'link2': package://gone/meshes/b.stl" in str(w.message)
+        assert "meshes of 1 link(s)" in str(w.message) and "b.stl" in str(w.message)
+        assert "link 'link2': package://gone/meshes/b.stl" in w.message.details
     assert [m[:3] for m in robot.missing_meshes] == [
         ("link2", "visual", "package://gone/meshes/b.stl")
     ]

@@ -246,7 +246,7 @@ def test_a_mesh_pointing_at_etc_passwd_is_a_missing_mesh_before_planning(tmp_pat
     assert main(["run", str(deep / "r.yaml"), "--out", str(out), "--quiet"]) == 0
     err = capsys.readouterr().err
     assert "error" not in err
-    assert "meshes that do not resolve" in err and "etc/passwd" in err
+    assert "meshes of 1 link(s) do not resolve (passwd)" in err  # the short line names the file
     assert (out / "animation.html").is_file() and (out / "dc" / "result.json").is_file()
     assert b"root:" not in (out / "animation.html").read_bytes()
 

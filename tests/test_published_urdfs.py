@@ -71,8 +71,9 @@ def test_published_urdf_loads_with_the_hand_numbers_and_plans(case, entry, optio
     system, mesh_warnings = load(entry["file"], entry["kind"], **options)
     # meshes are not shipped: one warning line naming links and files, not an error
     assert len(mesh_warnings) == 1
-    text = str(mesh_warnings[0].message)
-    assert "\n" not in text and re.search(r"link '[^']+': \S+\.(stl|STL|dae|mtl|obj)", text)
+    text, full = str(mesh_warnings[0].message), mesh_warnings[0].message.details
+    assert "\n" not in text and len(text) < 200 and text.startswith(entry["file"] + ": meshes of ")
+    assert re.search(r"link '[^']+': \S+\.(stl|STL|dae|mtl|obj)", full)  # the full list
     axle = system.axle
     for wheel in axle.rolling:
         assert wheel.radius == pytest.approx(entry["radius"], abs=1e-4)
@@ -308,8 +309,8 @@ def _inspect(args, capsys):
 def test_inspect_takes_the_robot_options(capsys, tmp_path):
     code, out, err = _inspect([DATA / "husky.urdf", "--system", "differential_drive"], capsys)
     assert code == 0 and "skid steer" in out and out.count("wheel left") == 2
-    assert len(err.strip().splitlines()) == 1 and err.startswith("nhplan: warning:")
-    assert "link 'front_left_wheel': package://husky_description/meshes/wheel.mtl" in err
+    assert len(err.strip().splitlines()) == 1 and err.startswith("nhplan inspect: warning:")
+    assert len(err.strip()) < 200 and "wheel.mtl" in err and "--package-dir" in err
     pair = ["rear_left_wheel_joint", "rear_right_wheel_joint"]
     husky = [DATA / "husky.urdf", "--system", "differential_drive", "--json", "--wheels", *pair]
     code, out, _ = _inspect(husky, capsys)
@@ -321,11 +322,12 @@ def test_inspect_takes_the_robot_options(capsys, tmp_path):
     fetch = MANIFEST_BY_FILE["fetch.urdf"]["options"]
     args = [DATA / "fetch.urdf", "--system", "mobile_manipulator", "--json", "--frame",
             fetch["frame"], "--joints", *fetch["joints"], "--wheel-radius", "0.055325",
-            "--fixed", "head_tilt_joint=0.3", "--heading", "--package-dir", tmp_path]  # fmt: skip
+            "--fixed", "head_tilt_joint=0.3", "--heading", "--package-dir", tmp_path,
+            "--debug"]  # fmt: skip
     code, out, err = _inspect(args, capsys)
     info = yaml.safe_load(out)
     assert code == 0 and info["radius"] == 0.055325 and info["r"] == 4
-    assert str(tmp_path) in err  # the package dir was searched
+    assert str(tmp_path) in err  # the package dir was searched (--debug: the warning in full)
     assert info["F"][0][0] == pytest.approx(MANIFEST_BY_FILE["fetch.urdf"]["forward_F"], rel=1e-6)
     code, out, err = _inspect(["erd:tiago_description/robots/tiago_no_hand.urdf", "--system",
                                "differential_drive"], capsys)  # fmt: skip
@@ -415,7 +417,7 @@ def test_missing_mesh_warning_stays_one_readable_line_for_many_links():
     entry = next(r for r in LOADS if r["file"] == "stretch_s2.urdf")
     _system, caught = load(entry["file"], entry["kind"], **(entry["options"] or {}))
     assert len(caught) == 1
-    text = str(caught[0].message)
+    text = caught[0].message.details  # the full list; the warning's own text is short
     n_links = int(text.split(": ", 1)[1].split(" link(s)")[0])
     assert n_links > SHOWN
     assert f"and {n_links - SHOWN} more link(s): " in text
