@@ -5,7 +5,8 @@ When a worker dies (killed, out of memory, a crash in compiled code) its case is
 case running longer is killed and recorded as ``timeout``; the time counts from when the
 worker says it starts the case, after its own start-up (imports, the kernels loaded). Workers
 ignore SIGINT: the parent stops them on Ctrl-C / SIGTERM; a worker whose parent dies (even by
-SIGKILL) ends at once, silently.
+SIGKILL) ends at once, silently. nhplan's warnings of a case (a mesh that does not resolve)
+are sent to the parent, which gives each distinct one once, as a local run would.
 """
 
 from __future__ import annotations
@@ -18,11 +19,12 @@ import signal
 import sys
 import threading
 import time
+import warnings
 from collections.abc import Callable, Sequence
 from multiprocessing.connection import wait as mp_wait
 from pathlib import Path
 
-from ..exceptions import os_error_text
+from ..exceptions import NhplanWarning, os_error_text
 from .case import run_case
 from .folder import TMP, publish_case
 from .jobs import Ending, Job, OnRows, Row, failure_rows
@@ -89,7 +91,14 @@ def _worker_main(conn, out: str) -> None:
         if job is None:
             return
         conn.send(_STARTED)
-        conn.send(run_job(job, Path(out)))
+        with warnings.catch_warnings(record=True) as caught:
+            rows = run_job(job, Path(out))
+        for w in caught:  # nhplan's to the parent (shown there once), the others here
+            if issubclass(w.category, NhplanWarning):
+                conn.send(w.message if isinstance(w.message, Warning) else w.category(w.message))
+            else:
+                warnings.showwarning(w.message, w.category, w.filename, w.lineno)
+        conn.send(rows)
 
 
 class _Worker:
@@ -103,6 +112,7 @@ class _Worker:
         child.close()
         self.job: Job | None = None
         self.started: float | None = None  # when the worker said it started the job
+        self.warned: list[Warning] = []  # nhplan's warnings the worker sent, not yet shown
 
     def give(self, job: Job) -> None:
         self.job = job
@@ -114,7 +124,9 @@ class _Worker:
         try:
             while self.conn.poll():
                 message = self.conn.recv()
-                if message == _STARTED:
+                if isinstance(message, Warning):
+                    self.warned.append(message)
+                elif message == _STARTED:
                     self.started = now
                 else:
                     return message
@@ -159,6 +171,17 @@ class ProcessPool:
     def __init__(self, workers: int, case_time_limit: float | None = None):
         self.workers = workers
         self.case_time_limit = case_time_limit
+        self._shown: set[tuple[type, str]] = set()  # the workers' warnings given here
+
+    def _show_warnings(self, w: _Worker) -> None:
+        """Give here, once each, the nhplan warnings ``w``'s cases gave (one per robot: their
+        text names the URDF), so that the client shows them as a local run does."""
+        for message in w.warned:
+            key = (type(message), str(message))
+            if key not in self._shown:
+                self._shown.add(key)
+                warnings.warn(message, stacklevel=2)
+        w.warned.clear()
 
     def run(
         self, jobs: Sequence[Job], out: Path, on_rows: OnRows, stop: Callable[[], bool]
@@ -201,6 +224,7 @@ class ProcessPool:
         job = w.job
         if w.conn in ready:
             rows = w.receive(now)
+            self._show_warnings(w)
             if rows is not None:
                 w.job = None
                 on_rows(job, rows)
