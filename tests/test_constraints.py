@@ -244,10 +244,11 @@ def test_tiago_limits_from_the_urdf(tiago):
 
 
 def test_limits_asked_of_a_urdf_without_them_warn_once(pioneer):
-    with pytest.warns(ConstraintWarning) as record:
+    with warnings.catch_warnings():  # the base pose x, y, theta is no joint: nothing to say
+        warnings.simplefilter("error", ConstraintWarning)
         jl = JointLimits(pioneer)
-    assert len(record) == 1 and "no position limits" in str(record[0].message)
-    assert jl.size == 0 and jl.values(np.zeros((3, 3)), np.zeros((3, 2))).shape == (3, 0)
+    assert jl.missing == () and jl.size == 0
+    assert jl.values(np.zeros((3, 3)), np.zeros((3, 2))).shape == (3, 0)
     with pytest.warns(ConstraintWarning) as record:
         vl = VelocityLimits(pioneer)
     assert len(record) == 1

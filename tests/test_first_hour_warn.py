@@ -11,6 +11,7 @@ import sys
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from nhplan.exceptions import MeshWarning
@@ -113,3 +114,32 @@ def test_a_batch_gives_the_workers_mesh_warning_once_as_the_run_does(tmp_path, q
     assert "MeshWarning" not in done.stderr and "warnings.warn" not in done.stderr
     assert ".py:" not in done.stderr  # no source line of a raw Python warning
     assert len(list((tmp_path / "out").glob("*/dc/result.json"))) == 4
+
+
+# -- 3. the base pose is no unlimited joint ---------------------------------------------------
+def test_position_limits_warn_about_real_joints_only(tmp_path):
+    import nhplan
+    from nhplan.constraints import JointLimits
+    from nhplan.constraints.base import ConstraintWarning
+
+    pioneer = nhplan.load_system(ROOT / "urdf" / "pioneer2dx.urdf", "differential_drive")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ConstraintWarning)
+        assert JointLimits(pioneer).missing == ()  # x, y, theta never have URDF limits
+    text = (ROOT / "urdf" / "planar_3r.urdf").read_text()
+    head, tail = text.split('<joint name="joint3" type="revolute">')
+    limit = (
+        '<limit lower="-6.283185307179586" upper="6.283185307179586" effort="100" velocity="10"/>'
+    )
+    tail = tail.replace(limit, "", 1)
+    (tmp_path / "arm.urdf").write_text(head + '<joint name="joint3" type="continuous">' + tail)
+    arm = nhplan.load_system(tmp_path / "arm.urdf", "manipulator", frame="ee")
+    with pytest.warns(ConstraintWarning) as record:
+        jl = JointLimits(arm)
+    assert len(record) == 1 and jl.missing == ("joint3 [rad]",)
+    assert str(record[0].message).endswith(
+        "the URDF sets no position limits for joint3 [rad]; planning without them"
+    )
+    assert jl.size == 4  # joint1 and joint2 each limited on both sides
+    g = jl.values(np.array([[6.3, 0.0, 100.0]]), np.zeros((1, 3)))
+    np.testing.assert_allclose(g[0], [6.3 - 2 * np.pi, -6.3 - 2 * np.pi, -2 * np.pi, -2 * np.pi])

@@ -81,13 +81,14 @@ def test_result_block_and_cli_lines_match_an_independent_check(short_run, tmp_pa
         assert line in err.splitlines()
 
 
-def test_limits_of_a_urdf_without_them_one_warning_line(short_run, tmp_path, capsys):
+def test_limits_of_a_urdf_without_them_no_warning_for_the_base_pose(short_run, tmp_path, capsys):
+    # the Pioneer's state is its base pose x, y, theta, which no URDF limits (it is no joint):
+    # nothing to warn about (a real unlimited joint still is: tests/test_first_hour_warn.py)
     run = short_run("pioneer_plan", {"task.constraints": {"limits": True}, "output.plots": False,
                                      "output.animation": False})  # fmt: skip
     code = main(["run", str(run), "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
-    warn = [ln for ln in err.splitlines() if "sets no position limits" in ln]
-    assert len(warn) == 1 and "pioneer2dx.urdf" in warn[0], err
+    assert "warning" not in err and "sets no position limits" not in err, err
     assert code in (0, 1)
     for inv in ("dc", "pinv"):
         block = _record(tmp_path / "o", inv)["constraints"]

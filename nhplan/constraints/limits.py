@@ -27,9 +27,10 @@ For a differential drive with wheel radius ``r`` and track ``b`` this is
 constant for the unicycle kinds and the manipulators (checked at construction), and depends on
 ``delta`` for the car (closed-form derivative below).
 
-Coordinates a user asks to limit but the URDF sets no limit for (continuous joints, a base
-without joints) get no constraint; they are listed in ``missing`` and one
-:class:`~nhplan.constraints.base.ConstraintWarning` line names them.
+Joints a user asks to limit but the URDF sets no limit for (continuous joints) get no
+constraint; they are listed in ``missing`` and one
+:class:`~nhplan.constraints.base.ConstraintWarning` line names them. The base pose (``x, y,
+theta``) is no URDF joint and never has position limits: it is neither limited nor warned about.
 """
 
 from __future__ import annotations
@@ -49,18 +50,12 @@ def _finite(x: float) -> bool:
     return bool(np.isfinite(x) and abs(x) < _BIG)
 
 
-def _warn(system, what: str, missing, none: bool = False) -> None:
-    """One warning line naming the coordinates without limits (``none``: the system has no
-    limited coordinate at all)."""
+def _warn(system, what: str, missing) -> None:
+    """One warning line naming the joints without limits."""
     if not missing:
         return
     src = system.robot.source
-    text = (
-        f"{src}: the URDF sets no {what} for the {system.kind} system's coordinates; "
-        "planning without them"
-        if none
-        else f"{src}: the URDF sets no {what} for {', '.join(missing)}; planning without them"
-    )
+    text = f"{src}: the URDF sets no {what} for {', '.join(missing)}; planning without them"
     warnings.warn(ConstraintWarning(text, tuple(missing)), stacklevel=3)
 
 
@@ -127,9 +122,9 @@ class JointLimits(Constraint):
                 if _finite(a):
                     names.append(f"{sw.steer.name} >= {a:.6g} [rad]")
         self.names = tuple(names)
-        none = not names and not missing
-        self.missing = tuple(system.state_names) if none else tuple(missing)
-        _warn(system, "position limits", self.missing, none=none)
+        # the base pose (x, y, theta) is no URDF joint and never has limits: not warned about
+        self.missing = tuple(missing)
+        _warn(system, "position limits", self.missing)
 
     def values(self, Q, U):
         Q, U = as_batch(Q, U)
