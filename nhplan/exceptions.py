@@ -48,13 +48,18 @@ class UnexpandedXacro(ModelError):
 
 
 class FrameNotFound(ModelError):
-    """A named frame or joint does not exist; lists the valid names."""
+    """A named frame or joint does not exist; names the nearest valid ones (``hint``, e.g.
+    ``"; did you mean 'ee_link'?"``) and lists the valid names."""
 
-    def __init__(self, source: str, name: str, available: list[str], what: str = "frame"):
+    def __init__(
+        self, source: str, name: str, available: list[str], what: str = "frame", hint: str = ""
+    ):
         self.name = name
         self.available = list(available)
+        self.hint = hint
         shown = ", ".join(self.available[:40]) + (" ..." if len(self.available) > 40 else "")
-        super().__init__(source, f"no {what} named {name!r}; available: {shown}")
+        near = f" ({hint.removeprefix('; ')})" if hint else ""
+        super().__init__(source, f"no {what} named {name!r}{near}; available: {shown}")
 
 
 class ConfigError(NhplanError):

@@ -105,6 +105,15 @@ def package_search_dirs(path: pathlib.Path, text: str, user_dirs=()) -> list[str
     return dirs
 
 
+def not_found(source: str, name: str, available: list[str], what: str) -> FrameNotFound:
+    """:class:`FrameNotFound` for ``name``, naming the nearest valid names (as a misspelt YAML
+    key names the nearest key) and listing them all."""
+    from .config.yaml_io import did_you_mean
+
+    hint = did_you_mean(name, available, n=3)
+    return FrameNotFound(source, name, available, what=what, hint=hint)
+
+
 def _root_joint(root: str):
     if root == "planar":
         return pin.JointModelPlanar()
@@ -198,13 +207,13 @@ class Robot:
     def frame_id(self, name: str) -> int:
         """Index of frame ``name``; :class:`FrameNotFound` (listing the frames) if absent."""
         if not self.model.existFrame(name):
-            raise FrameNotFound(self.source, name, self.frame_names, what="frame")
+            raise not_found(self.source, name, self.frame_names, "frame")
         return self.model.getFrameId(name)
 
     def joint_id(self, name: str) -> int:
         """Index of joint ``name`` in Pinocchio's model; :class:`FrameNotFound` if absent."""
         if not self.model.existJointName(name):
-            raise FrameNotFound(self.source, name, self.joint_names, what="joint")
+            raise not_found(self.source, name, self.joint_names, "joint")
         return self.model.getJointId(name)
 
     # -- dynamics -------------------------------------------------------------------------

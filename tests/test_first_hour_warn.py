@@ -143,3 +143,35 @@ def test_position_limits_warn_about_real_joints_only(tmp_path):
     assert jl.size == 4  # joint1 and joint2 each limited on both sides
     g = jl.values(np.array([[6.3, 0.0, 100.0]]), np.zeros((1, 3)))
     np.testing.assert_allclose(g[0], [6.3 - 2 * np.pi, -6.3 - 2 * np.pi, -2 * np.pi, -2 * np.pi])
+
+
+# -- 4. did-you-mean for frame and joint names ------------------------------------------------
+def _refusal(kind, urdf="planar_3r.urdf", **options) -> str:
+    import nhplan
+    from nhplan.exceptions import NhplanError
+
+    with pytest.raises(NhplanError) as info:
+        nhplan.load_system(ROOT / "urdf" / urdf, kind, **options)
+    return str(info.value)
+
+
+def test_a_misspelt_frame_or_joint_names_the_nearest_valid_ones():
+    from nhplan.config.yaml_io import did_you_mean
+
+    assert _refusal("manipulator", frame="e_e").endswith(
+        "no frame named 'e_e' (did you mean 'ee'?); available: universe, base_link, joint1, "
+        "link1, joint2, link2, joint3, link3, ee_joint, ee"
+    )
+    text = _refusal("manipulator", frame="ee", joints=["joint1", "jiont2"])
+    assert "no joint named 'jiont2' (did you mean 'joint2'" in text
+    near = did_you_mean("jiont2", ["joint1", "joint2", "joint3"], n=3)
+    assert near.startswith("; did you mean 'joint2', ") and near.count("'") == 6
+    text = _refusal("manipulator", frame="ee", joints=["joint1"], fixed={"joint_3": 0.1})
+    assert "no joint named 'joint_3' (did you mean 'joint3', " in text
+    text = _refusal("differential_drive", "pioneer2dx.urdf", wheels=["left_wheel", "right_wheel"])
+    assert "robot.wheels: 'left_wheel' is not a wheel joint on the base (did you mean " in text
+    assert "'left_wheel_joint'" in text.split("(did you mean", 1)[1].split(")")[0]
+    # nothing near: no guess, the list as before
+    text = _refusal("manipulator", frame="tool0")
+    assert "did you mean" not in text and "no frame named 'tool0'; available: " in text
+    assert did_you_mean("horizn", ["horizon", "steps"]) == "; did you mean 'horizon'?"

@@ -236,13 +236,16 @@ class Checker:
         return value
 
 
-def did_you_mean(word: str, valid) -> str:
+def did_you_mean(word: str, valid, n: int = 1) -> str:
     """``"; did you mean 'horizon'?"`` for the valid name nearest ``word`` (:mod:`difflib`),
-    or ``""`` when none is near."""
+    or ``""`` when none is near; with ``n > 1`` up to ``n`` of them, nearest first
+    (``"; did you mean 'a', 'b' or 'c'?"``)."""
     import difflib
 
-    near = difflib.get_close_matches(word, sorted(valid), n=1, cutoff=0.6)
-    return f"; did you mean {near[0]!r}?" if near else ""
+    near = difflib.get_close_matches(word, sorted(valid), n=n, cutoff=0.6)
+    if len(near) < 2:
+        return f"; did you mean {near[0]!r}?" if near else ""
+    return f"; did you mean {', '.join(map(repr, near[:-1]))} or {near[-1]!r}?"
 
 
 def parse_number_text(text: str) -> float | None:

@@ -11,8 +11,8 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import ConfigError, FrameNotFound
-from ..robot import Robot
+from ..exceptions import ConfigError
+from ..robot import Robot, not_found
 
 
 @dataclass(frozen=True)
@@ -110,7 +110,7 @@ def fixed_configuration(
     infos = joint_infos(robot)
     for name, value in fixed.items():
         if name not in infos:
-            raise FrameNotFound(source, str(name), sorted(infos), what="joint")
+            raise not_found(source, str(name), sorted(infos), "joint")
         if name in exclude:
             raise ConfigError(
                 f"robot.fixed.{name}", "a joint that the system does not move", name, source
@@ -160,7 +160,7 @@ def resolve_joints(robot: Robot, names, source: str, exclude: set[str] = frozens
     out = []
     for name in names:
         if name not in infos:
-            raise FrameNotFound(source, str(name), sorted(infos), what="joint")
+            raise not_found(source, str(name), sorted(infos), "joint")
         if name in exclude:
             raise ConfigError("robot.joints", "joints other than the wheels", name, source)
         if infos[name].nv != 1 or infos[name].kind == "other":

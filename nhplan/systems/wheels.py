@@ -277,9 +277,13 @@ def find_axle(
         by_name = {w.joint: w for w in wheels}
         missing = [n for n in names if n not in by_name]
         if missing:
+            from ..config.yaml_io import did_you_mean
+
+            near = did_you_mean(str(missing[0]), by_name, n=3).removeprefix("; ")
             raise ConstraintError(
                 source,
-                f"{kind}: {missing[0]!r} is not a wheel joint on the base; "
+                f"{kind}: robot.wheels: {missing[0]!r} is not a wheel joint on the base"
+                f"{f' ({near})' if near else ''}; "
                 f"wheel candidates: {sorted(by_name) or 'none'}{rejected_txt}",
             )
         pairs = [p for p in collinear_pairs([by_name[n] for n in names])]
