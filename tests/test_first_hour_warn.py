@@ -169,7 +169,7 @@ def test_a_misspelt_frame_or_joint_names_the_nearest_valid_ones():
     text = _refusal("manipulator", frame="ee", joints=["joint1"], fixed={"joint_3": 0.1})
     assert "no joint named 'joint_3' (did you mean 'joint3', " in text
     text = _refusal("differential_drive", "pioneer2dx.urdf", wheels=["left_wheel", "right_wheel"])
-    assert "robot.wheels: 'left_wheel' is not a wheel joint on the base (did you mean " in text
+    assert "'left_wheel' is not a wheel joint on the base (did you mean " in text
     assert "'left_wheel_joint'" in text.split("(did you mean", 1)[1].split(")")[0]
     # nothing near: no guess, the list as before
     text = _refusal("manipulator", frame="tool0")

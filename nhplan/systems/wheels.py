@@ -282,7 +282,7 @@ def find_axle(
             near = did_you_mean(str(missing[0]), by_name, n=3).removeprefix("; ")
             raise ConstraintError(
                 source,
-                f"{kind}: robot.wheels: {missing[0]!r} is not a wheel joint on the base"
+                f"{kind}: {missing[0]!r} is not a wheel joint on the base"
                 f"{f' ({near})' if near else ''}; "
                 f"wheel candidates: {sorted(by_name) or 'none'}{rejected_txt}",
             )
