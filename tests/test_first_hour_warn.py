@@ -175,3 +175,18 @@ def test_a_misspelt_frame_or_joint_names_the_nearest_valid_ones():
     text = _refusal("manipulator", frame="tool0")
     assert "did you mean" not in text and "no frame named 'tool0'; available: " in text
     assert did_you_mean("horizn", ["horizon", "steps"]) == "; did you mean 'horizon'?"
+
+
+# -- 5. an immobilization in time says t [s] --------------------------------------------------
+def test_the_result_line_of_an_immobilization_names_its_variable():
+    from nhplan.tasks import for_record
+
+    rec = {"max_drift": 1.25e-7, "theta": [0.0, 5.0, 10.0], "wall_time_s": 0.5}
+    arm = for_record({"task": "immobilize", "system": "manipulator"})
+    base = for_record({"task": "immobilize", "system": "differential_drive"})
+    assert arm.result_lines("dc", rec, True, "") == [
+        "[dc] max drift 1.250e-07 over t [s] in [0, 10], 0.50 s"
+    ]
+    assert base.result_lines("dc", rec, True, "") == [
+        "[dc] max drift 1.250e-07 over theta in [0, 10], 0.50 s"
+    ]

@@ -42,6 +42,8 @@ class Immobilization(Task):
 
     kind = "immobilize"
     options_class = ImmobilizeOptions
+    #: what the record's ``theta`` runs over, as the result line names it
+    over = "theta"
 
     f0: tuple[float, ...] = ()
 
@@ -81,7 +83,7 @@ class Immobilization(Task):
         rec = record
         state = "" if completed else f" -- NOT completed ({reason})"
         return [
-            f"[{inverse}] max drift {number_text(rec['max_drift'], '.3e')} over theta in "
+            f"[{inverse}] max drift {number_text(rec['max_drift'], '.3e')} over {cls.over} in "
             f"[0, {rec['theta'][-1]:.4g}], {rec['wall_time_s']:.2f} s{state}"
         ]
 
@@ -124,6 +126,7 @@ class HolonomicImmobilization(Immobilization):
     """``task.kind: immobilize`` of a holonomic system (a manipulator), in time (eq. (41))."""
 
     in_space = False
+    over = "t [s]"  # the record's theta is the time
 
     def check_lengths(self, config, system) -> None:
         n = system.n
