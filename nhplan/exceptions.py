@@ -48,13 +48,18 @@ class UnexpandedXacro(ModelError):
 
 
 class FrameNotFound(ModelError):
-    """A named frame or joint does not exist; lists the valid names."""
+    """A named frame or joint does not exist; names the nearest valid ones (``hint``, e.g.
+    ``"; did you mean 'ee_link'?"``) and lists the valid names."""
 
-    def __init__(self, source: str, name: str, available: list[str], what: str = "frame"):
+    def __init__(
+        self, source: str, name: str, available: list[str], what: str = "frame", hint: str = ""
+    ):
         self.name = name
         self.available = list(available)
+        self.hint = hint
         shown = ", ".join(self.available[:40]) + (" ..." if len(self.available) > 40 else "")
-        super().__init__(source, f"no {what} named {name!r}; available: {shown}")
+        near = f" ({hint.removeprefix('; ')})" if hint else ""
+        super().__init__(source, f"no {what} named {name!r}{near}; available: {shown}")
 
 
 class ConfigError(NhplanError):
@@ -128,7 +133,20 @@ class NhplanWarning(UserWarning):
 
 
 class MeshWarning(NhplanWarning):
-    """Meshes of the URDF do not resolve to files: planning goes on without them."""
+    """Meshes of the URDF do not resolve to files: planning goes on without them.
+
+    Its text is one short line (the URDF's file name, how many links, the first files, the
+    fix); :attr:`details` is the full line naming every link and file, :attr:`missing` the
+    ``(link, kind, filename, where searched)`` tuples.
+    """
+
+    def __init__(self, message: str, details: str = "", missing: tuple = ()):
+        super().__init__(message)
+        self.details = details or message
+        self.missing = tuple(missing)
+
+    def __reduce__(self):
+        return (type(self), (str(self), self.details, self.missing))
 
 
 def os_error_text(exc: OSError) -> str:
