@@ -278,7 +278,7 @@ def _warning_line(text: str) -> None:
 
 
 def _cmd_batch(args, rep: _Reporter) -> int:
-    from .batch import run_batch
+    from .batch import run_batch, summary_line
     from .config import load_batch
 
     if args.workers is not None and args.workers < 1:
@@ -304,10 +304,7 @@ def _cmd_batch(args, rep: _Reporter) -> int:
         case_time_limit=args.case_time_limit,
         progress_line=not args.quiet and sys.stderr.isatty(),
     )
-    counts: dict[str, int] = {}
-    for row in summary.rows:
-        counts[row["status"]] = counts.get(row["status"], 0) + 1
-    rep.line("summary: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())))
+    rep.line(summary_line(summary.rows))
     rep.line(f"wrote {out / 'summary.csv'} and {out / 'summary.json'}")
     if summary.interrupted:
         return EXIT_INTERRUPTED

@@ -48,9 +48,10 @@ from .jobs import (
     WorkerRobot,
     failure_rows,
     json_safe,
+    row_medians,
 )
 from .local import ProcessPool, run_job
-from .progress import BatchReport, ProgressLine
+from .progress import BatchReport, ProgressLine, summary_line
 from .runner import Summary, run_batch
 
 __all__ = [
@@ -75,8 +76,10 @@ __all__ = [
     "json_safe",
     "load_case_rows",
     "publish_case",
+    "row_medians",
     "run_batch",
     "run_case",
     "run_job",
+    "summary_line",
     "write_summary",
 ]

@@ -16,7 +16,7 @@ from pathlib import Path
 
 from ..atomic import write_json, write_text
 from ..bundle import unpack_files
-from .jobs import FIELDS, Job, Row
+from .jobs import FIELDS, Job, Row, row_medians
 
 #: the folder of cases being written
 TMP = ".tmp"
@@ -85,8 +85,9 @@ def _csv_value(v):
 
 
 def write_summary(out: Path, rows: list[dict]) -> None:
-    """``summary.json`` and ``summary.csv``, atomically."""
-    write_json(out / "summary.json", {"rows": rows})
+    """``summary.json`` (the rows and their :func:`~.jobs.row_medians`) and ``summary.csv``
+    (the rows), atomically."""
+    write_json(out / "summary.json", {"rows": rows, "medians": row_medians(rows)})
     buf = io.StringIO()
     w = csv.DictWriter(buf, fieldnames=FIELDS, lineterminator="\n")
     w.writeheader()

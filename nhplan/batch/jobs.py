@@ -152,6 +152,28 @@ class Row:
 #: the columns of ``summary.csv`` and the keys of a row
 FIELDS = tuple(f.name for f in dataclasses.fields(Row))
 
+#: the columns whose median over a summary's rows is told (``summary.json``'s ``medians``)
+MEDIAN_FIELDS = ("iterations", "wall_time_s", "error", "max_drift")
+
+
+def row_medians(rows: Sequence[dict]) -> dict[str, float | None]:
+    """The median of each of :data:`MEDIAN_FIELDS` over the rows that have a finite number
+    there (``None`` when no row has one: ``max_drift`` of plans, ``iterations`` of
+    immobilizations)."""
+    import numpy as np
+
+    out: dict[str, float | None] = {}
+    for name in MEDIAN_FIELDS:
+        values = [
+            float(r[name])
+            for r in rows
+            if isinstance(r.get(name), int | float)
+            and not isinstance(r.get(name), bool)
+            and math.isfinite(r[name])
+        ]
+        out[name] = float(np.median(values)) if values else None
+    return out
+
 
 def failure_rows(job: Job, status: str, message: str, wall: float | None = None) -> list[Row]:
     """The single row recorded for a case that did not produce results."""

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from .jobs import DONE_STATUSES, Job, Row
+from .jobs import DONE_STATUSES, Job, Row, row_medians
 
 
 class ProgressLine:
@@ -85,3 +85,24 @@ class BatchReport:
         """End the live line (the lines said after it go to the same stream)."""
         if self.bar is not None:
             self.bar.close()
+
+
+def summary_line(rows: list[dict]) -> str:
+    """The batch's last word: how many rows of each status of how many, and the medians,
+    e.g. ``summary: converged 20 of 20; median 7 iterations, 0.21 s, error 3.1e-05``."""
+    counts: dict[str, int] = {}
+    for row in rows:
+        counts[row["status"]] = counts.get(row["status"], 0) + 1
+    told = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+    m = row_medians(rows)
+    parts = []
+    if m["iterations"] is not None:
+        parts.append(f"{m['iterations']:g} iterations")
+    if m["wall_time_s"] is not None:
+        parts.append(f"{m['wall_time_s']:.3g} s")
+    if m["error"] is not None:
+        parts.append(f"error {m['error']:.1e}")
+    if m["max_drift"] is not None:
+        parts.append(f"max drift {m['max_drift']:.1e}")
+    median = f"; median {', '.join(parts)}" if parts else ""
+    return f"summary: {told} of {len(rows)}{median}"
