@@ -18,10 +18,15 @@ import yaml
 from cli_helpers import ROOT, ball_run, cli, one_line_error
 from packaging.requirements import Requirement
 from packaging.version import Version
+from shapely import affinity
+from shapely.geometry import Point
+from shapely.geometry import Polygon as ShapelyPolygon
+from shapely.ops import unary_union
 
 import nhplan
 from nhplan.batch import row_medians, summary_line
 from nhplan.cli import main
+from nhplan.constraints import footprint_polygons
 
 PUBLISHED = Path(__file__).parent / "data" / "published"
 
@@ -179,6 +184,17 @@ def test_freight_without_collision_meshes_plans_around_an_obstacle(tmp_path):
     with np.load(out / "dc" / "trajectory.npz") as z:
         q = z["q"]
     assert np.all(np.isfinite(q)) and q.shape[1] == 3
+    # the clearance written is the least distance of that footprint (shapely, the oracle) from
+    # the disc over the motion written
+    shape = unary_union([ShapelyPolygon(p) for p in footprint_polygons(system)[0]])
+    least = min(
+        affinity.translate(
+            affinity.rotate(shape, th, origin=(0, 0), use_radians=True), x, y
+        ).distance(Point(1.5, 0.0))
+        - 0.3
+        for x, y, th in q
+    )
+    assert record["constraints"]["min_clearance"] == pytest.approx(least, abs=1e-9)
 
 
 def test_a_base_with_no_geometry_at_all_is_refused_naming_robot_footprint(tmp_path):
