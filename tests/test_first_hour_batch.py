@@ -214,3 +214,28 @@ def test_a_base_with_no_geometry_at_all_is_refused_naming_robot_footprint(tmp_pa
     assert "cannot load geometry" not in proc.stderr
     assert "robot.footprint" in line and "expected collision, visual or inertial" in line
     assert not out.exists()  # nothing written
+
+
+def test_a_mesh_file_that_does_not_load_leaves_the_page_drawn_without_meshes(tmp_path):
+    # a broken checkout: the package resolves, one collision mesh is an empty file
+    pkg = tmp_path / "ws" / "fetch_description"
+    (pkg / "meshes").mkdir(parents=True)
+    (pkg / "package.xml").write_text("<package><name>fetch_description</name></package>\n")
+    (pkg / "meshes" / "base_link_collision.STL").write_bytes(b"")
+    path = _freight_run(
+        tmp_path,
+        PUBLISHED / "fetch.urdf",
+        wheel_radius=0.055325,
+        package_dirs=[str(tmp_path / "ws")],
+    )
+    data = yaml.safe_load(path.read_text())
+    data["output"]["animation"] = True
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    out = tmp_path / "out"
+    proc = cli("run", path, "--out", out)
+    assert proc.returncode in (0, 1), proc.stderr
+    assert "internal error" not in proc.stderr and "cannot load geometry" not in proc.stderr
+    page = (out / "animation.html").read_text()
+    subs = json.loads(re.search(r'"substituted": (\{[^}]*\})', page).group(1))
+    assert subs["base_link"] == "marker"  # its visual mesh is absent, its collision one broken
+    assert (out / "dc" / "result.json").is_file()

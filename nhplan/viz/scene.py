@@ -242,21 +242,50 @@ def add_map(vis, world_map) -> tuple[str, np.ndarray]:
     return f"/meshcat/{node}", np.column_stack([corners, np.zeros(4)])
 
 
+def _every_mesh(text: str) -> list[tuple]:
+    """``(link, kind, filename, "")`` of every mesh of the URDF ``text``, in the form of
+    ``robot.missing_meshes`` (the viewer's last resort: draw no mesh at all)."""
+    import xml.etree.ElementTree as ET
+
+    out = []
+    for link in ET.fromstring(text).findall("link"):
+        for kind in ("visual", "collision"):
+            for el in link.findall(f"{kind}/geometry/mesh"):
+                out.append((link.get("name"), kind, el.get("filename"), ""))
+    return out
+
+
 def visual_model(robot):
     """Pinocchio's visual model and ``{link: substitute}`` for links whose meshes do not
     resolve (README, "Missing meshes"): those are drawn from their collision geometry or as a
-    small marker (:func:`nhplan.urdf_source.viewer_xml`), and a log line says so."""
-    if not getattr(robot, "missing_meshes", None):
-        return robot.visual_model, {}
+    small marker (:func:`nhplan.urdf_source.viewer_xml`), and a log line says so. A mesh file
+    that resolves but does not load (empty, not a mesh) makes every link drawn so."""
     import pinocchio as pin
 
+    from ..exceptions import ModelError
     from ..urdf_source import viewer_xml
 
+    missing = list(getattr(robot, "missing_meshes", None) or ())
+    if not missing:
+        try:
+            return robot.visual_model, {}
+        except ModelError:
+            missing = None
     text = robot.xml if robot.xml is not None else Path(robot.path).read_text()
-    xml, substituted = viewer_xml(text, robot.missing_meshes)
-    vmodel = pin.buildGeomFromUrdfString(
-        robot.model, xml, pin.GeometryType.VISUAL, package_dirs=robot.package_dirs
-    )
+    vmodel = None
+    if missing:
+        xml, substituted = viewer_xml(text, missing)
+        try:
+            vmodel = pin.buildGeomFromUrdfString(
+                robot.model, xml, pin.GeometryType.VISUAL, package_dirs=robot.package_dirs
+            )
+        except (ValueError, RuntimeError, OSError):
+            vmodel = None
+    if vmodel is None:
+        xml, substituted = viewer_xml(text, _every_mesh(text))
+        vmodel = pin.buildGeomFromUrdfString(
+            robot.model, xml, pin.GeometryType.VISUAL, package_dirs=robot.package_dirs
+        )
     if substituted:
         by_how: dict[str, list[str]] = {}
         for link, how in substituted.items():
