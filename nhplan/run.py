@@ -310,4 +310,5 @@ def write_animation(path: Path, config: RunConfig, system, outcomes: list[Outcom
     extra = {"obstacles": obstacles} if obstacles else {}
     if "world_map" in (world := world_drawing(config)):
         extra["world_map"] = world["world_map"]
-    return _write(path, system, motions, title=title, **extra)
+    goal = getattr(outcomes[0].result, "goal", None) if outcomes else None  # a plan's
+    return _write(path, system, motions, title=title, goal=goal, **extra)

@@ -70,7 +70,7 @@ def test_page_template_is_package_data_with_its_fields():
 
     template = page.page_template()
     assert template.startswith("<!DOCTYPE html>") and template.endswith("</html>\n")
-    fields = ["title", "title", "mainjs", "meta", "commands", "blobs"]
+    fields = ["title", "title", "grid", "mainjs", "meta", "commands", "blobs"]
     assert page._FIELD.findall(template) == fields
     filled = page.fill(template, {n: "{{ title }}" for n in set(fields)})
     assert filled.count("{{ title }}") == len(fields)  # one pass: values are not searched again

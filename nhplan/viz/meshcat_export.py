@@ -64,11 +64,14 @@ def write_animation(
     title: str,
     obstacles=(),
     world_map=None,
+    goal=None,
 ) -> dict:
-    """Write ``animation.html`` atomically (with ``obstacles`` and ``world_map`` on the floor,
-    see :func:`build_commands`); returns the page metadata."""
+    """Write ``animation.html`` atomically (with ``obstacles`` and ``world_map`` on the floor
+    and a marker at ``goal``, see :func:`build_commands`); returns the page metadata."""
     from ..atomic import write_text
 
-    commands, meta = build_commands(system, motions, obstacles=obstacles, world_map=world_map)
+    commands, meta = build_commands(
+        system, motions, obstacles=obstacles, world_map=world_map, goal=goal
+    )
     write_text(path, render_html(commands, meta, title=title))
     return meta

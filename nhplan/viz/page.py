@@ -7,13 +7,15 @@ file that replays them at load time. This is what meshcat's ``static_html()`` do
 server side, without the server and without any ``fetch``: the page makes no request at all.
 
 The HTML, CSS and JavaScript of the page are the package file ``templates/page.html``, with
-the fields ``{{ title }}``, ``{{ mainjs }}``, ``{{ meta }}``, ``{{ commands }}`` and
-``{{ blobs }}`` filled in by :func:`render_html`.
+the fields ``{{ title }}``, ``{{ grid }}`` (:func:`grid_note`), ``{{ mainjs }}``,
+``{{ meta }}``, ``{{ commands }}`` and ``{{ blobs }}`` filled in by :func:`render_html`.
 
 On the page, over the scene: a legend (which motion is which inverse, its colours, the run's
-name and how each ended: ``Motion.name`` and ``Motion.summary``), a play/pause button and a
-time slider (driving Meshcat's animator). The floor grid is Meshcat's ``/Grid`` scaled and
-moved under the motion (``meta["grid"]``, :func:`nhplan.viz.scene.floor_grid`).
+name and how each ended: ``Motion.name`` and ``Motion.summary``; the grid's cell size), a
+play/pause button and a time slider (driving Meshcat's animator). The floor grid is Meshcat's
+``/Grid`` scaled and moved under the motion (``meta["grid"]``,
+:func:`nhplan.viz.scene.floor_grid`); the floor is Meshcat's ``/Background`` in the light
+colours of ``meta["floor"]``.
 
 The page exposes ``window.nhplan`` with ``meta`` (duration, labels, node paths, legend,
 grid), ``seek(t)``, ``time()``, ``playing()`` and ``worldPosition(path)`` so that tests and
@@ -120,6 +122,13 @@ def encode_commands(commands: list[dict]) -> tuple[list[str], dict]:
     return encoded, {"blobs": blobs, "refs": refs, "width": width}
 
 
+def grid_note(meta: dict) -> str:
+    """The legend's line on the floor grid, e.g. ``"grid 0.5 m"`` (its cell size), or ``""``
+    without a grid in ``meta``."""
+    grid = meta.get("grid")
+    return f"grid {grid['cell']:g} m" if grid else ""
+
+
 def render_html(commands: list[dict], meta: dict, title: str = "nhplan") -> str:
     """The page: viewer script, metadata and the msgpack+base64 commands, all inline (each
     mesh once, see :func:`encode_commands`)."""
@@ -129,6 +138,7 @@ def render_html(commands: list[dict], meta: dict, title: str = "nhplan") -> str:
     cmd_txt = json.dumps(encoded)
     fields = {
         "title": html.escape(title),
+        "grid": html.escape(grid_note(meta)),
         "mainjs": _main_js(),
         "meta": meta_txt,
         "commands": cmd_txt,

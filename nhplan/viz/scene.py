@@ -44,10 +44,19 @@ log = logging.getLogger(__name__)
 
 #: colours (RGBA) of the motions, in order; the first is drawn in the URDF's own colours.
 MOTION_COLORS = ((None, 1.0), ((0.85, 0.35, 0.1, 0.45), 0.45), ((0.1, 0.4, 0.85, 0.45), 0.45))
-TRACE_COLORS = (0x1F77B4, 0xD62728, 0x2CA02C, 0x9467BD)
+TRACE_COLORS = (0x0050D0, 0xC0161B, 0x0B7B0B, 0x6A2C9E)
 #: the same colours in words, for the page's legend
 MOTION_COLOR_NAMES = ("the URDF's colours", "translucent orange", "translucent blue")
 TRACE_COLOR_NAMES = ("blue", "red", "green", "purple")
+#: the page's background (Meshcat's ``/Background`` gradient, top and bottom of the view), which
+#: is the floor the grid and the paths lie on: light grey, so the paths' colours (each at least
+#: 3:1 in contrast against both ends) and the URDF's colours show
+FLOOR_TOP, FLOOR_BOTTOM = (0.94, 0.95, 0.96), (0.78, 0.80, 0.83)
+#: the floor grid's line colours (three.js ``GridHelper``'s defaults: centre lines, cells)
+GRID_COLORS = (0x444444, 0x888888)
+#: the goal marker: colour, and size as a fraction of the view's extent
+GOAL_COLOR = 0x202020
+GOAL_SIZE = 0.08
 #: Meshcat's floor grid: ``THREE.GridHelper(20, 40)``, 20 m wide in 40 cells
 _GRID_SIZE, _GRID_CELLS = 20.0, 40
 #: the round cell sizes [m] the floor grid chooses from
@@ -242,21 +251,75 @@ def add_map(vis, world_map) -> tuple[str, np.ndarray]:
     return f"/meshcat/{node}", np.column_stack([corners, np.zeros(4)])
 
 
+def goal_marker(vis, output_names, goal, extent: float) -> dict | None:
+    """A marker at a plan's ``goal`` under ``/meshcat/nhplan/world/goal``, in
+    :data:`GOAL_COLOR`, sized :data:`GOAL_SIZE` times the view's ``extent`` [m]: a flat arrow
+    on the floor centred on ``(x, y)`` and pointing along the heading for a base pose (outputs
+    ``x, y`` and a heading in radians), a sphere at ``(x, y, z)`` (``z = 0`` without one) for a
+    position. Nothing for other outputs.
+
+    Returns:
+        ``{"node", "kind" ("pose" or "position"), "position", "heading" (pose only), "size"}``
+        or None.
+    """
+    import meshcat.geometry as mg
+
+    names = tuple(output_names)
+    goal = [float(v) for v in (goal if goal is not None else ())]
+    if len(goal) < 2 or names[:2] != ("x [m]", "y [m]") or len(goal) != len(names):
+        return None
+    size = GOAL_SIZE * float(extent)
+    node = "nhplan/world/goal"
+    material = mg.MeshLambertMaterial(color=GOAL_COLOR)
+    T = np.eye(4)
+    if len(names) >= 3 and names[2].endswith("[rad]"):
+        pieces, ring = _arrow(size)
+        vis[node].set_object(_flat_mesh(*floor.prism(pieces, ring, 0.5 * OBSTACLE_HEIGHT)),
+                             material)  # fmt: skip
+        c, s = np.cos(goal[2]), np.sin(goal[2])
+        T[:2, :2] = [[c, -s], [s, c]]
+        T[:3, 3] = [goal[0], goal[1], 0.003]  # just over the paths
+        info = {"kind": "pose", "position": T[:3, 3].tolist(), "heading": goal[2]}
+    else:
+        vis[node].set_object(mg.Sphere(0.5 * size), material)
+        T[:3, 3] = goal[:3] if len(goal) >= 3 and names[2] == "z [m]" else [*goal[:2], 0.0]
+        info = {"kind": "position", "position": T[:3, 3].tolist()}
+    vis[node].set_transform(T)
+    return {"node": f"/meshcat/{node}", **info, "size": size}
+
+
+def _arrow(length: float) -> tuple[list[np.ndarray], np.ndarray]:
+    """A flat arrow along ``+x`` centred on the origin, ``length`` [m] tip to tail: a shaft
+    (width ``length / 4``) and a head (width ``0.6 length``, ``0.4 length`` long) as two convex
+    CCW pieces, and its CCW outline."""
+    a, w, h = 0.5 * length, 0.125 * length, 0.3 * length
+    neck = a - 0.4 * length
+    shaft = np.array([[-a, -w], [neck, -w], [neck, w], [-a, w]])
+    head = np.array([[neck, -h], [a, 0.0], [neck, h]])
+    ring = np.array([[-a, -w], [neck, -w], [neck, -h], [a, 0.0], [neck, h], [neck, w], [-a, w]])
+    return [shaft, head], ring
+
+
 def visual_model(robot):
     """Pinocchio's visual model and ``{link: substitute}`` for links whose meshes do not
-    resolve (README, "Missing meshes"): those are drawn from their collision geometry or as a
-    small marker (:func:`nhplan.urdf_source.viewer_xml`), and a log line says so."""
+    resolve (README, "Missing meshes"): those are drawn from their collision shapes, a box of
+    their inertial extent or a small marker (:mod:`nhplan.viz.stand_ins`), in
+    :data:`~nhplan.viz.stand_ins.STAND_IN_RGBA`, and a log line says so."""
     if not getattr(robot, "missing_meshes", None):
         return robot.visual_model, {}
     import pinocchio as pin
 
-    from ..urdf_source import viewer_xml
+    from .stand_ins import STAND_IN_RGBA, viewer_xml
 
     text = robot.xml if robot.xml is not None else Path(robot.path).read_text()
     xml, substituted = viewer_xml(text, robot.missing_meshes)
     vmodel = pin.buildGeomFromUrdfString(
         robot.model, xml, pin.GeometryType.VISUAL, package_dirs=robot.package_dirs
     )
+    frames = robot.model.frames
+    for g in vmodel.geometryObjects:
+        if frames[g.parentFrame].name in substituted:
+            g.meshColor = np.array(STAND_IN_RGBA)
     if substituted:
         by_how: dict[str, list[str]] = {}
         for link, how in substituted.items():
@@ -453,7 +516,7 @@ def _rename_deprecated_meshfile(commands: list[dict]) -> None:
 
 
 def build_commands(
-    system, motions: list[Motion], obstacles=(), world_map=None
+    system, motions: list[Motion], obstacles=(), world_map=None, goal=None
 ) -> tuple[list[dict], dict]:
     """Build the meshcat commands (lowered dicts) and the page metadata for ``motions``.
 
@@ -467,9 +530,11 @@ def build_commands(
             the floor (:func:`add_map`); the camera frames it unless it is much larger than
             the motions (then the motions and the obstacles near them,
             :func:`nhplan.viz.floor.view_limits`).
+        goal: a plan's goal (the system's outputs), marked on the page (:func:`goal_marker`).
 
     Returns:
-        ``(commands, meta)``; ``meta`` holds ``duration`` [s], ``labels`` and node paths.
+        ``(commands, meta)``; ``meta`` holds ``duration`` [s], ``labels``, node paths, the
+        floor's colours (``floor``) and the goal marker (``goal``, when drawn).
     """
     import_meshcat()
     from meshcat.animation import Animation
@@ -499,6 +564,11 @@ def build_commands(
         meta["nodes"].setdefault("world", []).append(node)
         world_points.append(_map_view(all_points, world_points, corners))
     meta.update(_framing(all_points + world_points, rig.mobile))
+    meta["floor"] = {"top_color": list(FLOOR_TOP), "bottom_color": list(FLOOR_BOTTOM)}
+    marked = goal_marker(vis, getattr(system, "output_names", ()), goal, meta["extent"])
+    if marked is not None:
+        meta["goal"] = marked
+        meta["nodes"].setdefault("world", []).append(marked["node"])
     window.commands.append(SetAnimation(anim, play=True, repetitions=1000).lower())
     _rename_deprecated_meshfile(window.commands)
     return window.commands, meta
