@@ -11,7 +11,8 @@ what it refuses before Pinocchio sees the file.
   ``ROS_PACKAGE_PATH``, then next to the URDF (its ancestors) and in example-robot-data.
 * **missing meshes** are not fatal: :func:`warn_missing_meshes` emits one
   :class:`~nhplan.exceptions.MeshWarning` line naming each link and file; the animation draws
-  such a link from its collision geometry or a small marker (:func:`viewer_xml`).
+  such a link from its collision shapes, the box of its inertia or a small marker
+  (:mod:`nhplan.viz.stand_ins`).
 * **mesh-only wheels**: :func:`mesh_radius` reads a wheel's radius from its mesh's bounding box.
 """
 
@@ -26,9 +27,6 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from .exceptions import ConfigError, MeshWarning, ModelError, UnexpandedXacro
-
-#: radius [m] of the marker drawn for a link whose mesh is missing and has no collision shape
-MARKER_RADIUS = 0.02
 
 _COMMENT = re.compile(r"<!--.*?-->", re.S)
 
@@ -348,50 +346,3 @@ def mesh_radius(path: pathlib.Path, origin: np.ndarray, scale, axis: np.ndarray)
     e2 = np.cross(a, e1)
     extents = [float(np.ptp(v @ e)) for e in (e1, e2)]
     return 0.5 * max(extents)
-
-
-# -- the viewer's substitutes ----------------------------------------------------------------
-def viewer_xml(text: str, missing: list[tuple]) -> tuple[str, dict[str, str]]:
-    """The URDF text with each unresolved visual mesh replaced by the link's first collision
-    shape that is not a missing mesh, or by a small sphere marker.
-
-    Returns:
-        ``(xml, substitutes)``, ``substitutes`` mapping link -> ``"collision geometry"`` or
-        ``"marker"``.
-    """
-    root = ET.fromstring(text)
-    lost = {(link, filename) for link, kind, filename, _ in missing}
-    subs: dict[str, str] = {}
-    for link in root.findall("link"):
-        name = link.get("name")
-        replacement = None
-        for col in link.findall("collision"):
-            geom = col.find("geometry")
-            if geom is None or len(geom) == 0:
-                continue
-            shape = geom[0]
-            if shape.tag == "mesh" and (name, shape.get("filename")) in lost:
-                continue
-            replacement = col
-            break
-        for vis in link.findall("visual"):
-            geom = vis.find("geometry")
-            mesh = geom.find("mesh") if geom is not None else None
-            if mesh is None or (name, mesh.get("filename")) not in lost:
-                continue
-            link.remove(vis)
-            new = ET.SubElement(link, "visual")
-            if replacement is not None:
-                if replacement.find("origin") is not None:
-                    new.append(replacement.find("origin"))
-                new.append(replacement.find("geometry"))
-                subs[name] = "collision geometry"
-            else:
-                if vis.find("origin") is not None:
-                    new.append(vis.find("origin"))
-                g = ET.SubElement(new, "geometry")
-                ET.SubElement(g, "sphere", radius=str(MARKER_RADIUS))
-                subs.setdefault(name, "marker")
-            if vis.find("material") is not None:
-                new.append(vis.find("material"))
-    return ET.tostring(root, encoding="unicode"), subs

@@ -297,7 +297,7 @@ def test_a_package_mesh_missing_at_the_client_gives_the_worker_the_same_warning(
         ("link2", "visual", "package://gone/meshes/b.stl")
     ]
     # the mesh that did resolve resolves to the worker's copy (Pinocchio's geometry refuses a
-    # missing mesh; the viewer substitutes it, nhplan.urdf_source.viewer_xml)
+    # missing mesh; the viewer substitutes it, nhplan.viz.stand_ins.viewer_xml)
     found, _ = mesh_file(refs[0], robot.path, robot.package_dirs)
     assert found.is_relative_to(tmp_path / "worker") and found.read_bytes() == _stl(1)
 

@@ -8,7 +8,7 @@ In order of preference, for each such link:
    ``I1, I2, I3`` (:func:`inertial_box`), centred at the inertial origin and turned to the
    principal axes;
 3. ``"marker"`` -- else a small sphere at the visual's origin
-   (:data:`nhplan.urdf_source.MARKER_RADIUS`).
+   (:data:`MARKER_RADIUS`).
 
 Stand-ins are drawn in :data:`STAND_IN_RGBA`, a muted slate, so that they read as "not the
 robot's own look" against the URDF's colours.
@@ -24,6 +24,8 @@ import numpy as np
 
 #: colour (RGBA) of every stand-in geometry
 STAND_IN_RGBA = (0.42, 0.47, 0.55, 1.0)
+#: radius [m] of the marker drawn for a link with neither a collision shape nor an inertia
+MARKER_RADIUS = 0.02
 #: the smallest side [m] of an inertial box (an inertia on the triangle inequality's edge)
 MIN_SIDE = 0.005
 
@@ -150,8 +152,6 @@ def viewer_xml(text: str, missing: list[tuple]) -> tuple[str, dict[str, str]]:
         ``(xml, substitutes)``; ``substitutes`` maps each such link to ``"collision
         geometry"``, ``"inertial box"`` or ``"marker"``.
     """
-    from ..urdf_source import MARKER_RADIUS
-
     root = ET.fromstring(text)
     lost = {(link, filename) for link, _kind, filename, *_ in missing}
     subs: dict[str, str] = {}
