@@ -237,3 +237,73 @@ def test_page_sets_the_floor_and_names_the_grid_spacing():
     assert found and found.group(1) == f"grid {cell:g} m"
     assert grid_note({"grid": {"cell": 0.5}}) == "grid 0.5 m" and grid_note({}) == ""
     assert 'set_property(["Background"], "top_color", meta.floor.top_color)' in text
+
+
+@pytest.fixture(scope="module")
+def turtlebot_run(tmp_path_factory):
+    """A short TurtleBot3 plan (published URDF, meshes absent) through the CLI: its folder."""
+    from conftest import CONFIGS, absolute_run
+
+    from nhplan.cli import main
+
+    tmp = tmp_path_factory.mktemp("first_hour_page")
+    data = absolute_run(CONFIGS / "turtlebot3_plan.yaml",
+                        {"steps": 50, "task.inverse": ["dc"], "output.plots": False})  # fmt: skip
+    run = tmp / "turtlebot3_plan.yaml"
+    run.write_text(yaml.safe_dump(data, sort_keys=False))
+    out = tmp / "out"
+    assert main(["run", str(run), "--out", str(out), "-q"]) == 0
+    return out, data["task"]["goal"]
+
+
+def _page_meta(html: str) -> dict:
+    import json
+
+    found = re.search(r'<script type="application/json" id="nhplan-meta">(.*?)</script>', html,
+                      re.S)  # fmt: skip
+    return json.loads(found.group(1))
+
+
+def test_a_runs_page_marks_the_plans_goal(turtlebot_run):
+    out, goal = turtlebot_run
+    meta = _page_meta((out / "animation.html").read_text())
+    assert meta["goal"]["kind"] == "pose" and meta["goal"]["node"] == "/meshcat/nhplan/world/goal"
+    assert meta["goal"]["position"][:2] == pytest.approx([0.6, 0.4], abs=1e-12)
+    assert meta["goal"]["heading"] == pytest.approx(math.pi / 2, abs=1e-12)
+    assert goal[:2] == [0.6, 0.4]
+
+
+@pytest.mark.browser
+def test_page_in_chromium_goal_floor_legend_and_a_path_that_shows(turtlebot_run, browser):
+    from conftest import ARTIFACTS
+    from helpers import changed_pixels, open_page, screenshots_hiding
+
+    out, _ = turtlebot_run
+    page, left, errors = open_page(browser, out / "animation.html")
+    try:
+        meta = page.evaluate("nhplan.meta")
+        page.evaluate("nhplan.seek(0)")
+        x, y, _ = page.evaluate("nhplan.worldPosition('/meshcat/nhplan/world/goal')")
+        assert [x, y] == pytest.approx([0.6, 0.4], abs=1e-6)
+        grid = page.inner_text("#nhplan-grid")
+        assert grid == f"grid {meta['grid']['cell']:g} m"
+        bottom = page.evaluate("nhplan.viewer.scene_tree.find(['Background']).object.bottom_color")
+        assert bottom == pytest.approx([255 * c for c in scene.FLOOR_BOTTOM], abs=1e-9)
+        # the DC path shows on the floor: hiding it changes pixels, which differ from the floor
+        # behind them by at least 2:1 in contrast at the median
+        import io
+
+        from PIL import Image
+
+        shot, hidden = screenshots_hiding(page, [meta["nodes"]["dc"]["trace"]])
+        ARTIFACTS.mkdir(exist_ok=True)
+        (ARTIFACTS / "first_hour_page_turtlebot3.png").write_bytes(shot)
+        assert changed_pixels(shot, hidden) > 50
+        a = np.asarray(Image.open(io.BytesIO(shot)).convert("RGB"), dtype=float) / 255
+        b = np.asarray(Image.open(io.BytesIO(hidden)).convert("RGB"), dtype=float) / 255
+        moved = np.abs(a - b).sum(axis=2) > 30 / 255
+        ratios = [_contrast(p, q) for p, q in zip(a[moved], b[moved], strict=True)]
+        assert float(np.median(ratios)) >= 2.0, float(np.median(ratios))
+        assert errors == [] and left == []
+    finally:
+        page.close()
