@@ -101,6 +101,7 @@ def test_mesh_less_links_are_inertial_boxes_of_the_urdfs_mass_and_moments(file):
     system = _load(file)
     commands, meta = build_commands(system, _still(system))
     subs = meta["substituted"]
+    assert meta["legend"][0]["body_color_name"].endswith("links without meshes in slate grey")
     hand = _urdf_inertials(file)
     vmodel, _ = scene.visual_model(system.robot)
     model = system.robot.model

@@ -555,6 +555,9 @@ def build_commands(
         meta.setdefault("legend", []).append(_legend(k, motion))
         meta["nodes"][motion.label] = nodes
         meta["duration"] = max(meta["duration"], duration)
+    for entry in meta.get("legend", []) if substituted else ():
+        if entry["body_color"] is None:  # the URDF's own colours, stand-ins apart
+            entry["body_color_name"] += ", links without meshes in slate grey"
     world_points = []
     if obstacles:
         meta["nodes"]["world"], corners = add_obstacles(vis, obstacles)
