@@ -163,7 +163,7 @@ def test_goal_marker_a_flat_arrow_for_a_base_pose():
     goal = (0.6, 0.4, 0.7)
     commands, meta = build_commands(bot, _still(bot), goal=goal)
     marker = meta["goal"]
-    assert marker["kind"] == "pose" and marker["node"] in meta["nodes"]["world"]
+    assert marker["kind"] == "pose" and marker["node"] == meta["nodes"]["goal"]
     T = _transforms(commands)["/meshcat/nhplan/world/goal"]
     assert T[:2, 3] == pytest.approx(goal[:2], abs=1e-12) and 0 < T[2, 3] < 0.01
     assert math.atan2(T[1, 0], T[0, 0]) == pytest.approx(goal[2], abs=1e-12)
@@ -177,7 +177,7 @@ def test_goal_marker_a_flat_arrow_for_a_base_pose():
     assert v[np.argmax(v[:, 0]), 1] == pytest.approx(0.0, abs=1e-7)
     assert v[:, 2].max() == pytest.approx(0.5 * scene.OBSTACLE_HEIGHT, rel=1e-6)
     _, without = build_commands(bot, _still(bot))  # no goal (e.g. immobilization): no marker
-    assert "goal" not in without and "world" not in without["nodes"]
+    assert "goal" not in without and "goal" not in without["nodes"]
 
 
 def test_goal_marker_a_sphere_for_a_position():

@@ -534,7 +534,8 @@ def build_commands(
 
     Returns:
         ``(commands, meta)``; ``meta`` holds ``duration`` [s], ``labels``, node paths, the
-        floor's colours (``floor``) and the goal marker (``goal``, when drawn).
+        floor's colours (``floor``) and the goal marker (``goal`` and ``nodes["goal"]``, when
+        drawn; ``nodes["world"]`` stays the obstacles and the map).
     """
     import_meshcat()
     from meshcat.animation import Animation
@@ -571,7 +572,7 @@ def build_commands(
     marked = goal_marker(vis, getattr(system, "output_names", ()), goal, meta["extent"])
     if marked is not None:
         meta["goal"] = marked
-        meta["nodes"].setdefault("world", []).append(marked["node"])
+        meta["nodes"]["goal"] = marked["node"]
     window.commands.append(SetAnimation(anim, play=True, repetitions=1000).lower())
     _rename_deprecated_meshfile(window.commands)
     return window.commands, meta
