@@ -178,6 +178,10 @@ def test_goal_marker_a_flat_arrow_for_a_base_pose():
     assert v[:, 2].max() == pytest.approx(0.5 * scene.OBSTACLE_HEIGHT, rel=1e-6)
     _, without = build_commands(bot, _still(bot))  # no goal (e.g. immobilization): no marker
     assert "goal" not in without and "goal" not in without["nodes"]
+    _, bad = build_commands(bot, _still(bot), goal=(math.nan, 0.0, 0.0))
+    assert "goal" not in bad  # nothing non-finite into the page
+    _, short = build_commands(bot, _still(bot), goal=(0.6, 0.4))  # not the outputs: no marker
+    assert "goal" not in short
 
 
 def test_goal_marker_a_sphere_for_a_position():

@@ -20,7 +20,11 @@ Scene layout (paths under ``/meshcat/nhplan/<label>/``, one ``<label>`` per moti
 
 With obstacles (docs/constraints.md), ``/meshcat/nhplan/world/obstacleNNN`` holds one flat
 shape per ``world.obstacles`` entry lying on the floor: a thin cylinder for a disc, a thin box
-for a box (:func:`add_obstacles`); ``meta["nodes"]["world"]`` lists them.
+for a box (:func:`add_obstacles`); ``meta["nodes"]["world"]`` lists them. A plan's goal is
+marked at ``/meshcat/nhplan/world/goal`` (:func:`goal_marker`, ``meta["nodes"]["goal"]``).
+Links whose meshes are missing are drawn from stand-ins (:mod:`nhplan.viz.stand_ins`,
+``meta["substituted"]``). The page's light floor (``meta["floor"]``, :data:`FLOOR_TOP`,
+:data:`FLOOR_BOTTOM`) is what the path colours :data:`TRACE_COLORS` contrast with.
 
 The base pose over time comes from the system's ``pin_configuration(q)`` for each sample of
 ``trajectory.q``; Pinocchio's forward kinematics gives every geometry's placement.
@@ -266,7 +270,12 @@ def goal_marker(vis, output_names, goal, extent: float) -> dict | None:
 
     names = tuple(output_names)
     goal = [float(v) for v in (goal if goal is not None else ())]
-    if len(goal) < 2 or names[:2] != ("x [m]", "y [m]") or len(goal) != len(names):
+    if (
+        len(goal) < 2
+        or names[:2] != ("x [m]", "y [m]")
+        or len(goal) != len(names)
+        or not all(np.isfinite(goal))
+    ):
         return None
     size = GOAL_SIZE * float(extent)
     node = "nhplan/world/goal"
