@@ -37,12 +37,12 @@ from __future__ import annotations
 import logging
 import warnings
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from . import floor
 from .meshcat_import import import_meshcat, recording_viewer
+from .stand_ins import visual_model
 
 log = logging.getLogger(__name__)
 
@@ -255,19 +255,6 @@ def add_map(vis, world_map) -> tuple[str, np.ndarray]:
     return f"/meshcat/{node}", np.column_stack([corners, np.zeros(4)])
 
 
-def _every_mesh(text: str) -> list[tuple]:
-    """``(link, kind, filename, "")`` of every mesh of the URDF ``text``, in the form of
-    ``robot.missing_meshes`` (the viewer's last resort: draw no mesh at all)."""
-    import xml.etree.ElementTree as ET
-
-    out = []
-    for link in ET.fromstring(text).findall("link"):
-        for kind in ("visual", "collision"):
-            for el in link.findall(f"{kind}/geometry/mesh"):
-                out.append((link.get("name"), kind, el.get("filename"), ""))
-    return out
-
-
 def goal_marker(vis, output_names, goal, extent: float) -> dict | None:
     """A marker at a plan's ``goal`` under ``/meshcat/nhplan/world/goal``, in
     :data:`GOAL_COLOR`, sized :data:`GOAL_SIZE` times the view's ``extent`` [m]: a flat arrow
@@ -320,53 +307,6 @@ def _arrow(length: float) -> tuple[list[np.ndarray], np.ndarray]:
     head = np.array([[neck, -h], [a, 0.0], [neck, h]])
     ring = np.array([[-a, -w], [neck, -w], [neck, -h], [a, 0.0], [neck, h], [neck, w], [-a, w]])
     return [shaft, head], ring
-
-
-def visual_model(robot):
-    """Pinocchio's visual model and ``{link: substitute}`` for links whose meshes do not
-    resolve (README, "Missing meshes"): those are drawn from their collision shapes, a box of
-    their inertial extent or a small marker (:mod:`nhplan.viz.stand_ins`), in
-    :data:`~nhplan.viz.stand_ins.STAND_IN_RGBA`, and a log line says so. A mesh file that
-    resolves but does not load (empty, not a mesh) makes every link drawn so."""
-    import pinocchio as pin
-
-    from ..exceptions import ModelError
-    from .stand_ins import STAND_IN_RGBA, viewer_xml
-
-    missing = list(getattr(robot, "missing_meshes", None) or ())
-    if not missing:
-        try:
-            return robot.visual_model, {}
-        except ModelError:
-            missing = None
-    text = robot.xml if robot.xml is not None else Path(robot.path).read_text()
-    vmodel = None
-    if missing:
-        xml, substituted = viewer_xml(text, missing)
-        try:
-            vmodel = pin.buildGeomFromUrdfString(
-                robot.model, xml, pin.GeometryType.VISUAL, package_dirs=robot.package_dirs
-            )
-        except (ValueError, RuntimeError, OSError):
-            vmodel = None
-    if vmodel is None:
-        xml, substituted = viewer_xml(text, _every_mesh(text))
-        vmodel = pin.buildGeomFromUrdfString(
-            robot.model, xml, pin.GeometryType.VISUAL, package_dirs=robot.package_dirs
-        )
-    frames = robot.model.frames
-    for g in vmodel.geometryObjects:
-        if frames[g.parentFrame].name in substituted:
-            g.meshColor = np.array(STAND_IN_RGBA)
-    if substituted:
-        by_how: dict[str, list[str]] = {}
-        for link, how in substituted.items():
-            by_how.setdefault(how, []).append(repr(link))
-        listed = "; ".join(f"from {how}: {', '.join(links)}" if how != "marker"
-                           else f"as markers: {', '.join(links)}"
-                           for how, links in by_how.items())  # fmt: skip
-        log.warning("animation: meshes not found, drawn instead %s", listed)
-    return vmodel, substituted
 
 
 def _rig(system) -> tuple[_Rig, dict]:

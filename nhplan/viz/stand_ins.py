@@ -17,10 +17,14 @@ robot's own look" against the URDF's colours.
 from __future__ import annotations
 
 import copy
+import logging
 import math
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
+
+log = logging.getLogger(__name__)
 
 #: colour (RGBA) of every stand-in geometry
 STAND_IN_RGBA = (0.42, 0.47, 0.55, 1.0)
@@ -181,3 +185,60 @@ def viewer_xml(text: str, missing: list[tuple]) -> tuple[str, dict[str, str]]:
                 ET.SubElement(ET.SubElement(new, "geometry"), "sphere", radius=str(MARKER_RADIUS))
             subs[name] = "marker"
     return ET.tostring(root, encoding="unicode"), subs
+
+
+def every_mesh(text: str) -> list[tuple]:
+    """``(link, kind, filename, "")`` of every mesh of the URDF ``text``, in the form of
+    ``robot.missing_meshes`` (the viewer's last resort: draw no mesh at all)."""
+    out = []
+    for link in ET.fromstring(text).findall("link"):
+        for kind in ("visual", "collision"):
+            for el in link.findall(f"{kind}/geometry/mesh"):
+                out.append((link.get("name"), kind, el.get("filename"), ""))
+    return out
+
+
+def visual_model(robot):
+    """Pinocchio's visual model and ``{link: substitute}`` for links whose meshes do not
+    resolve (README, "Missing meshes"): those are drawn from their collision shapes, a box of
+    their inertial extent or a small marker (:mod:`nhplan.viz.stand_ins`), in
+    :data:`~nhplan.viz.stand_ins.STAND_IN_RGBA`, and a log line says so. A mesh file that
+    resolves but does not load (empty, not a mesh) makes every link drawn so."""
+    import pinocchio as pin
+
+    from ..exceptions import ModelError
+
+    missing = list(getattr(robot, "missing_meshes", None) or ())
+    if not missing:
+        try:
+            return robot.visual_model, {}
+        except ModelError:
+            missing = None
+    text = robot.xml if robot.xml is not None else Path(robot.path).read_text()
+    vmodel = None
+    if missing:
+        xml, substituted = viewer_xml(text, missing)
+        try:
+            vmodel = pin.buildGeomFromUrdfString(
+                robot.model, xml, pin.GeometryType.VISUAL, package_dirs=robot.package_dirs
+            )
+        except (ValueError, RuntimeError, OSError):
+            vmodel = None
+    if vmodel is None:
+        xml, substituted = viewer_xml(text, every_mesh(text))
+        vmodel = pin.buildGeomFromUrdfString(
+            robot.model, xml, pin.GeometryType.VISUAL, package_dirs=robot.package_dirs
+        )
+    frames = robot.model.frames
+    for g in vmodel.geometryObjects:
+        if frames[g.parentFrame].name in substituted:
+            g.meshColor = np.array(STAND_IN_RGBA)
+    if substituted:
+        by_how: dict[str, list[str]] = {}
+        for link, how in substituted.items():
+            by_how.setdefault(how, []).append(repr(link))
+        listed = "; ".join(f"from {how}: {', '.join(links)}" if how != "marker"
+                           else f"as markers: {', '.join(links)}"
+                           for how, links in by_how.items())  # fmt: skip
+        log.warning("animation: meshes not found, drawn instead %s", listed)
+    return vmodel, substituted
