@@ -237,5 +237,6 @@ def test_a_mesh_file_that_does_not_load_leaves_the_page_drawn_without_meshes(tmp
     assert "internal error" not in proc.stderr and "cannot load geometry" not in proc.stderr
     page = (out / "animation.html").read_text()
     subs = json.loads(re.search(r'"substituted": (\{[^}]*\})', page).group(1))
-    assert subs["base_link"] == "marker"  # its visual mesh is absent, its collision one broken
+    # its visual mesh is absent, its collision one broken: drawn as the box of its inertia
+    assert subs["base_link"] == "inertial box"
     assert (out / "dc" / "result.json").is_file()
