@@ -152,7 +152,7 @@ def test_yaml_builds_the_api_objects(write_run):
     system = load_system_for(cfg)
     cons, notes = build_constraints(cfg, system)
     assert [type(c) for c in cons] == [JointLimits, nhplan.Clearance]
-    assert cons[0].size == 0 and "no position limits" in notes[0]
+    assert cons[0].size == 0 and not any("no position limits" in n for n in notes)  # base pose
     obstacles = [nhplan.Disc([1.5, 0.0], 0.4), nhplan.Box([3.0, 1.0], [1.0, 0.5], yaw=np.pi / 10)]
     pieces, _ = nhplan.constraints.footprint_polygons(system)
     auto = nhplan.Clearance(obstacles, nhplan.Footprint(pieces), clearance=0.05)
