@@ -11,7 +11,8 @@ what it refuses before Pinocchio sees the file.
   ``ROS_PACKAGE_PATH``, then next to the URDF (its ancestors) and in example-robot-data.
 * **missing meshes** are not fatal: :func:`warn_missing_meshes` emits one
   :class:`~nhplan.exceptions.MeshWarning` line naming each link and file; the animation draws
-  such a link from its collision geometry or a small marker (:func:`viewer_xml`).
+  such a link from its collision shapes, the box of its inertia or a small marker
+  (:mod:`nhplan.viz.stand_ins`).
 * **mesh-only wheels**: :func:`mesh_radius` reads a wheel's radius from its mesh's bounding box.
 """
 
@@ -26,9 +27,6 @@ import xml.etree.ElementTree as ET
 import numpy as np
 
 from .exceptions import ConfigError, MeshWarning, ModelError, UnexpandedXacro
-
-#: radius [m] of the marker drawn for a link whose mesh is missing and has no collision shape
-MARKER_RADIUS = 0.02
 
 _COMMENT = re.compile(r"<!--.*?-->", re.S)
 
@@ -295,13 +293,18 @@ def missing_meshes(urdf, urdf_file: pathlib.Path, package_dirs: list[str]) -> li
     return out
 
 
-#: links of the missing-mesh warning shown with their files; the rest by name only
+#: links of the missing-mesh warning's full list (:attr:`MeshWarning.details`) shown with their
+#: files; the rest by name only
 SHOWN = 5
+
+#: file names the short missing-mesh line shows
+SHORT_FILES = 3
 
 
 def warn_missing_meshes(missing: list[tuple], source: str, package_dirs: list[str]) -> None:
-    """One :class:`MeshWarning` line naming each link that has meshes that do not resolve, the
-    first :data:`SHOWN` with their files."""
+    """One short :class:`MeshWarning` line: the URDF's file name, how many links have meshes
+    that do not resolve, the first :data:`SHORT_FILES` file names and the fix; the full list
+    (every link, the first :data:`SHOWN` with their files) is its ``details``."""
     if not missing:
         return
     per_link: dict[str, list[str]] = {}
@@ -309,23 +312,56 @@ def warn_missing_meshes(missing: list[tuple], source: str, package_dirs: list[st
         files = per_link.setdefault(link, [])
         if filename not in files:
             files.append(filename)
+    packages = sorted({f.split("/")[2] for *_x, f, _w in missing if f.startswith("package://")})
+    warnings.warn(
+        MeshWarning(
+            _short_mesh_line(per_link, source, packages),
+            _full_mesh_line(per_link, source, packages, package_dirs),
+            tuple(missing),
+        ),
+        stacklevel=3,
+    )
+
+
+def _short_mesh_line(per_link: dict[str, list[str]], source: str, packages: list[str]) -> str:
+    """The warning's one short line (under 200 characters for any robot)."""
+    names = list(dict.fromkeys(f.replace("\\", "/").rsplit("/", 1)[-1] for fs in per_link.values()
+                               for f in fs))  # fmt: skip
+    shown = [names[0] if len(names[0]) <= 32 else names[0][:29] + "..."]
+    for n in names[1:SHORT_FILES]:  # the first files while the list stays short
+        if len(", ".join([*shown, n])) > 48:
+            break
+        shown.append(n)
+    more = f", +{len(names) - len(shown)} more" if len(names) > len(shown) else ""
+    fix = (
+        "set robot.package_dirs / --package-dir / ROS_PACKAGE_PATH"
+        if packages
+        else "put the files where the URDF names them"
+    )
+    name = pathlib.PurePath(source).name or source
+    name = name if len(name) <= 40 else name[:37] + "..."
+    return (
+        f"{name}: meshes of {len(per_link)} link(s) do not resolve "
+        f"({', '.join(shown)}{more}); {fix}"
+    )
+
+
+def _full_mesh_line(per_link, source: str, packages: list[str], package_dirs) -> str:
+    """Every link and (the first :data:`SHOWN`) their files, where packages were searched."""
     links = list(per_link)
     listed = "; ".join(f"link {link!r}: {', '.join(per_link[link])}" for link in links[:SHOWN])
     if len(links) > SHOWN:  # a robot with dozens of mesh links: their names only, not files
         listed += f"; and {len(links) - SHOWN} more link(s): {', '.join(map(repr, links[SHOWN:]))}"
-    packages = sorted({f.split("/")[2] for *_x, f, _w in missing if f.startswith("package://")})
     hint = (
         f" (package {', '.join(map(repr, packages))} not found in {package_dirs}; give "
         "robot.package_dirs / --package-dir or set ROS_PACKAGE_PATH)"
         if packages
         else ""
     )
-    warnings.warn(
+    return (
         f"{source}: {len(per_link)} link(s) have meshes that do not resolve{hint}; planning, "
         f"inspect and plots go on without them, the animation draws them from their collision "
-        f"geometry or as markers -- {listed}",
-        MeshWarning,
-        stacklevel=3,
+        f"geometry or as markers -- {listed}"
     )
 
 
@@ -348,50 +384,3 @@ def mesh_radius(path: pathlib.Path, origin: np.ndarray, scale, axis: np.ndarray)
     e2 = np.cross(a, e1)
     extents = [float(np.ptp(v @ e)) for e in (e1, e2)]
     return 0.5 * max(extents)
-
-
-# -- the viewer's substitutes ----------------------------------------------------------------
-def viewer_xml(text: str, missing: list[tuple]) -> tuple[str, dict[str, str]]:
-    """The URDF text with each unresolved visual mesh replaced by the link's first collision
-    shape that is not a missing mesh, or by a small sphere marker.
-
-    Returns:
-        ``(xml, substitutes)``, ``substitutes`` mapping link -> ``"collision geometry"`` or
-        ``"marker"``.
-    """
-    root = ET.fromstring(text)
-    lost = {(link, filename) for link, kind, filename, _ in missing}
-    subs: dict[str, str] = {}
-    for link in root.findall("link"):
-        name = link.get("name")
-        replacement = None
-        for col in link.findall("collision"):
-            geom = col.find("geometry")
-            if geom is None or len(geom) == 0:
-                continue
-            shape = geom[0]
-            if shape.tag == "mesh" and (name, shape.get("filename")) in lost:
-                continue
-            replacement = col
-            break
-        for vis in link.findall("visual"):
-            geom = vis.find("geometry")
-            mesh = geom.find("mesh") if geom is not None else None
-            if mesh is None or (name, mesh.get("filename")) not in lost:
-                continue
-            link.remove(vis)
-            new = ET.SubElement(link, "visual")
-            if replacement is not None:
-                if replacement.find("origin") is not None:
-                    new.append(replacement.find("origin"))
-                new.append(replacement.find("geometry"))
-                subs[name] = "collision geometry"
-            else:
-                if vis.find("origin") is not None:
-                    new.append(vis.find("origin"))
-                g = ET.SubElement(new, "geometry")
-                ET.SubElement(g, "sphere", radius=str(MARKER_RADIUS))
-                subs.setdefault(name, "marker")
-            if vis.find("material") is not None:
-                new.append(vis.find("material"))
-    return ET.tostring(root, encoding="unicode"), subs
