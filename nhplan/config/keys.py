@@ -19,6 +19,7 @@ from typing import Any
 
 from ..endogenous.inverses import INVERSES
 from ..endogenous.options import CONSTRAINT_FORMS, DEFAULT_DURATION, MODES
+from ..routes.search import PLANNERS as ROUTE_PLANNERS
 from ..systems import KINDS as _SYSTEMS
 from ..tasks import KINDS as _TASKS
 from ..tasks import EndogenousImmobilization, HolonomicImmobilization, PlanTask
@@ -198,6 +199,18 @@ RUN_KEYS: tuple[Key, ...] = (
         "stop at rest), exactly: the basis functions that vanish there; `lambda0` and the "
         "result's `lambda` stay in the full basis", default=OWNER, owner="run",
         check="boolean", tasks=_PLAN),
+    # a global route (docs/routes.md)
+    Key("task.seed", "`auto`, `none` or mapping", "plan (differential_drive, car): with "
+        "obstacles or a map, start the walk from a collision-free route of OMPL fitted into "
+        "the coefficients (`auto`: RRTConnect, 5 s); `lambda0` is then optional (omitted: "
+        "the basis gets the harmonics the route needs; given: the run's basis, and the walk "
+        "starts from it when no route is found); without a world it changes nothing",
+        default=OWNER, owner="run", check="seed", tasks=_PLAN),
+    Key("task.seed.planner", "choice", "the OMPL planner: {choices}", default="'rrtconnect'",
+        choices=tuple(ROUTE_PLANNERS)),
+    Key("task.seed.time_limit_s", "number", "the planner's time limit [s] > 0 (an "
+        "optimising planner, rrtstar, informedrrtstar or bitstar, uses all of it)",
+        default="5"),
     Key("task.constraints", "mapping", "plan: constraints on the motion", tasks=_PLAN),
     Key("task.constraints.limits", "boolean", "the URDF's joint position limits",
         default=OWNER, owner="constraints", check="boolean"),

@@ -159,6 +159,8 @@ class RunConfig:
     footprint: FootprintConfig | None = None
     #: ``task.rest``: the controls are zero at both ends (plans)
     rest: bool = False
+    #: ``task.seed``: ``"none"``, ``"auto"`` or ``(("planner", name), ("time_limit_s", t))``
+    seed: str | tuple = "none"
     #: ``world.map``: the map_server YAML (absolute path), None without a map
     map: str | None = None
     #: the origin (x, y) [m] of the frame the run's numbers are in, within the world frame

@@ -235,6 +235,8 @@ def parse_space(c: Checker, data: dict, task: Task) -> dict:
     task_d = data.get("task")
     if plan and isinstance(task_d, dict) and "rest" in task_d:
         kw["rest"] = _read(c, task_d, "task.rest", False)
+    if plan and isinstance(task_d, dict) and "seed" in task_d:
+        kw["seed"] = _read(c, task_d, "task.seed", "none")
     if "basis" in data:
         b = c.mapping(data["basis"], "basis")
         c.keys(b, "basis", names("basis"))
@@ -242,7 +244,10 @@ def parse_space(c: Checker, data: dict, task: Task) -> dict:
             _read(c, b, "basis.kind", BasisConfig.kind),
             _read(c, b, "basis.harmonics", BasisConfig.harmonics),
         )
-    kw["lambda0"] = _required(c, data, "lambda0")
+    if kw.get("seed", "none") != "none" and "lambda0" not in data:
+        kw["lambda0"] = None  # the route gives it (checked against the world later)
+    else:
+        kw["lambda0"] = _required(c, data, "lambda0")
     if "steps" in data:
         kw["steps"] = _read(c, data, "steps")
     return kw

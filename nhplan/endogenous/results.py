@@ -66,6 +66,8 @@ class PlanResult:
         constraints: None for a plan without constraints, else the
             :class:`ConstraintReport` of the final trajectory (``converged`` then also
             requires ``constraints.satisfied``).
+        seed: the :class:`~nhplan.routes.Route` the walk started from (``task.seed``), or
+            None.
     """
 
     converged: bool
@@ -84,6 +86,7 @@ class PlanResult:
     damping: np.ndarray = field(default_factory=lambda: np.zeros(0))
     lam_history: np.ndarray | None = None
     constraints: ConstraintReport | None = None
+    seed: object | None = None
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ run, the ``constraints`` block.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,12 +20,14 @@ from .base import (
     as_list,
     build_space,
     check_coefficients,
+    coefficient_count,
     check_memory,
     fail,
     finite,
     number_text,
 )
 from .timing import full_coefficients, has_velocity_limits, is_auto, nominal, rescale, split
+from .seeding import check_seed, seed_run, wants_seed
 from .world import build_constraints, check_start
 
 
@@ -56,6 +59,37 @@ def constraints_line(inverse: str, block: dict) -> str:
     )
 
 
+#: the kinds with a wheeled base (``result.json``: ``path_length_m``, ``cusps``)
+WHEELED = ("differential_drive", "car", "mobile_manipulator")
+
+
+def path_fields(config, result) -> dict:
+    """``seed`` (a seeded run), ``path_length_m`` and ``cusps`` (a wheeled base) of a plan."""
+    from ..routes import path_length, speed_cusps
+
+    out = {}
+    seed = getattr(result, "seed", None)
+    if seed is not None:
+        out["seed"] = seed.block()
+    if config.robot.system in WHEELED:
+        traj = result.trajectory
+        out["path_length_m"] = finite(path_length(traj.q))
+        out["cusps"] = speed_cusps(traj.t, np.asarray(traj.u, dtype=float)[:, 0])
+    return out
+
+
+def seed_line(inverse: str, rec: dict) -> str:
+    """The seed's route and the plan's path, in words."""
+    sd = rec["seed"]
+    if not sd["found"]:
+        return f"[{inverse}] seed: {sd['planner']} found no route in {sd['time_s']:.2f} s"
+    plan = ""
+    if rec.get("path_length_m") is not None:
+        plan = f"; plan {rec['path_length_m']:.4g} m, {rec['cusps']} cusps"
+    return (f"[{inverse}] seed: {sd['planner']} route {sd['path_length_m']:.4g} m, "
+            f"{sd['cusps']} cusps in {sd['time_s']:.2f} s{plan}")  # fmt: skip
+
+
 @dataclass(frozen=True)
 class PlanTask(Task):
     """``task.kind: plan`` -- reach ``goal`` (``r`` numbers) from ``lambda0``."""
@@ -66,7 +100,9 @@ class PlanTask(Task):
     goal: tuple[float, ...] = ()
 
     def check_lengths(self, config, system) -> None:
-        s = check_coefficients(config, system)
+        check_seed(config, system)
+        s = (check_coefficients(config, system) if config.lambda0 is not None
+             else coefficient_count(config, system.m))  # fmt: skip
         r = system.r
         if len(self.goal or ()) != r:
             names = ", ".join(system.output_names)
@@ -94,15 +130,16 @@ class PlanTask(Task):
         return out, lines
 
     def space(self, config, system):
-        """The endogenous space; None for ``horizon: auto`` (:meth:`solve` builds it on the
-        nominal horizon)."""
-        return None if is_auto(config) else super().space(config, system)
+        """The endogenous space; None for ``horizon: auto`` and a seeded run (:meth:`solve`
+        builds it on the nominal horizon or the route's)."""
+        if is_auto(config) or wants_seed(config):
+            return None
+        return super().space(config, system)
 
     def solve(self, config, system, inverse: str, space, constraints: list,
               progress: Progress | None = None):  # fmt: skip
         from ..endogenous import plan_motion
 
-        lam0 = np.asarray(config.lambda0, dtype=float)
         callback = None
         if progress is not None:
 
@@ -112,10 +149,20 @@ class PlanTask(Task):
         options = self.options_for(inverse)
         goal = np.asarray(self.goal, dtype=float)
         auto = is_auto(config)
+        route = None
+        if wants_seed(config):  # a route of OMPL gives lambda0 (and the basis it needs)
+            config, route = seed_run(config, system, goal, constraints,
+                                     None if auto else float(config.horizon))  # fmt: skip
+            if config.lambda0 is None:  # no route and nothing to walk from
+                return self._unseeded(config, system, goal, route, options, constraints)
+            if route.found or not auto:  # the route's horizon, or the run's
+                space = build_space(config, system)
+        lam0 = np.asarray(config.lambda0, dtype=float)
         walk_constraints = constraints
         if auto:  # walk without the velocity-type limits, which the rescaling keeps
-            horizon = nominal(config, system, goal, constraints)
-            space = build_space(config, system, horizon=horizon)
+            if route is None or not route.found:
+                horizon = nominal(config, system, goal, constraints)
+                space = build_space(config, system, horizon=horizon)
             walk_constraints = split(constraints, system.m)[3]
         if hasattr(space.basis, "reduce"):  # task.rest: lambda0 projected onto the rest basis
             lam0 = space.basis.reduce(lam0, system.m)
@@ -124,7 +171,21 @@ class PlanTask(Task):
                              **extra)  # fmt: skip
         if auto:
             result = rescale(config, system, result, space, goal, constraints, options.tol)
+        if route is not None:
+            result = dataclasses.replace(result, seed=route)
         return full_coefficients(space.basis, result, system.m)
+
+    def _unseeded(self, config, system, goal, route, options, constraints):
+        """The run when no route was found and the file has no ``lambda0``: the motion at
+        rest, not converged (exit 1), its reason saying why."""
+        from ..endogenous import plan_motion
+
+        horizon = nominal(config, system, goal, constraints) if is_auto(config) else None
+        space = build_space(config, system, horizon=horizon)
+        result = plan_motion(space, np.zeros(space.s), goal, options=options, max_iterations=0)
+        reason = (f"no route: {route.planner} found none in the seed's time, and the run has "
+                  "no lambda0 to walk from")  # fmt: skip
+        return dataclasses.replace(result, converged=False, reason=reason, seed=route)
 
     def record_fields(self, config, result) -> dict:
         fields = {
@@ -144,6 +205,7 @@ class PlanTask(Task):
             block = {"satisfied": True, "max_limit_violation": 0.0, "min_clearance": None}
         if block is not None:
             fields["constraints"] = block
+        fields.update(path_fields(config, result))
         return fields
 
     def reason(self, result) -> str:
@@ -184,6 +246,8 @@ class PlanTask(Task):
             lines.append(f"[{inverse}] horizon auto: T = {rec['horizon']:.4g} s")
         if "constraints" in rec:
             lines.append(constraints_line(inverse, rec["constraints"]))
+        if "seed" in rec:
+            lines.append(seed_line(inverse, rec))
         return lines
 
     @classmethod

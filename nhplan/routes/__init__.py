@@ -1,0 +1,87 @@
+r"""Global routes: a collision-free route of the base from OMPL, fitted into the coefficients
+the constrained walk starts from (``task.seed``; docs/routes.md).
+
+:func:`seed_plan` is the whole of it: :func:`~nhplan.routes.search.find_route` (OMPL,
+Reeds-Shepp, the exact footprint), :func:`~nhplan.routes.fit.fit_controls` (the route as
+controls that start and stop at rest at every reversal) and the basis size the route needs.
+:mod:`nhplan.routes.measure` gives the length and the reversals of any path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .measure import cusps, path_length, speed_cusps
+from .search import PLANNERS, Route, planner_name
+
+__all__ = ["PLANNERS", "Route", "Seed", "cusps", "path_length", "planner_name", "seed_plan",
+           "speed_cusps", "turning_radius"]  # fmt: skip
+
+#: kinds whose output is the base pose (x, y, theta): the ones a route can seed
+ROUTE_KINDS = ("differential_drive", "car")
+
+
+@dataclass(frozen=True)
+class Seed:
+    """What a seed gives the walk.
+
+    Attributes:
+        route: the :class:`~nhplan.routes.search.Route` (``found`` False: nothing else set).
+        lam: the fitted coefficients in the walk's basis, or None.
+        horizon: the route's duration at the reference speeds [s] (the seed's timing), or None.
+        harmonics: the harmonics per input the route needs.
+    """
+
+    route: Route
+    lam: np.ndarray | None = None
+    horizon: float | None = None
+    harmonics: int = 0
+
+
+def turning_radius(system, footprint_radius: float) -> float:
+    """The Reeds-Shepp radius [m] of ``system``'s routes: a car's ``L / tan(delta_max)``
+    (:func:`~nhplan.routes.fit.bicycle_limit`), a differential drive's a quarter of its
+    footprint radius."""
+    from .fit import bicycle_limit
+    from .search import DIFF_DRIVE_RADIUS
+
+    if system.kind == "car":
+        return float(system.wheelbase / np.tan(bicycle_limit(system)))
+    return float(max(DIFF_DRIVE_RADIUS * footprint_radius, 0.02))
+
+
+def seed_plan(system, q0, goal, checker, footprint_radius: float, planner: str,
+              time_limit_s: float, basis_for, harmonics: int | None = None,
+              horizon: float | None = None) -> Seed:  # fmt: skip
+    """A route from the pose of ``q0`` to ``goal`` and its coefficients.
+
+    Args:
+        checker: the obstacles and the padded footprint
+            (:class:`~nhplan.routes.search.Checker`).
+        footprint_radius: the footprint's radius [m] (a differential drive's turning radius).
+        planner, time_limit_s: the OMPL planner (a key of :data:`PLANNERS`) and its time.
+        basis_for: ``basis_for(harmonics)`` -> the walk's one-input basis.
+        harmonics: the run's harmonics, or None to take what the route needs.
+        horizon: the run's horizon [s] (the route's timing scaled to it), or None.
+    """
+    from .fit import durations, fit_controls, harmonics_for, segments
+    from .search import find_route
+
+    q0 = np.asarray(q0, dtype=float)
+    radius = turning_radius(system, footprint_radius)
+    route = find_route(q0[:3], goal, checker, radius, planner, time_limit_s)
+    if not route.found:
+        return Seed(route)
+    segs = segments(route.poses)
+    H = harmonics if harmonics is not None else harmonics_for(segs)
+    times = durations(segs, footprint_radius)
+    if horizon is not None:
+        times = times * (float(horizon) / float(np.sum(times)))
+    basis = basis_for(H)
+    lam = fit_controls(system.kind, segs, times, basis, q0,
+                       wheelbase=float(getattr(system, "wheelbase", 0.0)))  # fmt: skip
+    if hasattr(basis, "expand"):
+        lam = basis.expand(lam, system.m)
+    return Seed(route, lam, float(np.sum(times)), H)

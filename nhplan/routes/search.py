@@ -1,0 +1,251 @@
+r"""A collision-free route of the base from OMPL: the global part of a plan (``task.seed``).
+
+The local walk of the endogenous space finds a plan only where its initial guess lies in the
+right homotopy class. A sampling planner of OMPL (PyPI ``ompl``) finds one: the base's pose
+``(x, y, theta)`` in a Reeds-Shepp space (forward and reverse arcs of a least turning radius,
+the car's from its steering limit; a differential drive, which turns on the spot, gets a
+small radius so that its routes are rotate-and-drive motions a unicycle follows), every state
+checked by the exact footprint (a shapely polygon, padded by the clearance) against the
+obstacles. The route only starts the walk: :mod:`nhplan.routes.fit` turns it into control
+coefficients and the constrained walk decides the plan.
+
+OMPL's random numbers are seeded (:data:`RNG_SEED`) and RRTConnect stops at its first
+solution, so a route is the same on every run of the same input; the simplification after it
+(shortcuts, vertex reduction) runs on the same seeded generator.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+#: planner names of ``task.seed.planner`` -> OMPL geometric planner classes
+PLANNERS = {
+    "rrtconnect": "RRTConnect",
+    "rrtstar": "RRTstar",
+    "informedrrtstar": "InformedRRTstar",
+    "bitstar": "BITstar",
+    "prm": "PRM",
+    "kpiece": "KPIECE1",
+}
+#: planners that improve their route until the time limit (they optimise the path length)
+OPTIMISING = ("rrtstar", "informedrrtstar", "bitstar")
+#: OMPL's random seed (repeatable routes)
+RNG_SEED = 20261221
+#: the turning radius [m] of a differential drive's Reeds-Shepp space, as a fraction of its
+#: footprint radius (small: near rotate-and-drive, still a metric the planner can use)
+DIFF_DRIVE_RADIUS = 0.25
+#: the route's states are checked at most this far apart [m] (and 1/400 of the space); the
+#: seed only starts the walk, whose constraints are certified between its own points
+CHECK_STEP = 0.05
+#: padding [m] of the footprint beyond the clearance, so that the walk starts clear
+PAD = 0.02
+
+
+@dataclass(frozen=True)
+class Route:
+    """A route found (or not) by OMPL.
+
+    Attributes:
+        planner: the OMPL planner's name (``"RRTConnect"``).
+        found: an exact solution was found in the time limit.
+        time_s: wall time of the search and simplification [s].
+        poses: ``(k, 3)`` poses ``(x, y, theta)`` densely along the route (``theta``
+            continuous, starting at the start's), empty when not found.
+        radius: the turning radius [m] of the space.
+    """
+
+    planner: str
+    found: bool
+    time_s: float
+    poses: np.ndarray
+    radius: float
+
+    @property
+    def length(self) -> float:
+        """Path length [m] of the base's reference point."""
+        from .measure import path_length
+
+        return path_length(self.poses) if self.found else 0.0
+
+    @property
+    def cusps(self) -> int:
+        """Reversals of the driving direction along the route."""
+        from .measure import cusps
+
+        return cusps(self.poses) if self.found else 0
+
+    def block(self) -> dict:
+        """The ``seed`` block of ``result.json``."""
+        return {
+            "planner": self.planner,
+            "found": bool(self.found),
+            "time_s": float(self.time_s),
+            "path_length_m": float(self.length),
+            "cusps": int(self.cusps),
+        }
+
+
+def planner_name(name: str) -> str | None:
+    """The key of :data:`PLANNERS` for ``name`` (case and ``_``/``-``/``*`` ignored), or None."""
+    key = str(name).lower().replace("_", "").replace("-", "").replace("*", "star")
+    return key if key in PLANNERS else None
+
+
+def _shapes(obstacles):
+    """shapely geometries of obstacle objects (discs as 64-gons, polygons from their convex
+    pieces)."""
+    import shapely
+
+    out = []
+    for ob in obstacles:
+        if ob.kind == "disc":
+            out.append(shapely.Point(*ob.center).buffer(float(ob.radius), quad_segs=16))
+        else:
+            out.append(shapely.union_all([shapely.Polygon(P) for P in ob.pieces]))
+    return out
+
+
+def footprint_shape(footprint, pad: float):
+    """The footprint (a :class:`~nhplan.constraints.Footprint` or discs ``(k, 3)``) as one
+    shapely geometry in the base frame, grown by ``pad`` [m]."""
+    import shapely
+
+    if isinstance(footprint, np.ndarray):
+        parts = [shapely.Point(x, y).buffer(r, quad_segs=16) for x, y, r in footprint]
+    else:
+        parts = [shapely.Polygon(P) for P in footprint.pieces]
+    shape = shapely.union_all(parts)
+    return shape.buffer(pad, quad_segs=4) if pad > 0 else shape
+
+
+class Checker:
+    """Is the footprint at a pose clear of the obstacles? (shapely, an STRtree of them)."""
+
+    def __init__(self, obstacles, footprint, pad: float):
+        import shapely
+
+        self._shapely = shapely
+        self.shapes = _shapes(obstacles)
+        self.tree = shapely.STRtree(self.shapes) if self.shapes else None
+        shape = footprint_shape(footprint, pad)
+        self._xy = np.asarray(shape.exterior.coords) if shape.geom_type == "Polygon" else None
+        self.shape = shape
+        self._prepared = None
+        if self.shapes:
+            self._prepared = shapely.union_all(self.shapes)
+            shapely.prepare(self._prepared)
+        self.calls = 0
+
+    def placed(self, x: float, y: float, theta: float):
+        from shapely import affinity
+
+        c, s = math.cos(theta), math.sin(theta)
+        return affinity.affine_transform(self.shape, (c, -s, s, c, x, y))
+
+    def clear(self, x: float, y: float, theta: float) -> bool:
+        self.calls += 1
+        if self.tree is None:
+            return True
+        if self._xy is not None:  # one polygon: its vertices moved, faster than affinity
+            c, s = math.cos(theta), math.sin(theta)
+            V = self._xy
+            fp = self._shapely.Polygon(
+                np.column_stack([x + c * V[:, 0] - s * V[:, 1], y + s * V[:, 0] + c * V[:, 1]])
+            )
+        else:
+            fp = self.placed(x, y, theta)
+        return not self._prepared.intersects(fp) if self._prepared is not None else True
+
+    def bounds(self, points, margin: float) -> tuple[np.ndarray, np.ndarray]:
+        """A box around the obstacles and ``points`` grown by ``margin``."""
+        pts = [np.asarray(points, dtype=float).reshape(-1, 2)]
+        pts += [np.asarray(g.bounds, dtype=float).reshape(2, 2) for g in self.shapes]
+        P = np.vstack(pts)
+        return P.min(axis=0) - margin, P.max(axis=0) + margin
+
+
+def _quiet():
+    from ompl import util as ou
+
+    ou.setLogLevel(ou.LogLevel.LOG_NONE)
+
+
+def _space(radius: float, lo, hi):
+    from ompl import base as ob
+
+    space = ob.ReedsSheppStateSpace(float(radius))
+    b = ob.RealVectorBounds(2)
+    for i in range(2):
+        b.setLow(i, float(lo[i]))
+        b.setHigh(i, float(hi[i]))
+    space.setBounds(b)
+    return space
+
+
+def _state(space, pose):
+    st = space.allocState()
+    st.setX(float(pose[0]))
+    st.setY(float(pose[1]))
+    st.setYaw(math.remainder(float(pose[2]), 2.0 * math.pi))  # SE(2) yaw in [-pi, pi]
+    return st
+
+
+def _poses(path, step: float, theta0: float) -> np.ndarray:
+    """Dense poses along OMPL's path, ``theta`` unwrapped from ``theta0``."""
+    n = max(int(math.ceil(path.length() / step)) + 1, 2)
+    path.interpolate(n)
+    P = np.array([[s.getX(), s.getY(), s.getYaw()] for s in path.getStates()], dtype=float)
+    P[:, 2] = np.unwrap(P[:, 2])
+    P[:, 2] += 2.0 * math.pi * round((theta0 - P[0, 2]) / (2.0 * math.pi))
+    return P
+
+
+def find_route(start, goal, checker: Checker, radius: float, planner: str = "rrtconnect",
+               time_limit_s: float = 5.0, margin: float = 5.0) -> Route:  # fmt: skip
+    """A route of the base from ``start`` to ``goal`` (poses ``(x, y, theta)``).
+
+    Args:
+        checker: the obstacles and the footprint (:class:`Checker`).
+        radius: the Reeds-Shepp turning radius [m].
+        planner: a key of :data:`PLANNERS`.
+        time_limit_s: the planner's time limit [s] (optimising planners use all of it).
+        margin: the space's bounds: the obstacles, start and goal grown by this [m].
+    """
+    from ompl import base as ob
+    from ompl import geometric as og
+    from ompl import util as ou
+
+    _quiet()
+    ou.RNG.setSeed(RNG_SEED)
+    t0 = time.perf_counter()
+    start, goal = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
+    lo, hi = checker.bounds(np.vstack([start[:2], goal[:2]]), margin)
+    space = _space(radius, lo, hi)
+    ss = og.SimpleSetup(space)
+    ss.setStateValidityChecker(lambda s: checker.clear(s.getX(), s.getY(), s.getYaw()))
+    si = ss.getSpaceInformation()
+    extent = float(np.max(hi - lo))
+    si.setStateValidityCheckingResolution(min(CHECK_STEP / extent, 1.0 / 400.0))
+    ss.setStartAndGoalStates(_state(space, start), _state(space, goal))
+    name = PLANNERS[planner]
+    ss.setPlanner(getattr(og, name)(si))
+    if planner in OPTIMISING:
+        ss.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+    status = ss.solve(float(time_limit_s))
+    found = bool(status) and ss.haveExactSolutionPath()
+    poses = np.zeros((0, 3))
+    if found:
+        ss.simplifySolution(max(0.2 * float(time_limit_s), 0.05))
+        poses = _poses(ss.getSolutionPath(), CHECK_STEP * 2, float(start[2]))
+        poses[-1] = _goal_end(poses[-1], goal)
+    return Route(name, found, time.perf_counter() - t0, poses, float(radius))
+
+
+def _goal_end(last, goal) -> np.ndarray:
+    """The route's last pose set exactly to the goal (its angle as continued)."""
+    th = float(goal[2]) + 2.0 * math.pi * round((last[2] - goal[2]) / (2.0 * math.pi))
+    return np.array([goal[0], goal[1], th])

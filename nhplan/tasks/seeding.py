@@ -1,0 +1,106 @@
+"""``task.seed`` of a plan: a route of OMPL fitted into the coefficients the walk starts from.
+
+The route is searched with the run's own obstacle constraint (its obstacles and footprint,
+the footprint grown by the clearance and a little more) in the frame the run is computed in;
+:func:`seed_run` returns the run with the seed's ``lambda0`` (and, where the file gives no
+``lambda0``, the basis the route needs) and the :class:`~nhplan.routes.Route`. A seed that
+finds no route says so and leaves the run as it is (docs/routes.md).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+
+import numpy as np
+
+from ..exceptions import NhplanWarning
+from .base import fail, run_basis
+
+#: the kinds a route seeds (their output is the base pose)
+SEEDED_KINDS = ("differential_drive", "car")
+#: ``auto``: the planner and its time limit [s]
+AUTO = (("planner", "rrtconnect"), ("time_limit_s", 5.0))
+
+
+def seed_settings(config) -> tuple[str, float] | None:
+    """``(planner, time_limit_s)`` of the run's seed, None when it has none."""
+    seed = config.seed
+    if seed == "none":
+        return None
+    pairs = dict(AUTO if seed == "auto" else seed)
+    return str(pairs["planner"]), float(pairs["time_limit_s"])
+
+
+def wants_seed(config) -> bool:
+    """The run seeds its walk: a seed asked for and a world to route around."""
+    return seed_settings(config) is not None and config.has_world
+
+
+def check_seed(config, system) -> None:
+    """Refuse a seed the run cannot use, naming the key."""
+    if seed_settings(config) is None:
+        return
+    if system.kind not in SEEDED_KINDS:
+        raise fail(config, "task.seed", f"none for a {system.kind} (a route seeds a "
+                   f"{' or a '.join(SEEDED_KINDS)}: a base whose output is its pose)",
+                   config.seed)  # fmt: skip
+    if config.lambda0 is None and not config.has_world:
+        raise fail(config, "lambda0", "a list of numbers (the initial coefficients; task.seed "
+                   "seeds them only with world obstacles or a map)", "nothing")  # fmt: skip
+
+
+def _obstacle_constraint(constraints):
+    for c in constraints:
+        if getattr(c, "kind", "") == "obstacle":
+            return c
+    return None
+
+
+def _checker(con):
+    from ..routes.search import PAD, Checker
+
+    footprint = con.footprint
+    radius = float(getattr(footprint, "radius", 0.0) or con.width)
+    return Checker(con.obstacles, footprint, con.clearance + PAD), radius
+
+
+class SeedNotice(NhplanWarning):
+    """A seed that found no route (the run goes on from ``lambda0``)."""
+
+
+def seed_run(config, system, goal, constraints, horizon: float | None):
+    """``(run, route)``: the run with the seed's ``lambda0`` (and the route's harmonics when
+    the file has no ``lambda0``), or the run as it is when no route was found.
+
+    Args:
+        horizon: the horizon the walk runs on [s], or None (``horizon: auto``: the route's
+            duration at the reference speeds).
+    """
+    from ..routes import seed_plan
+
+    planner, limit = seed_settings(config)
+    con = _obstacle_constraint(constraints)
+    checker, radius = _checker(con)
+    q0 = np.asarray(config.q0, dtype=float)
+    harmonics = None if config.lambda0 is None else config.basis.harmonics
+
+    def basis_for(h):
+        return run_basis(dataclasses.replace(config, basis=dataclasses.replace(
+            config.basis, harmonics=h)))  # fmt: skip
+
+    seed = seed_plan(system, q0, goal, checker, radius, planner, limit, basis_for,
+                     harmonics=harmonics, horizon=horizon)  # fmt: skip
+    route = seed.route
+    if not route.found:
+        fallback = "walking from lambda0" if config.lambda0 is not None else "no lambda0"
+        warnings.warn(SeedNotice(f"task.seed: {route.planner} found no route in "
+                                 f"{limit:g} s; {fallback}"), stacklevel=2)  # fmt: skip
+        return config, route
+    run = dataclasses.replace(
+        config,
+        basis=dataclasses.replace(config.basis, harmonics=seed.harmonics),
+        lambda0=tuple(float(x) for x in seed.lam),
+        horizon=config.horizon if horizon is not None else seed.horizon,
+    )
+    return run, route
