@@ -20,14 +20,14 @@ from .base import (
     as_list,
     build_space,
     check_coefficients,
-    coefficient_count,
     check_memory,
+    coefficient_count,
     fail,
     finite,
     number_text,
 )
-from .timing import full_coefficients, has_velocity_limits, is_auto, nominal, rescale, split
 from .seeding import check_seed, seed_run, wants_seed
+from .timing import full_coefficients, has_velocity_limits, is_auto, nominal, rescale, split
 from .world import build_constraints, check_start
 
 
