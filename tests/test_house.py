@@ -183,7 +183,7 @@ def test_each_solver_key_is_spelled_at_most_twice_in_config(key):
             if (tok.type == tokenize.NAME and tok.string == key) or (
                 tok.type == tokenize.STRING
                 and not docstring
-                and re.search(rf"\b{key}\b", tok.string)
+                and re.search(rf"(?<!seed\.)\b{key}\b", tok.string)  # not task.seed's own
             ):
                 spelled.append(f"{path.name}:{tok.start[0]}")
     assert len(spelled) <= 2, spelled

@@ -11,23 +11,20 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_helpers import cli
 
-pytest.importorskip("ompl")
-
-import nhplan  # noqa: E402
-from nhplan.constraints import Box, Disc, Footprint  # noqa: E402
-from nhplan.endogenous import TrigonometricBasis  # noqa: E402
-from nhplan.routes import cusps, path_length, speed_cusps  # noqa: E402
-from nhplan.routes.fit import (  # noqa: E402
+import nhplan
+from nhplan.constraints import Box, Disc, Footprint
+from nhplan.endogenous import TrigonometricBasis
+from nhplan.routes import cusps, path_length, speed_cusps
+from nhplan.routes.fit import (
     bicycle_limit,
     durations,
     fit_controls,
     samples,
     segments,
 )
-from nhplan.routes.search import Checker, find_route  # noqa: E402
-
-from cli_helpers import cli  # noqa: E402
+from nhplan.routes.search import Checker, find_route
 
 ROOT = Path(__file__).resolve().parents[1]
 RECT = np.array([[-0.3, -0.2], [0.3, -0.2], [0.3, 0.2], [-0.3, 0.2]])

@@ -205,7 +205,7 @@ RUN_KEYS: tuple[Key, ...] = (
         "the coefficients (`auto`: RRTConnect, 5 s); `lambda0` is then optional (omitted: "
         "the basis gets the harmonics the route needs; given: the run's basis, and the walk "
         "starts from it when no route is found); without a world it changes nothing",
-        default=OWNER, owner="run", check="seed", tasks=_PLAN),
+        default=OWNER, owner="run", tasks=_PLAN),  # read by nhplan.tasks.seeding.read_seed
     Key("task.seed.planner", "choice", "the OMPL planner: {choices}", default="'rrtconnect'",
         choices=tuple(ROUTE_PLANNERS)),
     Key("task.seed.time_limit_s", "number", "the planner's time limit [s] > 0 (an "

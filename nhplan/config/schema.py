@@ -236,7 +236,9 @@ def parse_space(c: Checker, data: dict, task: Task) -> dict:
     if plan and isinstance(task_d, dict) and "rest" in task_d:
         kw["rest"] = _read(c, task_d, "task.rest", False)
     if plan and isinstance(task_d, dict) and "seed" in task_d:
-        kw["seed"] = _read(c, task_d, "task.seed", "none")
+        from ..tasks.seeding import read_seed
+
+        kw["seed"] = read_seed(c, task_d["seed"], "task.seed")
     if "basis" in data:
         b = c.mapping(data["basis"], "basis")
         c.keys(b, "basis", names("basis"))

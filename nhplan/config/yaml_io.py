@@ -201,25 +201,6 @@ class Checker:
             raise self.fail(path, "a mapping control name -> number > 0", value)
         return tuple((k, self.positive(v, f"{path}.{k}")) for k, v in value.items())
 
-    def seed(self, value: Any, path: str):
-        """``task.seed``: ``auto``, ``none`` or ``{planner: NAME, time_limit_s: t > 0}`` (the
-        mapping as pairs in the file's order, both keys filled in)."""
-        from ..routes.search import PLANNERS, planner_name
-
-        if isinstance(value, str) and value in ("auto", "none"):
-            return value
-        if not isinstance(value, dict):
-            hint = did_you_mean(value, ("auto", "none")) if isinstance(value, str) else ""
-            raise self.fail(path, "auto, none or a mapping {planner, time_limit_s}", value, hint)
-        self.keys(value, path, {"planner", "time_limit_s"})
-        name = value.get("planner", "rrtconnect")
-        key = planner_name(name) if isinstance(name, str) else None
-        if key is None:
-            hint = did_you_mean(str(name).lower(), PLANNERS)
-            raise self.fail(f"{path}.planner", f"one of {list(PLANNERS)}", name, hint)
-        limit = self.positive(value.get("time_limit_s", 5.0), f"{path}.time_limit_s")
-        return (("planner", key), ("time_limit_s", limit))
-
     def vector(self, value: Any, path: str) -> tuple[float, ...]:
         if not isinstance(value, list | tuple):
             raise self.fail(path, "a list of numbers", value)

@@ -214,6 +214,16 @@ class PlanTask(Task):
     def trajectory(self, result):
         return result.trajectory
 
+    def extra_traces(self, system, result) -> tuple:
+        """The seed's route on the floor (drawn thin beside the plan on the page)."""
+        seed = getattr(result, "seed", None)
+        if seed is None or not seed.found:
+            return ()
+        route = np.zeros((len(seed.poses), 3))
+        route[:, :2] = seed.poses[:, :2]
+        route[:, 2] = 0.001
+        return (route,)
+
     def write_plots(self, folder, system, result, constraints=(), world=None) -> None:
         from ..viz import plots
 

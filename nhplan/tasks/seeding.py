@@ -23,6 +23,37 @@ SEEDED_KINDS = ("differential_drive", "car")
 AUTO = (("planner", "rrtconnect"), ("time_limit_s", 5.0))
 
 
+def _near(word: str, valid) -> str:
+    """``"; did you mean 'x'?"`` for the valid name nearest ``word``, or ``""``."""
+    import difflib
+
+    near = difflib.get_close_matches(word, sorted(valid), n=1, cutoff=0.6)
+    return f"; did you mean {near[0]!r}?" if near else ""
+
+
+def read_seed(c, value, path: str):
+    """``task.seed`` of a file: ``auto``, ``none`` or ``{planner: NAME, time_limit_s: t > 0}``
+    (the mapping as pairs in the file's order, both keys filled in); ``c`` the file's
+    :class:`~nhplan.config.yaml_io.Checker`."""
+    from ..routes.search import PLANNERS, planner_name
+
+    if isinstance(value, str) and value in ("auto", "none"):
+        return value
+    if not isinstance(value, dict):
+        hint = _near(value, ("auto", "none")) if isinstance(value, str) else ""
+        raise c.fail(path, "auto, none or a mapping {planner, time_limit_s}", value, hint)
+    defaults = dict(AUTO)
+    c.keys(value, path, set(defaults))
+    name = value.get("planner", defaults["planner"])
+    key = planner_name(name) if isinstance(name, str) else None
+    if key is None:
+        hint = _near(str(name).lower(), PLANNERS)
+        raise c.fail(f"{path}.planner", f"one of {list(PLANNERS)}", name, hint)
+    limit = c.positive(value.get("time_limit_s", defaults["time_limit_s"]),
+                       f"{path}.time_limit_s")  # fmt: skip
+    return (("planner", key), ("time_limit_s", limit))
+
+
 def seed_settings(config) -> tuple[str, float] | None:
     """``(planner, time_limit_s)`` of the run's seed, None when it has none."""
     seed = config.seed

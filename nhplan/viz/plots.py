@@ -62,6 +62,16 @@ def _draw_path(ax, system, traj, goal, label, color, start=True):
     ax.grid(True, alpha=0.3)
 
 
+def _draw_seed(ax, result) -> None:
+    """The route the walk was seeded with (``task.seed``), faint and dashed."""
+    seed = getattr(result, "seed", None)
+    if seed is None or not seed.found:
+        return
+    P = seed.poses
+    ax.plot(P[:, 0], P[:, 1], color="0.45", ls="--", lw=1.0, alpha=0.7,
+            label=f"seed route ({seed.planner})")  # fmt: skip
+
+
 def plan_path(
     system, result, title: str = "", constraints=None, world_map=None, frame_offset=None
 ) -> Figure:
@@ -70,6 +80,7 @@ def plan_path(
     fig, ax = plt.subplots(figsize=(6, 5))
     inv = result.inverse
     _draw_path(ax, system, result.trajectory, result.goal, LABELS.get(inv, inv), COLORS.get(inv))
+    _draw_seed(ax, result)
     if constraints or world_map is not None:
         draw_world(ax, constraints, result.trajectory.q, COLORS.get(inv), world_map, frame_offset)
     ax.set_title(title or f"path ({inv})")
@@ -238,6 +249,7 @@ def compare_plans(
         inv = res.inverse
         top = fig.add_subplot(grid[0, c])
         _draw_path(top, system, res.trajectory, res.goal, LABELS.get(inv, inv), COLORS.get(inv))
+        _draw_seed(top, res)
         if constraints or world_map is not None:
             draw_world(top, constraints, res.trajectory.q, COLORS.get(inv), world_map,
                        frame_offset)  # fmt: skip
