@@ -180,7 +180,8 @@ def test_car_urdf_loads_as_the_competition_car(car):
     for sw in car.steered:
         j = model.getJointId(sw.steer.name)
         iq, iv = model.idx_qs[j], model.idx_vs[j]
-        assert (model.lowerPositionLimit[iq], model.upperPositionLimit[iq]) == (-0.75, 0.75)
+        limits = (model.lowerPositionLimit[iq], model.upperPositionLimit[iq])
+        assert limits == (-0.9035932, 0.9035932)
         assert model.velocityLimit[iv] == 0.5
     for name in ("rear_left_wheel_joint", "rear_right_wheel_joint", "front_left_wheel_joint"):
         j = model.getJointId(name)
@@ -201,22 +202,27 @@ def test_nhplan_inspect_reads_the_car(capsys):
 
 def test_car_urdf_limits_in_the_planner_units(car):
     """Driving straight at 2.5 m/s and steering at 0.5 rad/s are on the velocity limits; the
-    joint limit 0.75 of the inner wheel holds the bicycle angle to atan(L t / (L + y t)),
-    t = tan 0.75 (Ackermann, y = 0.8 m): 0.6344 rad."""
+    joint limit 0.9035932 of the inner wheel is its Ackermann angle atan2(L s, L c - y s) at the
+    competition's bicycle limit delta = 0.75 (y = 0.8 m; s, c = sin, cos 0.75), where the outer
+    wheel is at atan2(L s, L c + y s) = 0.6343 rad."""
     limits = nhplan.VelocityLimits(car)
     q = np.zeros((1, 4))
     g = limits.values(q, np.array([[2.5, 0.0]]))[0]
     assert g.max() == pytest.approx(0.0, abs=1e-12)
     g = limits.values(q, np.array([[0.0, 0.5]]))[0]
     assert g.max() == pytest.approx(0.0, abs=1e-12)
-    t = math.tan(0.75)
-    delta = math.atan(2.8 * t / (2.8 + 0.8 * t))
-    assert delta == pytest.approx(0.6344, abs=1e-4)
-    assert np.abs(car.steering_angles(delta)).max() == pytest.approx(0.75, abs=1e-12)
+    s, c = math.sin(0.75), math.cos(0.75)
+    assert math.atan2(2.8 * s, 2.8 * c - 0.8 * s) == pytest.approx(0.9035932, abs=1e-7)
+    angles = np.sort(np.abs(car.steering_angles(0.75)))
+    assert angles[1] == pytest.approx(0.9035932, abs=1e-7)
+    assert angles[0] == pytest.approx(math.atan2(2.8 * s, 2.8 * c + 0.8 * s), abs=1e-12)
+    assert angles[0] == pytest.approx(0.6343, abs=1e-4)
     joint = nhplan.JointLimits(car)
-    assert joint.values(np.array([[0, 0, 0, delta]]), np.zeros((1, 2)))[0].max() == (
-        pytest.approx(0.0, abs=1e-12)
-    )
+    for delta in (0.75, -0.75):
+        assert joint.values(np.array([[0, 0, 0, delta]]), np.zeros((1, 2)))[0].max() == (
+            pytest.approx(0.0, abs=1e-7)
+        )
+    assert joint.values(np.array([[0, 0, 0, 0.7501]]), np.zeros((1, 2)))[0].max() > 1e-5
 
 
 # -- the run ---------------------------------------------------------------------------------------
@@ -251,6 +257,39 @@ def test_run_yaml_of_a_case(tmp_path):
     assert yaml.safe_load(tpcap.yaml_text({"a": [1e-05, -2.5e-300, 1e20]})) == {
         "a": [1e-05, -2.5e-300, 1e20]
     }
+
+
+def test_run_yaml_with_a_seed_and_the_competition_caps():
+    c = case(1)
+    plain = tpcap.run_yaml(c, "car.urdf")
+    assert "seed" not in plain["task"] and "lambda0" in plain and "basis" in plain
+    assert tpcap.run_yaml(c, "car.urdf", seed=None, caps=False) == plain
+    run = tpcap.run_yaml(c, "car.urdf", seed="auto", caps=True, horizon="auto", harmonics=None)
+    assert run["task"]["seed"] == "auto" and run["horizon"] == "auto"
+    assert "lambda0" not in run and "basis" not in run
+    assert run["task"]["constraints"] == {
+        "limits": True,
+        "velocity_limits": False,
+        "speed_limits": {"v": 2.5, "steering_rate": 0.5},
+        "clearance": 0.0,
+    }
+    seeded = tpcap.run_yaml(c, "car.urdf", seed={"planner": "rrtconnect", "time_limit_s": 5})
+    assert seeded["task"]["seed"] == {"planner": "rrtconnect", "time_limit_s": 5}
+    assert seeded["basis"]["harmonics"] == 4 and "lambda0" not in seeded
+    # horizon auto without a seed: lambda0 from the default horizon
+    auto = tpcap.run_yaml(c, "car.urdf", horizon="auto", caps=True)
+    assert auto["horizon"] == "auto" and auto["lambda0"] == plain["lambda0"]
+    with pytest.raises(ValueError, match="horizon"):
+        tpcap.run_yaml(c, "car.urdf", horizon="long")
+
+
+def test_the_capped_run_parses():
+    """caps=True, horizon auto: nhplan reads the run (the speed limits give the horizon)."""
+    from nhplan.config.schema import parse_run
+
+    run = tpcap.run_yaml(case(2), str(URDF), horizon="auto", caps=True)
+    config = parse_run(run, "<test>", ROOT)
+    assert tuple(config.q0) == (*case(2).start, 0.0)
 
 
 def test_main_writes_the_run_and_the_summary(tmp_path, capsys):

@@ -6,9 +6,12 @@
   From the competition: wheelbase 2.8 m, front overhang 0.96 m, rear overhang 0.929 m, width
   1.942 m (the body box 4.689 m x 1.942 m, from 0.929 m behind the rear axle to 3.76 m ahead of
   it), steering |delta| <= 0.75 rad, |steering rate| <= 0.5 rad/s, |v| <= 2.5 m/s.
-  Here: the steering joints of both front wheels have limits +-0.75 rad and velocity 0.5 rad/s;
-  nhplan bounds the joints, i.e. the Ackermann angles of the wheels: the inner wheel turns more
-  than the bicycle angle delta, so |delta| <= 0.634 rad at the joint limit (track 1.6 m). Every
+  Here: nhplan bounds the steering joints, i.e. the Ackermann angles of the wheels, and the
+  inner wheel turns more than the bicycle angle delta. So that |delta| <= 0.75 rad exactly, both
+  steering joints have limits +-0.9035932 rad = atan2(L sin 0.75, L cos 0.75 - y sin 0.75)
+  (L = 2.8 m, y = 0.8 m: the inner wheel at delta = 0.75; the outer wheel is then at 0.634 rad),
+  and velocity 0.5 rad/s (a joint rate: the competition's |delta'| <= 0.5 rad/s on the bicycle
+  angle is the run's task.constraints.speed_limits, scripts/tpcap.py run_yaml caps=True). Every
   wheel joint has velocity 2.5 / 0.33 = 7.5757... rad/s, so |v| <= 2.5 m/s driving straight
   (in a turn the outer wheels spin faster than v / r and bound v a little more).
 
@@ -102,7 +105,7 @@
     <child link="front_left_knuckle"/>
     <origin xyz="2.8 0.8 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.75" upper="0.75" effort="500" velocity="0.5"/>
+    <limit lower="-0.9035932" upper="0.9035932" effort="500" velocity="0.5"/>
   </joint>
   <link name="front_left_knuckle">
     <inertial>
@@ -147,7 +150,7 @@
     <child link="front_right_knuckle"/>
     <origin xyz="2.8 -0.8 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="-0.75" upper="0.75" effort="500" velocity="0.5"/>
+    <limit lower="-0.9035932" upper="0.9035932" effort="500" velocity="0.5"/>
   </joint>
   <link name="front_right_knuckle">
     <inertial>
