@@ -195,26 +195,43 @@ def initial_coefficients(case: TpcapCase, horizon: float, harmonics: int) -> lis
 def run_yaml(
     case: TpcapCase,
     urdf,
-    horizon: float | None = None,
-    harmonics: int = 4,
+    horizon: float | str | None = None,
+    harmonics: int | None = 4,
     steps: int = 300,
     velocity_limits: bool = True,
+    seed=None,
+    caps: bool = False,
 ) -> dict:
     """The nhplan run of ``case`` as a mapping (what :func:`yaml_text` writes).
 
     Args:
         case: a loaded case.
         urdf: ``robot.urdf`` as written (relative to the run file, or absolute).
-        horizon, harmonics, steps: ``horizon`` (None: :func:`default_horizon`),
-            ``basis.harmonics``, ``steps``.
+        horizon, harmonics, steps: ``horizon`` (None: :func:`default_horizon`; ``"auto"``:
+            nhplan's ``horizon: auto``), ``basis.harmonics`` (None with a seed: no ``basis``
+            key, nhplan's default), ``steps``.
         velocity_limits: ``task.constraints.velocity_limits`` (the URDF's wheel and steering
             rate limits: ``|v| <= 2.5`` m/s, ``|delta'| <= 0.5`` rad/s).
+        seed: None (no key): ``lambda0`` from :func:`initial_coefficients`; else the value of
+            ``task.seed`` (``"auto"``, or a mapping such as ``{planner: rrtconnect}``), and no
+            ``lambda0`` (the seed provides it).
+        caps: True: the competition's limits on the bicycle, ``task.constraints.speed_limits:
+            {v: 2.5, steering_rate: 0.5}``, and ``velocity_limits: false`` (not the wheels'
+            joint rates).
     """
     x0, y0, yaw0 = case.start
-    horizon = default_horizon(case) if horizon is None else float(horizon)
+    auto = isinstance(horizon, str)
+    if auto and horizon != "auto":
+        raise ValueError(f"run_yaml: horizon: expected a number, None or 'auto'; found {horizon!r}")
+    T = default_horizon(case) if horizon is None or auto else float(horizon)
     goal_yaw = nearest_angle(case.goal[2], yaw0)
     footprint = vehicle_rectangle((0.0, 0.0, 0.0), case.vehicle)
-    return {
+    constraints = {"limits": True, "velocity_limits": bool(velocity_limits) and not caps}
+    if caps:
+        v = case.vehicle
+        constraints["speed_limits"] = {"v": v.max_speed, "steering_rate": v.max_steering_rate}
+    constraints["clearance"] = 0.0
+    run = {
         "name": f"tpcap_{case.name.lower()}",
         "robot": {
             "urdf": str(urdf),
@@ -222,28 +239,31 @@ def run_yaml(
             "footprint": {"polygon": footprint.tolist()},
         },
         "q0": [x0, y0, yaw0, 0.0],
-        "horizon": float(horizon),
-        "basis": {"kind": "trigonometric", "harmonics": int(harmonics)},
-        "lambda0": initial_coefficients(case, horizon, harmonics),
-        "steps": int(steps),
-        "world": {
-            "obstacles": [{"kind": "polygon", "vertices": p.tolist()} for p in case.polygons()]
-        },
-        "task": {
-            "kind": "plan",
-            "goal": [case.goal[0], case.goal[1], goal_yaw],
-            "inverse": "dc",
-            "mode": "adaptive",
-            "tolerance": 1.0e-4,
-            "max_iterations": 500,
-            "constraints": {
-                "limits": True,
-                "velocity_limits": bool(velocity_limits),
-                "clearance": 0.0,
-            },
-        },
-        "output": {"animation": True, "plots": True},
+        "horizon": "auto" if auto else float(T),
     }
+    if harmonics is not None or seed is None:
+        harmonics = 4 if harmonics is None else int(harmonics)
+        run["basis"] = {"kind": "trigonometric", "harmonics": harmonics}
+    if seed is None:
+        run["lambda0"] = initial_coefficients(case, T, harmonics)
+    run["steps"] = int(steps)
+    run["world"] = {
+        "obstacles": [{"kind": "polygon", "vertices": p.tolist()} for p in case.polygons()]
+    }
+    task = {
+        "kind": "plan",
+        "goal": [case.goal[0], case.goal[1], goal_yaw],
+        "inverse": "dc",
+        "mode": "adaptive",
+        "tolerance": 1.0e-4,
+        "max_iterations": 500,
+        "constraints": constraints,
+    }
+    if seed is not None:
+        task["seed"] = seed
+    run["task"] = task
+    run["output"] = {"animation": True, "plots": True}
+    return run
 
 
 # -- a small YAML writer (block mappings, flow lists; numbers round-trip) -----------------------
