@@ -12,6 +12,7 @@ Usage::
                             [--no-casadi] [--no-batch] [--no-scaling]
     python scripts/bench.py --constraints [--out bench_constraints.json]   # issue 12
     python scripts/bench.py --worlds [--out bench_worlds.json] [--repeats 5]
+    python scripts/bench.py --tpcap [--tpcap-cases 1-20] [--tpcap-time 10] [--out F.json]
 
 What it measures:
 
@@ -34,6 +35,9 @@ What it measures:
   case 1 (3 polygons): CPU time of the planner's constrained evaluation (endpoint, Jacobian,
   metric, the constraints' augmented state), the two runs timed in alternation; target
   ``case5 / case1 <= 2`` (spatial culling). It needs polygon obstacles and polygon footprints.
+* ``--tpcap`` (only that): the 20 TPCAP parking cases, nhplan (``task.seed: auto``, the
+  competition's caps, ``horizon: auto``) against OMPL RRTConnect and BIT* on the same exact
+  rectangle, every plan re-checked independently (scripts/bench_tpcap.py; its summary here).
 * the same batch with plots off on a Dask cluster (a ``dask scheduler`` and 1 or 2
   ``dask worker`` subprocesses on 127.0.0.1, ``--scheduler``) against the local pool with as
   many processes: cases/s of the whole command, the first batch on fresh workers (cold) and a
@@ -845,6 +849,22 @@ def bench_worlds(repeats, log):
     )  # fmt: skip
 
 
+# -- TPCAP: nhplan against OMPL's planners --------------------------------------------------------
+def tpcap_section(cases: str, time_s: float) -> dict:
+    """scripts/bench_tpcap.py on ``cases`` (``"1-20"``): its table printed, its summary (and
+    settings) returned; every row stays in bench_tpcap.py's own JSON."""
+    import bench_tpcap
+
+    seeded = bench_tpcap.seed_ompl(1)
+    rows = bench_tpcap.bench(bench_tpcap.parse_cases(cases), time_s,
+                             lambda m: print(m, file=sys.stderr, flush=True))  # fmt: skip
+    summary = bench_tpcap.summarize(rows)
+    bench_tpcap.print_table(rows, summary)
+    settings = {"cases": cases, "time_s": time_s, "seed": 1, "seeded": seeded,
+                "resolution_m": bench_tpcap.RESOLUTION_M}  # fmt: skip
+    return {"settings": settings, **summary}
+
+
 def print_table(name, res):
     print(
         f"\n{name}: one endpoint+Jacobian+metric evaluation {res['one_evaluation_s'] * 1e3:.3f} ms "
@@ -886,7 +906,21 @@ def main(argv=None):
         action="store_true",
         help="only TPCAP case 5 (53 polygons) against case 1 (3) per constrained evaluation",
     )
+    ap.add_argument(
+        "--tpcap",
+        action="store_true",
+        help="only the TPCAP cases: nhplan (task.seed: auto) against OMPL RRTConnect and BIT* "
+        "(scripts/bench_tpcap.py; --quick: cases 1-3, 2 s)",
+    )
+    ap.add_argument("--tpcap-cases", default="1-20", help="with --tpcap (default: %(default)s)")
+    ap.add_argument("--tpcap-time", type=float, default=10.0, help="with --tpcap: OMPL's limit [s]")
     args = ap.parse_args(argv)
+    if args.tpcap:
+        res = tpcap_section(args.tpcap_cases if not args.quick else "1-3",
+                            2.0 if args.quick else args.tpcap_time)  # fmt: skip
+        Path(args.out).write_text(json.dumps({"machine": machine(), "tpcap": res}, indent=2))
+        print(f"wrote {args.out}")
+        return
     if args.worlds:
         res = bench_worlds(2 if args.quick else args.repeats, lambda m: print(m, file=sys.stderr))
         print(f"worlds: case5/case1 = {res['ratio_case5_over_case1']:.2f} per evaluation "
