@@ -7,9 +7,10 @@ the same exact vehicle rectangle (4.689 m x 1.942 m, from 0.929 m behind the rea
 * OMPL RRTConnect: ``ReedsSheppStateSpace`` with turning radius ``L / tan(0.75)`` (3.006 m), a
   shapely validity checker of the rectangle against the case's polygons (an ``STRtree``),
   bounds the obstacles and both poses padded by 5 m, a state validity resolution of
-  ``RESOLUTION_M`` (5 cm of Reeds-Shepp distance, i.e. of rear-axle travel, as a fraction of
-  the space's extent: 0.06 % - 0.1 % of it here, finer than 0.5 %), ``--time`` s (10), then
-  ``simplifySolution``.
+  ``RESOLUTION_M`` (8.7 mm of Reeds-Shepp distance, i.e. of rear-axle travel, so that no corner
+  moves more than the check's 2 cm between validity checks; as a fraction of the space's
+  extent about 0.02 % here, far finer than 0.5 %), ``--time`` s (10), then ``simplifySolution``.
+  Start and goal yaw wrapped to ``[-pi, pi]`` (OMPL's SE2 bounds).
 * OMPL BIT* with a path-length objective, the same space and checker, for the whole ``--time``
   (an anytime planner: its time is the limit).
 * nhplan: ``run_yaml(case, urdf, seed="auto", caps=True, horizon="auto")`` in-process with the
@@ -62,7 +63,6 @@ import tpcap  # noqa: E402
 
 VEHICLE = tpcap.VEHICLE
 TURNING_RADIUS = VEHICLE.wheelbase / math.tan(VEHICLE.max_steering)  # 3.0056 m
-RESOLUTION_M = 0.05  #: OMPL's validity checking step [m of Reeds-Shepp distance]
 SPACING_M = 0.02  #: the check's largest travel of any corner of the car between poses [m]
 PAD_M = 5.0
 TOL_POSE = 1e-3
@@ -91,6 +91,11 @@ def corner_factor(vehicle=VEHICLE) -> float:
     the farthest corner's distance from the axle midpoint, ``kappa_max = tan(0.75) / L``."""
     r = float(np.hypot(*tpcap.vehicle_rectangle((0, 0, 0), vehicle).T).max())
     return 1.0 + math.tan(vehicle.max_steering) / vehicle.wheelbase * r
+
+
+#: OMPL's validity checking step [m of Reeds-Shepp distance = rear-axle travel]: the check's
+#: spacing, 2 cm of any corner's travel (8.7 mm of the axle's); 5 cm let a graze through (case 13)
+RESOLUTION_M = SPACING_M / corner_factor()
 
 
 class World:
@@ -280,6 +285,8 @@ def ompl_plan(case, planner: str = "rrtconnect", time_s: float = 10.0) -> dict:
     ob, og, _ = _ompl()
     world = World.of(case)
     start, goal = world.local(case.start), world.local(case.goal)
+    for pose in (start, goal):  # OMPL's SE2 yaw is in [-pi, pi] (cases 10-12, 20 are not)
+        pose[2] = math.remainder(pose[2], 2.0 * math.pi)
     space = ob.ReedsSheppStateSpace(TURNING_RADIUS)
     lo, hi = world.bounds(np.array([start, goal]))
     bounds = ob.RealVectorBounds(2)

@@ -125,21 +125,23 @@ def test_an_ompl_plan_through_the_gap_is_checked():
     pytest.importorskip("ompl")
     bt.seed_ompl(1)
 
-    class Case:
+    class Case:  # the start yaw outside [-pi, pi] (as in cases 10-12, 20): the same to OMPL
         name = "gap"
-        start, goal = (-3.0, 0.0, 0.0), (12.0, 0.0, 0.0)
+        start, goal = (-3.0, 0.0, -2 * math.pi), (12.0, 0.0, 0.0)
         vehicle = bt.VEHICLE
 
         def polygons(self):
             return gap_world(margin=0.5).polygons
 
-    row = bt.ompl_plan(Case(), "rrtconnect", time_s=1.0)
+    row = bt.ompl_plan(Case(), "rrtconnect", time_s=0.5)
     assert row["found"] and row["success"], row
     chk = row["check"]
     assert chk["collision_free"] and chk["end_ok"] and chk["max_step_m"] <= bt.SPACING_M
     assert row["path_length_m"] >= 15.0 - 1e-9 and chk["path_length_m"] <= row["path_length_m"]
-    # validity checked every 5 cm of Reeds-Shepp distance: well under 0.5 % of the extent
-    assert row["resolution_fraction"] * row["space_extent_m"] == pytest.approx(0.05, rel=1e-12)
+    # validity checked at the check's spacing (2 cm of a corner's travel): under 0.5 % of extent
+    assert bt.RESOLUTION_M * bt.corner_factor() == pytest.approx(bt.SPACING_M, rel=1e-12)
+    res = row["resolution_fraction"] * row["space_extent_m"]
+    assert res == pytest.approx(bt.RESOLUTION_M, rel=1e-12)
     assert row["resolution_fraction"] < 0.005
 
 
