@@ -371,6 +371,10 @@ def nhplan_plan(case, seed="auto", harmonics=None) -> dict:
     traj = outcome.result.trajectory
     controls = trig_controls(rec["lambda"], T)
     row["lambda_vs_trajectory_u"] = float(np.abs(controls(traj.t) - np.asarray(traj.u)).max())
+    u_nodes = np.abs(np.asarray(traj.u, dtype=float))  # the solver's nodes, for comparison
+    row["nodes"] = {"count": int(len(traj.t)), "max_speed": float(u_nodes[:, 0].max()),
+                    "max_steering_rate": float(u_nodes[:, 1].max()),
+                    "max_steering": float(np.abs(np.asarray(traj.q)[:, 3]).max())}  # fmt: skip
     chk = check_controls(World.of(case), [*case.start, 0.0], run["task"]["goal"], controls, T)
     row.update(path_length_m=chk["path_length_m"], cusps=chk["cusps"], check=chk)
     row["success"] = bool(row["found"] and chk["ok"])
@@ -413,13 +417,17 @@ def _median(xs):
 
 
 def summarize(rows, methods=METHODS) -> dict:
-    """Success counts, median wall times (nhplan / RRTConnect), median length and cusps over
-    the cases every method with a success solved."""
+    """Success counts, median wall times (of every attempt, a failure at its time limit, and of
+    the solved cases; nhplan / RRTConnect of the former), median length and cusps over the
+    cases every method with a success solved."""
     out = {"cases": len(rows), "methods": {}}
     for m in methods:
         out["methods"][m] = {
             "success": sum(bool(r[m]["success"]) for r in rows if m in r),
             "median_time_s": _median([r[m].get("time_s") for r in rows if m in r]),
+            "median_time_s_solved": _median(
+                [r[m].get("time_s") for r in rows if m in r and r[m]["success"]]
+            ),
         }
     solving = [m for m in methods if out["methods"][m]["success"]]
     common = [r for r in rows if solving and all(r[m]["success"] for m in solving)]

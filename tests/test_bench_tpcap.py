@@ -160,3 +160,20 @@ def test_summary_medians_over_the_cases_both_solved():
     assert s["methods"]["nhplan"]["median_length_m_common"] == 8.0
     assert s["time_ratio_nhplan_over_rrtconnect"] == pytest.approx(3.0 / 2.0)
     assert bt.parse_cases("1-3,7") == [1, 2, 3, 7]
+
+
+@pytest.mark.slow
+def test_the_nhplan_column_runs_in_process_and_is_checked():
+    """Case 11 without a seed (lambda0 from scripts/tpcap.py, 4 harmonics; ~5 s): nhplan
+    converges with the caps; the checker rebuilds the same controls from the record's lambda and
+    finds the end pose and the clearance; it reports the speed between the nodes."""
+    import tpcap
+
+    row = bt.nhplan_plan(tpcap.load_case(tpcap.CASES / "Case11.csv"), seed=None, harmonics=4)
+    assert row["converged"] and row["constraints_satisfied"], row
+    assert row["lambda_vs_trajectory_u"] < 1e-9
+    chk = row["check"]
+    assert chk["end_ok"] and chk["collision_free"] and chk["max_step_m"] <= bt.SPACING_M
+    assert row["nodes"]["max_speed"] <= 2.5 + 1e-6
+    assert chk["max_speed"] >= row["nodes"]["max_speed"] - 1e-12  # a finer grid finds no less
+    assert chk["max_steering"] <= 0.75 + 1e-6 and chk["max_steering_rate"] <= 0.5 + 1e-6
