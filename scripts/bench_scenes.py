@@ -27,8 +27,10 @@ Scenes (generator seed :data:`SEED` = 2026, fixed before any result was seen):
 Solvers: (a) DC with nhplan's defaults (``task`` gives only kind, goal and constraints),
 (b) DC with ``task.seed: auto`` (no ``lambda0``, no harmonics: the feature picks them; until
 nhplan has the key, its rows say "no task.seed yet"), (c) CasADi + IPOPT from the same
-``lambda0`` (``bench_constraints.ipopt_problem``, single shooting on nhplan's grid, the covering
-discs of the footprint), disc scenes only: its builder cannot express boxes.
+``lambda0`` (``bench_constraints.ipopt_problem``, single shooting on nhplan's grid, the discs
+of :func:`covering_discs`: a cover of the footprint polygons' bounding rectangle, as the
+anchor's own ``footprint_from_system`` leaves the wheels out), disc scenes only: its builder
+cannot express boxes.
 
 Success of a run: converged, constraints satisfied (result.json) AND the independent check
 (:func:`dense_check`): the controls ``u(t) = P(t) lambda`` re-integrated with scipy's DOP853
@@ -61,8 +63,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_constraints import ROOT, _load, ipopt_problem  # noqa: E402
 
 import nhplan  # noqa: E402
-from nhplan.constraints import footprint_from_system  # noqa: E402
-from nhplan.constraints.footprint import footprint_polygons  # noqa: E402
+from nhplan.constraints.footprint import cover_rectangle, footprint_polygons  # noqa: E402
 from nhplan.exceptions import ConfigError  # noqa: E402
 
 SEED = 2026
@@ -311,6 +312,15 @@ def straight_lambda0(goal, m=2, harmonics=H) -> np.ndarray:
     return lam0
 
 
+def covering_discs(pieces) -> np.ndarray:
+    """Discs ``(k, 3)`` covering the bounding rectangle of the footprint polygons: IPOPT's
+    footprint (``footprint_from_system`` covers the base body only, not the wheels that
+    ``robot.footprint: auto`` has)."""
+    V = np.vstack(pieces)
+    lo, hi = V.min(axis=0), V.max(axis=0)
+    return cover_rectangle(0.5 * (lo + hi), 0.5 * (hi - lo), 0.0)
+
+
 def _ipopt_row(scene, robot, fp, pieces, space) -> dict:
     """(c) IPOPT from the straight ``lambda0`` on a disc scene (bench_constraints' anchor)."""
     discs = [nhplan.Disc(o["center"], o["radius"]) for o in scene["obstacles"]]
@@ -330,7 +340,7 @@ def run_pioneer(n_discs, n_boxes, log, seed_runs=True, ipopt=True, work=None) ->
     """Every Pioneer scene solved by (a), (b) and (c) (module doc); one row per scene."""
     robot = _load("urdf/pioneer2dx.urdf", "differential_drive")
     pieces = footprint_polygons(robot)[0]
-    fp = footprint_from_system(robot)
+    fp = covering_discs(pieces)
     space = nhplan.EndogenousSpace(robot, np.zeros(3), T, nhplan.TrigonometricBasis(H), STEPS)
     check = dict(kind="unicycle", pieces=pieces, clearance=CLEARANCE)
     work = Path(work or tempfile.mkdtemp(prefix="bench_scenes_"))

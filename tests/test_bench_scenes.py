@@ -146,3 +146,14 @@ def test_slot_boxes_and_steering_copy(tmp_path):
         shapes = [bs.obstacle_shape(o) for o in (front, back)]
         assert bs.pose_distance(pieces, [0, 0, 0], shapes) > bs.CAR_CLEARANCE
         assert bs.pose_distance(pieces, bs.CAR_GOAL, shapes) > bs.CAR_CLEARANCE
+
+
+def test_ipopt_discs_cover_the_footprint(pieces):
+    import shapely
+    from shapely.geometry import Point
+
+    cover = shapely.union_all(
+        [Point(x, y).buffer(r, quad_segs=64) for x, y, r in bs.covering_discs(pieces)]
+    )
+    fp = shapely.union_all(bs.placed(pieces, [0.0, 0.0, 0.0]))
+    assert fp.difference(cover).area < 1e-9
