@@ -226,12 +226,16 @@ def dense_check(kind, q0, goal, lam, horizon, pieces, obstacles, clearance, *,
     end = Qs[-1, :3] - np.asarray(goal, dtype=float)
     end[2] = (end[2] + np.pi) % (2 * np.pi) - np.pi
     err = float(np.linalg.norm(end))
-    ok = err <= POSE_TOL and dmin >= clearance - DIST_TOL
     out = dict(end_error=err, min_distance=dmin, samples=n, controls=how)
+    why = [f"end {err:.2g} m off"] if err > POSE_TOL else []
+    if dmin < clearance - DIST_TOL:
+        why.append(f"distance {dmin:.3g} m")
     if kind == "car":
         out["max_delta"] = float(np.max(np.abs(Qs[:, 3])))
-        ok = ok and (delta_max is None or out["max_delta"] <= delta_max + 1e-6)
-    out["ok"] = bool(ok)
+        if delta_max is not None and out["max_delta"] > delta_max + 1e-6:
+            why.append(f"|delta| {out['max_delta']:.3g}")
+    out["ok"] = not why
+    out["failure"] = ", ".join(why)
     return out
 
 
@@ -286,7 +290,8 @@ def solve_run(d: dict, check: dict, out_dir: Path) -> dict:
                iterations=rec.get("iterations"), error=rec.get("error"),
                min_clearance=cons.get("min_clearance"),
                dense_min_distance=dense["min_distance"], dense_end_error=dense["end_error"],
-               dense_controls=dense["controls"])  # fmt: skip
+               dense_controls=dense["controls"], dense_failure=dense["failure"],
+               max_abs_u=np.abs(np.asarray(tr.u, float)).max(axis=0).tolist())  # fmt: skip
     for key in ("seed", "path_length_m", "cusps", "horizon"):
         if key in rec:
             row[key] = rec[key]
@@ -302,7 +307,7 @@ def _why(row: dict) -> str:
         return row["reason"]
     if not row["satisfied"]:
         return "constraints not satisfied"
-    return "dense check failed"
+    return f"dense check failed ({row['dense_failure']})"
 
 
 def straight_lambda0(goal, m=2, harmonics=H) -> np.ndarray:
@@ -333,7 +338,7 @@ def _ipopt_row(scene, robot, fp, pieces, space) -> dict:
     ok = bool(err < 1e-4 and nodes_ok)
     return dict(ok=ok, dense_ok=dense["ok"], status=status, time_s=dt, error=err,
                 dense_min_distance=dense["min_distance"],
-                dense_end_error=dense["end_error"])  # fmt: skip
+                dense_end_error=dense["end_error"], dense_failure=dense["failure"])  # fmt: skip
 
 
 def run_pioneer(n_discs, n_boxes, log, seed_runs=True, ipopt=True, work=None) -> list[dict]:
