@@ -64,7 +64,7 @@ from bench_constraints import ROOT, _load, ipopt_problem  # noqa: E402
 
 import nhplan  # noqa: E402
 from nhplan.constraints.footprint import cover_rectangle, footprint_polygons  # noqa: E402
-from nhplan.exceptions import ConfigError  # noqa: E402
+from nhplan.exceptions import ConfigError, NhplanError  # noqa: E402
 
 SEED = 2026
 T, STEPS, H = 8.0, 100, 2
@@ -275,9 +275,12 @@ def solve_run(d: dict, check: dict, out_dir: Path) -> dict:
             return dict(ok=None, status=NO_SEED)
         raise
     t0 = time.perf_counter()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        (o,) = execute_run(config, out_dir)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            (o,) = execute_run(config, out_dir)
+    except NhplanError as exc:  # a refusal is a failed run, not the end of the bench
+        return dict(ok=False, status=f"error: {exc}"[:200], time_s=time.perf_counter() - t0)
     wall = time.perf_counter() - t0
     rec, tr = o.record, o.result.trajectory
     t = np.asarray(tr.t, dtype=float)
