@@ -433,6 +433,10 @@ def summarise(rows: list[dict]) -> dict:
                       if ok else None, failures=fails)  # fmt: skip
         if s == "ipopt":
             out[s]["dense_successes"] = sum(r["dense_ok"] for r in rs)
+        for key in ("path_length_m", "cusps"):  # wheeled bases with task.seed (issue 22)
+            xs = [r[key] for r in ok if isinstance(r.get(key), (int, float))]
+            if xs:
+                out[s][f"median_{key}"] = float(np.median(xs))
     return out
 
 
