@@ -400,7 +400,8 @@ def bench(cases, time_s=10.0, log=None, methods=METHODS) -> list[dict]:
         row = {"case": case.name}
         for method in methods:
             if method == "nhplan":
-                r = nhplan_plan(case)
+                # the seed's planner gets the anchors' time limit
+                r = nhplan_plan(case, seed={"planner": "rrtconnect", "time_limit_s": time_s})
             else:
                 r = ompl_plan(case, method, time_s)
             row[method] = r

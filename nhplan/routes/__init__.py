@@ -21,6 +21,9 @@ __all__ = ["PLANNERS", "Route", "Seed", "cusps", "path_length", "planner_name", 
 
 #: kinds whose output is the base pose (x, y, theta): the ones a route can seed
 ROUTE_KINDS = ("differential_drive", "car")
+#: a car's route turns on this multiple of its least radius, so that the fitted steering
+#: (a least-squares fit of the route's piecewise-constant curvature) stays within the limits
+CAR_RADIUS_MARGIN = 1.15
 
 
 @dataclass(frozen=True)
@@ -32,23 +35,26 @@ class Seed:
         lam: the fitted coefficients in the walk's basis, or None.
         horizon: the route's duration at the reference speeds [s] (the seed's timing), or None.
         harmonics: the harmonics per input the route needs.
+        targets: the timed route ``(t, poses)`` the coefficients follow (for
+            :func:`~nhplan.routes.track.track`), or None.
     """
 
     route: Route
     lam: np.ndarray | None = None
     horizon: float | None = None
     harmonics: int = 0
+    targets: tuple | None = None
 
 
 def turning_radius(system, footprint_radius: float) -> float:
     """The Reeds-Shepp radius [m] of ``system``'s routes: a car's ``L / tan(delta_max)``
-    (:func:`~nhplan.routes.fit.bicycle_limit`), a differential drive's a quarter of its
-    footprint radius."""
+    (:func:`~nhplan.routes.fit.bicycle_limit`) times :data:`CAR_RADIUS_MARGIN`, a
+    differential drive's a quarter of its footprint radius."""
     from .fit import bicycle_limit
     from .search import DIFF_DRIVE_RADIUS
 
-    if system.kind == "car":
-        return float(system.wheelbase / np.tan(bicycle_limit(system)))
+    if system.kind == "car":  # a margin over the least radius: the fit overshoots a little
+        return float(CAR_RADIUS_MARGIN * system.wheelbase / np.tan(bicycle_limit(system)))
     return float(max(DIFF_DRIVE_RADIUS * footprint_radius, 0.02))
 
 
@@ -66,7 +72,7 @@ def seed_plan(system, q0, goal, checker, footprint_radius: float, planner: str,
         harmonics: the run's harmonics, or None to take what the route needs.
         horizon: the run's horizon [s] (the route's timing scaled to it), or None.
     """
-    from .fit import durations, fit_controls, harmonics_for, segments
+    from .fit import durations, fit_controls, harmonics_for, route_poses, segments
     from .search import find_route
 
     q0 = np.asarray(q0, dtype=float)
@@ -80,8 +86,12 @@ def seed_plan(system, q0, goal, checker, footprint_radius: float, planner: str,
     if horizon is not None:
         times = times * (float(horizon) / float(np.sum(times)))
     basis = basis_for(H)
-    lam = fit_controls(system.kind, segs, times, basis, q0,
-                       wheelbase=float(getattr(system, "wheelbase", 0.0)))  # fmt: skip
+    extra = {}
+    if system.kind == "car":
+        from .fit import bicycle_limit
+
+        extra = {"wheelbase": float(system.wheelbase), "max_steering": bicycle_limit(system)}
+    lam = fit_controls(system.kind, segs, times, basis, q0, **extra)
     if hasattr(basis, "expand"):
         lam = basis.expand(lam, system.m)
-    return Seed(route, lam, float(np.sum(times)), H)
+    return Seed(route, lam, float(np.sum(times)), H, route_poses(segs, times))

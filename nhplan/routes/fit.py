@@ -118,6 +118,23 @@ def samples(route_segments, times):
     return tuple(np.concatenate(a) for a in (ts, vs, ths, ks))
 
 
+def route_poses(route_segments, times) -> tuple[np.ndarray, np.ndarray]:
+    """The route as a timed path: sample times and poses ``(x, y, theta)`` along it at the
+    fit's speed profile."""
+    ts, ps = [], []
+    t0 = 0.0
+    for seg, Ti in zip(route_segments, times, strict=True):
+        t, _, theta, s, arc = _profile(seg, t0, Ti)
+        if seg.length > 1e-9:
+            xy = np.column_stack([np.interp(s, arc, seg.poses[:, i]) for i in (0, 1)])
+        else:
+            xy = np.repeat(seg.poses[:1, :2], len(t), axis=0)
+        ts.append(t)
+        ps.append(np.column_stack([xy, theta]))
+        t0 += Ti
+    return np.concatenate(ts), np.vstack(ps)
+
+
 def _integrated(p: np.ndarray, t: np.ndarray) -> np.ndarray:
     """``int_0^t p`` of basis values ``p`` ``(N, sp)`` at increasing times (trapezoid)."""
     dt = np.diff(t)[:, None]
@@ -125,11 +142,27 @@ def _integrated(p: np.ndarray, t: np.ndarray) -> np.ndarray:
     return np.vstack([np.zeros((1, p.shape[1])), np.cumsum(steps, axis=0)])
 
 
+def smoothed(t: np.ndarray, x: np.ndarray, width: float) -> np.ndarray:
+    """``x(t)`` averaged over a Hann window of ``width`` [s] (on a uniform grid, the ends
+    held): a jump becomes a ramp over ``width``, which a basis of that resolution follows
+    without overshoot."""
+    grid = np.linspace(t[0], t[-1], 4096)
+    xs = np.interp(grid, t, x)
+    half = int(round(0.5 * width / (grid[1] - grid[0])))
+    if half < 1:
+        return x
+    w = np.hanning(2 * half + 1)
+    w /= w.sum()
+    padded = np.concatenate([np.full(half, xs[0]), xs, np.full(half, xs[-1])])
+    return np.interp(t, grid, np.convolve(padded, w, mode="valid"))
+
+
 def _lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.linalg.lstsq(A, b, rcond=None)[0]
 
 
-def fit_controls(kind: str, route_segments, times, basis, q0, wheelbase: float = 0.0):
+def fit_controls(kind: str, route_segments, times, basis, q0, wheelbase: float = 0.0,
+                 max_steering: float = 1.0):  # fmt: skip
     """The coefficients (the walk's basis: full or rest) whose controls follow the route.
 
     Args:
@@ -138,14 +171,18 @@ def fit_controls(kind: str, route_segments, times, basis, q0, wheelbase: float =
         basis: the run's one-input basis (``evaluate(t, T)``).
         q0: the start state (the car's ``delta_0`` is ``q0[3]``).
         wheelbase: the car's ``L`` [m].
+        max_steering: the car's ``|delta|`` limit [rad]: the route's curvature is held to it
+            (a short piece of a route, sampled densely, can show a larger one).
     """
     t, v, theta, kappa = samples(route_segments, times)
     T = float(np.sum(times))
     p = basis.evaluate(t, T)
     lam_v = _lstsq(p, v)
     pint = _integrated(p, t)
-    if kind == "car":
-        delta = np.arctan(wheelbase * kappa)
+    if kind == "car":  # the curvature's jumps smoothed at the basis' resolution (no ringing)
+        harmonics = max((basis.s_per_input - 1) // 2, 1)
+        delta = np.clip(np.arctan(wheelbase * kappa), -max_steering, max_steering)
+        delta = smoothed(t, delta, T / (2.0 * harmonics))
         lam_w = _lstsq(pint, delta - float(q0[3]))
     else:
         lam_w = _lstsq(pint, theta - float(q0[2]))

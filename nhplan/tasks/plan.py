@@ -27,7 +27,15 @@ from .base import (
     number_text,
 )
 from .seeding import check_seed, seed_run, wants_seed
-from .timing import full_coefficients, has_velocity_limits, is_auto, nominal, rescale, split
+from .timing import (
+    dense_report,
+    full_coefficients,
+    has_velocity_limits,
+    is_auto,
+    nominal,
+    rescale,
+    split,
+)
 from .world import build_constraints, check_start
 
 
@@ -182,10 +190,12 @@ class PlanTask(Task):
 
         horizon = nominal(config, system, goal, constraints) if is_auto(config) else None
         space = build_space(config, system, horizon=horizon)
-        result = plan_motion(space, np.zeros(space.s), goal, options=options, max_iterations=0)
+        lam = np.zeros(space.s)
+        result = plan_motion(space, lam, goal, options=options, max_iterations=0)
         reason = (f"no route: {route.planner} found none in the seed's time, and the run has "
                   "no lambda0 to walk from")  # fmt: skip
-        return dataclasses.replace(result, converged=False, reason=reason, seed=route)
+        return dataclasses.replace(result, converged=False, reason=reason, seed=route,
+                                   constraints=dense_report(space, lam, constraints))  # fmt: skip
 
     def record_fields(self, config, result) -> dict:
         fields = {

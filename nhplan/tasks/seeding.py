@@ -131,7 +131,20 @@ def seed_run(config, system, goal, constraints, horizon: float | None):
     run = dataclasses.replace(
         config,
         basis=dataclasses.replace(config.basis, harmonics=seed.harmonics),
-        lambda0=tuple(float(x) for x in seed.lam),
         horizon=config.horizon if horizon is not None else seed.horizon,
     )
-    return run, route
+    lam = _tracked(run, system, seed)
+    return dataclasses.replace(run, lambda0=tuple(float(x) for x in lam)), route
+
+
+def _tracked(run, system, seed) -> np.ndarray:
+    """The seed's coefficients pulled onto its route (:func:`~nhplan.routes.track.track`) in
+    the walk's space, given back in the full basis."""
+    from ..routes.track import track
+    from .base import build_space
+
+    space = build_space(run, system)
+    basis = space.basis
+    lam = basis.reduce(seed.lam, system.m) if hasattr(basis, "reduce") else seed.lam
+    lam, _ = track(space, lam, *seed.targets)
+    return basis.expand(lam, system.m) if hasattr(basis, "expand") else lam

@@ -106,7 +106,7 @@ def nominal(config, system, goal, constraints) -> float:
     return float(nominal_horizon(distance, rows, accel))
 
 
-def _report(space, lam, cons):
+def dense_report(space, lam, cons):
     """The dense check of every constraint on the plan ``lam`` as it is, or None without
     constraints; a rollout that cannot be checked is reported violated."""
     from ..endogenous.results import ConstraintReport
@@ -146,7 +146,7 @@ def rescale(config, system, result, space, goal, constraints, tol: float):
     if not (np.isfinite(c) and c > 0.0):  # nothing to rescale: the walk's plan, not converged
         reason = f"not rescaled ({why or f'time scale {c}'}; the walk stopped: {result.reason})"
         return dataclasses.replace(result, converged=False, reason=reason,
-                                   constraints=_report(space, lam, cons))  # fmt: skip
+                                   constraints=dense_report(space, lam, cons))  # fmt: skip
     new_space = build_space(config, system, horizon=c * space.horizon)
     new_lam = rescaled_coefficients(lam, c)
     ev = new_space.evaluate(new_lam, jacobian=False, constraints=cons or None)
