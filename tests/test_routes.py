@@ -215,6 +215,7 @@ world:
 task:
   kind: plan
   goal: [2.0, 0, 0]
+  mode: adaptive
   constraints: {{limits: false, clearance: 0.05}}
 output: {{animation: false, plots: false}}
 """
@@ -257,3 +258,66 @@ def test_a_seed_without_obstacles_changes_nothing(tmp_path):
     b = json.loads((tmp_path / "b" / "dc" / "result.json").read_text())
     assert a["lambda"] == b["lambda"] and a["iterations"] == b["iterations"]
     assert "seed" not in b and b["cusps"] == a["cusps"]
+
+
+def test_a_seed_for_an_arm_exits_2_naming_the_key(tmp_path):
+    path = tmp_path / "arm.yaml"
+    path.write_text(f"""name: arm
+robot: {{urdf: {ROOT / "urdf" / "planar_3r.urdf"}, system: manipulator, frame: ee}}
+q0: [0, 1, 0]
+horizon: 2.0
+lambda0: [0.1, 0, 0, 0, 0, 0, 0.1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]
+task: {{kind: plan, goal: [1.0, 1.0], seed: auto}}
+output: {{animation: false, plots: false}}
+""")
+    res = cli("run", str(path), "--out", str(tmp_path / "o"))
+    assert res.returncode == 2, res.stderr
+    assert "task.seed" in res.stderr and "manipulator" in res.stderr
+
+
+def _walled_in(tmp_path, lam: bool) -> Path:
+    """The goal inside a closed ring of boxes: no route exists."""
+    ring = "\n".join(
+        f"    - {{kind: box, center: [{x}, {y}], size: [{a}, {b}]}}"
+        for x, y, a, b in ((3, 1, 2.4, 0.2), (3, -1, 2.4, 0.2), (1.9, 0, 0.2, 2.2),
+                           (4.1, 0, 0.2, 2.2))
+    )  # fmt: skip
+    path = tmp_path / "ring.yaml"
+    path.write_text(f"""name: ring
+robot: {{urdf: {ROOT / "urdf" / "pioneer2dx.urdf"}, system: differential_drive}}
+q0: [0, 0, 0]
+horizon: 10.0
+steps: 100
+{"basis: {harmonics: 2}" if lam else ""}
+{"lambda0: [0.3, 0, 0, 0, 0, 0, 0, 0, 0, 0]" if lam else ""}
+world:
+  obstacles:
+{ring}
+task:
+  kind: plan
+  goal: [3, 0, 0]
+  max_iterations: 20
+  seed: {{planner: rrtconnect, time_limit_s: 0.3}}
+  constraints: {{limits: false}}
+output: {{animation: false, plots: false}}
+""")
+    return path
+
+
+def test_no_route_goes_on_from_lambda0_and_says_so(tmp_path):
+    res = cli("run", str(_walled_in(tmp_path, lam=True)), "--out", str(tmp_path / "o"))
+    assert res.returncode == 1, res.stderr  # the walk cannot get in either
+    assert "found no route in 0.3 s; walking from lambda0" in res.stderr
+    rec = json.loads((tmp_path / "o" / "dc" / "result.json").read_text())
+    assert rec["seed"]["found"] is False and rec["seed"]["path_length_m"] == 0.0
+    assert rec["iterations"] > 0  # it walked
+
+
+def test_no_route_and_no_lambda0_exits_1_at_rest(tmp_path):
+    res = cli("run", str(_walled_in(tmp_path, lam=False)), "--out", str(tmp_path / "o"))
+    assert res.returncode == 1, res.stderr
+    rec = json.loads((tmp_path / "o" / "dc" / "result.json").read_text())
+    assert not rec["converged"] and rec["iterations"] == 0
+    assert rec["path_length_m"] == 0.0 and rec["cusps"] == 0
+    assert rec["constraints"]["satisfied"] and rec["constraints"]["min_clearance"] > 0
+    assert "no route" in res.stderr

@@ -33,8 +33,10 @@ PLANNERS = {
 }
 #: planners that improve their route until the time limit (they optimise the path length)
 OPTIMISING = ("rrtstar", "informedrrtstar", "bitstar")
-#: OMPL's random seed (repeatable routes)
+#: OMPL's random seed (repeatable routes); a route searched again takes the next one
 RNG_SEED = 20261221
+#: searches at most for a route that ends on the goal's turn (see :func:`find_route`)
+ATTEMPTS = 4
 #: the turning radius [m] of a differential drive's Reeds-Shepp space, as a fraction of its
 #: footprint radius (small: near rotate-and-drive, still a metric the planner can use)
 DIFF_DRIVE_RADIUS = 0.25
@@ -204,9 +206,42 @@ def _poses(path, step: float, theta0: float) -> np.ndarray:
     return P
 
 
+def _search(space, checker, start, goal, planner: str, time_s: float, resolution: float):
+    """One OMPL search and its simplification: dense poses, or None."""
+    from ompl import base as ob
+    from ompl import geometric as og
+
+    ss = og.SimpleSetup(space)
+    ss.setStateValidityChecker(lambda s: checker.clear(s.getX(), s.getY(), s.getYaw()))
+    si = ss.getSpaceInformation()
+    si.setStateValidityCheckingResolution(resolution)
+    ss.setStartAndGoalStates(_state(space, start), _state(space, goal))
+    ss.setPlanner(getattr(og, PLANNERS[planner])(si))
+    if planner in OPTIMISING:
+        ss.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
+    status = ss.solve(float(time_s))
+    if not (bool(status) and ss.haveExactSolutionPath()):
+        return None
+    ss.simplifySolution(max(0.2 * float(time_s), 0.05))
+    poses = _poses(ss.getSolutionPath(), CHECK_STEP * 2, float(start[2]))
+    poses[-1] = _goal_end(poses[-1], goal)
+    return poses
+
+
+def _turns(poses, goal) -> int:
+    """Whole turns by which the route's heading at its end misses the goal's."""
+    return int(round((poses[-1, 2] - float(goal[2])) / (2.0 * math.pi)))
+
+
 def find_route(start, goal, checker: Checker, radius: float, planner: str = "rrtconnect",
                time_limit_s: float = 5.0, margin: float = 5.0) -> Route:  # fmt: skip
     """A route of the base from ``start`` to ``goal`` (poses ``(x, y, theta)``).
+
+    OMPL's SE(2) wraps the heading; nhplan's does not, so a route that loops ends a whole
+    turn away from the goal's ``theta`` and the walk would have to unwind it. Such a route is
+    searched again (the next seed of the generator, in the time left, at most
+    :data:`ATTEMPTS` searches); the first route ending on the goal's turn is taken, else the
+    first found.
 
     Args:
         checker: the obstacles and the footprint (:class:`Checker`).
@@ -215,34 +250,30 @@ def find_route(start, goal, checker: Checker, radius: float, planner: str = "rrt
         time_limit_s: the planner's time limit [s] (optimising planners use all of it).
         margin: the space's bounds: the obstacles, start and goal grown by this [m].
     """
-    from ompl import base as ob
-    from ompl import geometric as og
     from ompl import util as ou
 
     _quiet()
-    ou.RNG.setSeed(RNG_SEED)
     t0 = time.perf_counter()
     start, goal = np.asarray(start, dtype=float), np.asarray(goal, dtype=float)
     lo, hi = checker.bounds(np.vstack([start[:2], goal[:2]]), margin)
     space = _space(radius, lo, hi)
-    ss = og.SimpleSetup(space)
-    ss.setStateValidityChecker(lambda s: checker.clear(s.getX(), s.getY(), s.getYaw()))
-    si = ss.getSpaceInformation()
-    extent = float(np.max(hi - lo))
-    si.setStateValidityCheckingResolution(min(CHECK_STEP / extent, 1.0 / 400.0))
-    ss.setStartAndGoalStates(_state(space, start), _state(space, goal))
-    name = PLANNERS[planner]
-    ss.setPlanner(getattr(og, name)(si))
-    if planner in OPTIMISING:
-        ss.setOptimizationObjective(ob.PathLengthOptimizationObjective(si))
-    status = ss.solve(float(time_limit_s))
-    found = bool(status) and ss.haveExactSolutionPath()
-    poses = np.zeros((0, 3))
-    if found:
-        ss.simplifySolution(max(0.2 * float(time_limit_s), 0.05))
-        poses = _poses(ss.getSolutionPath(), CHECK_STEP * 2, float(start[2]))
-        poses[-1] = _goal_end(poses[-1], goal)
-    return Route(name, found, time.perf_counter() - t0, poses, float(radius))
+    resolution = min(CHECK_STEP / float(np.max(hi - lo)), 1.0 / 400.0)
+    first = None
+    for attempt in range(ATTEMPTS):
+        left = float(time_limit_s) - (time.perf_counter() - t0)
+        if left <= 0.0 or (attempt and planner in OPTIMISING):
+            break
+        ou.RNG.setSeed(RNG_SEED + attempt)
+        poses = _search(space, checker, start, goal, planner, left, resolution)
+        if poses is None:
+            break  # no route in the time left
+        first = poses if first is None else first
+        if _turns(poses, goal) == 0:
+            first = poses
+            break
+    found = first is not None
+    poses = first if found else np.zeros((0, 3))
+    return Route(PLANNERS[planner], found, time.perf_counter() - t0, poses, float(radius))
 
 
 def _goal_end(last, goal) -> np.ndarray:
