@@ -12,7 +12,7 @@ Usage::
                             [--no-casadi] [--no-batch] [--no-scaling]
     python scripts/bench.py --constraints [--out bench_constraints.json]   # issue 12
     python scripts/bench.py --worlds [--out bench_worlds.json] [--repeats 5]
-    python scripts/bench.py --tpcap [--tpcap-cases 1-20] [--tpcap-time 10] [--out F.json]
+    python scripts/bench.py --tpcap [--tpcap-cases 1-20] [--tpcap-time 10] [--no-scenes]
 
 What it measures:
 
@@ -37,7 +37,9 @@ What it measures:
   ``case5 / case1 <= 2`` (spatial culling). It needs polygon obstacles and polygon footprints.
 * ``--tpcap`` (only that): the 20 TPCAP parking cases, nhplan (``task.seed: auto``, the
   competition's caps, ``horizon: auto``) against OMPL RRTConnect and BIT* on the same exact
-  rectangle, every plan re-checked independently (scripts/bench_tpcap.py; its summary here).
+  rectangle, every plan re-checked independently (scripts/bench_tpcap.py; its summary here);
+  then (without ``--no-scenes``) 20 untuned Pioneer disc scenes and 10 box scenes, DC from the
+  straight line and seeded against IPOPT, and the car's parking slots (scripts/bench_scenes.py).
 * the same batch with plots off on a Dask cluster (a ``dask scheduler`` and 1 or 2
   ``dask worker`` subprocesses on 127.0.0.1, ``--scheduler``) against the local pool with as
   many processes: cases/s of the whole command, the first batch on fresh workers (cold) and a
@@ -865,6 +867,18 @@ def tpcap_section(cases: str, time_s: float) -> dict:
     return {"settings": settings, **summary}
 
 
+def scenes_section(quick: bool) -> dict:
+    """scripts/bench_scenes.py: 20 untuned Pioneer disc scenes and 10 box scenes (DC from the
+    straight line, DC seeded, IPOPT) and the car's parking slots; its table printed, its
+    summaries returned (``--quick``: 4 disc and 2 box scenes, no slots)."""
+    import bench_scenes
+
+    res = bench_scenes.run(4 if quick else 20, 2 if quick else 10, slots=not quick,
+                           log=lambda m: print(m, file=sys.stderr, flush=True))  # fmt: skip
+    bench_scenes.print_table(res)
+    return {k: v["summary"] for k, v in res.items()}
+
+
 def print_table(name, res):
     print(
         f"\n{name}: one endpoint+Jacobian+metric evaluation {res['one_evaluation_s'] * 1e3:.3f} ms "
@@ -912,13 +926,21 @@ def main(argv=None):
         help="only the TPCAP cases: nhplan (task.seed: auto) against OMPL RRTConnect and BIT* "
         "(scripts/bench_tpcap.py; --quick: cases 1-3, 2 s)",
     )
+    ap.add_argument(
+        "--no-scenes",
+        action="store_true",
+        help="with --tpcap: skip the Pioneer scenes and car slots (bench_scenes.py)",
+    )
     ap.add_argument("--tpcap-cases", default="1-20", help="with --tpcap (default: %(default)s)")
     ap.add_argument("--tpcap-time", type=float, default=10.0, help="with --tpcap: OMPL's limit [s]")
     args = ap.parse_args(argv)
     if args.tpcap:
         res = tpcap_section(args.tpcap_cases if not args.quick else "1-3",
                             2.0 if args.quick else args.tpcap_time)  # fmt: skip
-        Path(args.out).write_text(json.dumps({"machine": machine(), "tpcap": res}, indent=2))
+        out = {"machine": machine(), "tpcap": res}
+        if not args.no_scenes:  # the untuned Pioneer scenes and the car's slots, with IPOPT
+            out["scenes"] = scenes_section(args.quick)
+        Path(args.out).write_text(json.dumps(out, indent=2))
         print(f"wrote {args.out}")
         return
     if args.worlds:
