@@ -155,13 +155,30 @@ def test_time_scale_puts_the_largest_speed_and_acceleration_on_the_cap():
         du = basis.controls(basis.derivative(t, Tc), lam_c, m)
         ratios = [np.max(np.abs(u @ A_.T) / b_) for A_, b_ in speed]
         ratios += [np.max(np.abs(du @ A_.T) / b_) for A_, b_ in accel]
-        assert max(ratios) == pytest.approx(1.0, abs=1e-9)
-        assert all(r <= 1.0 + 1e-9 for r in ratios)
-    # a finer resample than the grid the scale is computed on exceeds the cap by little
-    c = time_scale(basis, T, steps, lam, m, [(A, b)])
-    fine = np.linspace(0.0, c * T, 20001)
-    u = basis.controls(basis.evaluate(fine, c * T), rescaled_coefficients(lam, c), m)
-    assert np.max(np.abs(u @ A.T) / b) < 1.0 + 1e-4
+        # on the cap to within what the controls can reach between two samples
+        assert 1.0 - 1e-3 < max(ratios) <= 1.0 + 1e-12
+    # a much finer resample than the grid the scale is computed on stays within the caps
+    for speed, accel in [([(A, b)], []), ([], [(A, b)])]:
+        c = time_scale(basis, T, steps, lam, m, speed, accel)
+        fine = np.linspace(0.0, c * T, 200001)
+        lam_c = rescaled_coefficients(lam, c)
+        p = basis.derivative(fine, c * T) if accel else basis.evaluate(fine, c * T)
+        assert np.max(np.abs(basis.controls(p, lam_c, m) @ A.T) / b) <= 1.0 + 1e-12
+
+
+def test_derivative_bound_bounds_the_controls_derivatives():
+    basis, T, m = TrigonometricBasis(4), 3.0, 2
+    lam = RNG.normal(size=basis.size(m))
+    t = np.linspace(0.0, T, 40001)
+    du = basis.controls(basis.derivative(t, T), lam, m)
+    d2 = np.gradient(du, t, axis=0)
+    bound = basis.derivative_bound(lam, m, T, 2)
+    assert np.all(np.abs(d2).max(axis=0) <= bound)
+    assert np.all(np.abs(du).max(axis=0) <= basis.derivative_bound(lam, m, T, 1) + 1e-12)
+    rest = RestBasis(basis)
+    mu = RNG.normal(size=rest.size(m))
+    np.testing.assert_array_equal(rest.derivative_bound(mu, m, T, 2),
+                                  basis.derivative_bound(rest.expand(mu, m), m, T, 2))  # fmt: skip
 
 
 def test_nominal_horizon():
@@ -308,7 +325,7 @@ def test_auto_horizon_puts_the_largest_speed_on_its_cap(tmp_path):
     t = resample_times(T, config.steps)
     u = full.controls(full.evaluate(t, T), result.lam, 2)
     ratio = np.abs(u).max(axis=0) / caps.caps_array()
-    assert ratio.max() == pytest.approx(1.0, abs=1e-9) and np.all(ratio <= 1.0 + 1e-9)
+    assert 1.0 - 1e-3 < ratio.max() <= 1.0 + 1e-12
     np.testing.assert_allclose(u[[0, -1]], 0.0, atol=1e-12)
     np.testing.assert_allclose(result.y, config.task.goal, atol=config.task.options.tol)
 

@@ -124,6 +124,17 @@ class TrigonometricBasis(Basis):
             out[:, 2::2] = -c * np.sin(kwt)
         return out
 
+    def derivative_bound(self, lam, m: int, horizon: float, order: int) -> np.ndarray:
+        r"""A bound of :math:`\max_t |u_j^{(order)}(t)|` per control ``j`` over ``[0, T]``:
+        :math:`\sqrt{2/T} \sum_k (k\omega)^{order} (|a_k| + |b_k|)` (``order >= 1``), since
+        :math:`|a \sin x + b \cos x| \le |a| + |b|`."""
+        L = np.asarray(lam, dtype=float).reshape(m, self.s_per_input)
+        if not self.harmonics:
+            return np.zeros(m)
+        kw = (2.0 * np.pi / float(horizon)) * np.arange(1, self.harmonics + 1)
+        amp = np.abs(L[:, 1::2]) + np.abs(L[:, 2::2])
+        return np.sqrt(2.0 / float(horizon)) * (amp @ kw**order)
+
     def __repr__(self) -> str:
         return f"TrigonometricBasis(harmonics={self.harmonics})"
 
@@ -178,6 +189,10 @@ class RestBasis(Basis):
     def derivative(self, t: np.ndarray, horizon: float) -> np.ndarray:
         """Time derivatives of the functions at ``t`` [1/s]: ``N^T p'(t)``."""
         return self.base.derivative(t, horizon) @ self.null
+
+    def derivative_bound(self, lam, m: int, horizon: float, order: int) -> np.ndarray:
+        """The bound of the full basis' controls (:meth:`TrigonometricBasis.derivative_bound`)."""
+        return self.base.derivative_bound(self.expand(lam, m), m, horizon, order)
 
     def expand(self, mu, m: int) -> np.ndarray:
         """The coefficients ``N mu`` (per input) in the full basis, ``(m sp,)``."""

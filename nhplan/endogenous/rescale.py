@@ -15,8 +15,9 @@ RK4 with the same number of steps gives the same discrete path: :math:`h' = c h`
 :math:`f' = G(q) u / c`, so every stage :math:`h' f' = h f`. A limit on :math:`|A u|` scales
 with :math:`1/c`, one on :math:`|A \dot u|` with :math:`1/c^2`; position limits and
 obstacles do not change. :func:`time_scale` gives the least ``c`` for which every such limit
-holds on the resample :func:`resample_times` (which holds every RK4 stage time, so the dense
-check's points are among them); :func:`nominal_horizon` the horizon a plan is first walked
+holds on the whole horizon: on the resample :func:`resample_times` (which holds every RK4
+stage time, so the dense check's points are among them) and, by a bound of the controls'
+derivatives, between its points; :func:`nominal_horizon` the horizon a plan is first walked
 with.
 """
 
@@ -67,8 +68,12 @@ def time_scale(basis, horizon: float, steps: int, lam, m: int, speed_rows: Rows 
     r"""The least ``c`` with :math:`|A u| \le b` for every speed row and :math:`|A \dot u| \le
     b` for every acceleration row on the horizon ``c T`` (controls ``u = P(t) lam``).
 
-    ``c = max(max_t |A u| / b, sqrt(max_t |A u'| / b))`` over :func:`resample_times`; after
-    the rescaling the largest ratio is exactly 1. ``c < 1`` makes the plan faster.
+    ``c = max(max_t |A u| / b, sqrt(max_t |A u'| / b))`` over :func:`resample_times`, each
+    sample's value raised by what the control can reach between two samples (``h^2 / 8``
+    times the basis' bound of its second derivative, :meth:`~nhplan.endogenous.basis.
+    TrigonometricBasis.derivative_bound`), so the limits hold on the whole motion, not only
+    on the samples: after the rescaling the largest sampled ratio is at most 1 (and within
+    that bound of it). ``c < 1`` makes the plan faster.
 
     Args:
         basis: the one-input basis (with ``derivative`` for acceleration rows).
@@ -90,16 +95,25 @@ def time_scale(basis, horizon: float, steps: int, lam, m: int, speed_rows: Rows 
     t = resample_times(horizon, steps)
     lam = np.asarray(lam, dtype=float)
     u = basis.controls(basis.evaluate(t, horizon), lam, m)
+    gap = 0.125 * (t[1] - t[0]) ** 2  # linear interpolation's error is <= h^2 / 8 max|f''|
     ratio = 0.0
     for A, b in speed:
-        ratio = max(ratio, float(np.max(np.abs(u @ A.T) / b)))
+        between = gap * (np.abs(A) @ _bound(basis, lam, m, horizon, 2))
+        ratio = max(ratio, float(np.max((np.abs(u @ A.T) + between) / b)))
     if accel:
         du = basis.controls(basis.derivative(t, horizon), lam, m)
         for A, b in accel:
-            ratio = max(ratio, float(np.sqrt(np.max(np.abs(du @ A.T) / b))))
+            between = gap * (np.abs(A) @ _bound(basis, lam, m, horizon, 3))
+            ratio = max(ratio, float(np.sqrt(np.max((np.abs(du @ A.T) + between) / b))))
     if not ratio > 0.0 or not np.isfinite(ratio):
         raise InputError(f"time_scale: lam: expected controls that move, found a ratio {ratio}")
     return ratio
+
+
+def _bound(basis, lam, m: int, horizon: float, order: int) -> np.ndarray:
+    """``max |u_j^(order)|`` per control (the basis' bound), zeros for a basis without one."""
+    bound = getattr(basis, "derivative_bound", None)
+    return np.zeros(m) if bound is None else np.asarray(bound(lam, m, horizon, order))
 
 
 def nominal_horizon(distance: float, speed_rows: Rows = (), accel_rows: Rows = ()) -> float:
