@@ -321,3 +321,44 @@ def test_no_route_and_no_lambda0_exits_1_at_rest(tmp_path):
     assert rec["path_length_m"] == 0.0 and rec["cusps"] == 0
     assert rec["constraints"]["satisfied"] and rec["constraints"]["min_clearance"] > 0
     assert "no route" in res.stderr
+
+
+def test_compiled_clearance_test_agrees_with_shapely():
+    """The separating-axis kernel never calls a blocked pose clear, and calls clear what
+    shapely finds farther than the pad (but near corners, where it is conservative)."""
+    import shapely
+
+    from nhplan.constraints import Polygon
+    from nhplan.routes.search import _kernel_args
+    from nhplan.systems.kernels.sat import pose_clear, pose_clear_py
+
+    rng = np.random.default_rng(5)
+    obstacles = [
+        Polygon([[0, 0], [2, 0], [2, 0.3], [0.3, 0.3], [0.3, 2], [0, 2]]),  # non-convex
+        Box([3.0, 1.0], [1.0, 0.5], 0.4),
+        Disc([1.5, 2.5], 0.4),
+    ]
+    shapes = [shapely.Polygon(ob.vertices) if ob.kind == "polygon" else None for ob in obstacles]
+    shapes[1] = shapely.Polygon(obstacles[1].pieces[0])
+    shapes[2] = shapely.Point(1.5, 2.5).buffer(0.4, quad_segs=256)
+    world = shapely.union_all(shapes)
+    pad = 0.03
+    for fp in (Footprint([RECT]), np.array([[0.1, 0.0, 0.2], [-0.15, 0.0, 0.15]])):
+        args = _kernel_args(obstacles, fp)
+        if isinstance(fp, np.ndarray):
+            base = shapely.union_all([shapely.Point(x, y).buffer(r, quad_segs=256)
+                                      for x, y, r in fp])  # fmt: skip
+        else:
+            base = shapely.Polygon(RECT)
+        agree = 0
+        for _ in range(3000):
+            x, y, th = rng.uniform(-1, 4), rng.uniform(-1, 3.5), rng.uniform(-np.pi, np.pi)
+            c, s = np.cos(th), np.sin(th)
+            placed = shapely.affinity.affine_transform(base, (c, -s, s, c, x, y))
+            d = placed.distance(world)
+            ok = pose_clear(x, y, th, *args, pad)
+            assert ok == pose_clear_py(x, y, th, *args, pad)
+            if ok:
+                assert d > pad - 1e-3  # never clear when nearer than the pad (64-gon discs)
+            agree += ok == (d > pad)
+        assert agree >= 0.97 * 3000

@@ -124,16 +124,63 @@ def footprint_shape(footprint, pad: float):
     return shape.buffer(pad, quad_segs=4) if pad > 0 else shape
 
 
+def _ccw(P) -> np.ndarray:
+    P = np.ascontiguousarray(P, dtype=float)
+    area = np.sum(P[:, 0] * np.roll(P[:, 1], -1) - np.roll(P[:, 0], -1) * P[:, 1])
+    return P if area >= 0.0 else np.ascontiguousarray(P[::-1])
+
+
+def _packed(pieces) -> tuple[np.ndarray, np.ndarray]:
+    """Convex pieces as one ``(k, 2)`` array of counter-clockwise vertices and offsets."""
+    pieces = [_ccw(P) for P in pieces]
+    off = np.zeros(len(pieces) + 1, dtype=np.int64)
+    off[1:] = np.cumsum([len(P) for P in pieces])
+    V = np.vstack(pieces) if pieces else np.zeros((0, 2))
+    return np.ascontiguousarray(V, dtype=float), off
+
+
+def _kernel_args(obstacles, footprint):
+    """The compiled test's arrays (:func:`nhplan.systems.kernels.sat.pose_clear`)."""
+    if isinstance(footprint, np.ndarray):  # covering discs
+        F, F_off = np.zeros((0, 2)), np.zeros(1, dtype=np.int64)
+        F_disc = np.ascontiguousarray(footprint, dtype=float).reshape(-1, 3)
+        reach = float(np.max(np.hypot(F_disc[:, 0], F_disc[:, 1]) + F_disc[:, 2]))
+    else:
+        F, F_off = _packed(footprint.pieces)
+        F_disc = np.zeros((0, 3))
+        reach = float(np.max(np.hypot(F[:, 0], F[:, 1])))
+    pieces, discs = [], []
+    for ob in obstacles:
+        if ob.kind == "disc":
+            discs.append([ob.center[0], ob.center[1], ob.radius])
+        else:
+            pieces.extend(ob.pieces)
+    O, O_off = _packed(pieces)
+    circ = np.zeros((len(pieces), 3))
+    for j in range(len(pieces)):
+        P = O[O_off[j] : O_off[j + 1]]
+        c = P.mean(axis=0)
+        circ[j] = c[0], c[1], float(np.max(np.hypot(*(P - c).T)))
+    O_disc = np.ascontiguousarray(np.asarray(discs, dtype=float).reshape(-1, 3))
+    return (F, F_off, F_disc, O, O_off, circ, O_disc, reach)
+
+
 class Checker:
-    """Is the footprint at a pose clear of the obstacles? (shapely, an STRtree of them)."""
+    """Is the footprint at a pose clear of the obstacles? The compiled separating-axis test
+    (:mod:`nhplan.systems.kernels.sat`), or shapely without numba."""
 
     def __init__(self, obstacles, footprint, pad: float):
         import shapely
 
+        from ..systems.kernels.sat import pose_clear
+
+        self._kernel = pose_clear
+        self._args = _kernel_args(tuple(obstacles), footprint)
+        self.pad = float(pad)
         self._shapely = shapely
         self.shapes = _shapes(obstacles)
         self.tree = shapely.STRtree(self.shapes) if self.shapes else None
-        shape = footprint_shape(footprint, pad)
+        shape = footprint_shape(footprint, pad)  # shapely's path and the drawings
         self._xy = np.asarray(shape.exterior.coords) if shape.geom_type == "Polygon" else None
         self.shape = shape
         self._prepared = None
@@ -152,6 +199,8 @@ class Checker:
         self.calls += 1
         if self.tree is None:
             return True
+        if self._kernel is not None:
+            return bool(self._kernel(x, y, theta, *self._args, self.pad))
         if self._xy is not None:  # one polygon: its vertices moved, faster than affinity
             c, s = math.cos(theta), math.sin(theta)
             V = self._xy

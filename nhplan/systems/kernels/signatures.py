@@ -9,6 +9,7 @@ from .compiler import AVAILABLE
 from .constant_inertia import metric
 from .fixed_loop import fixed_plan
 from .rk4 import rollout
+from .sat import pose_clear
 
 #: the entry points by name (:func:`entry_signatures` gives their argument types)
 ENTRY_POINTS = {
@@ -19,6 +20,7 @@ ENTRY_POINTS = {
     "tree_F_at": tree_F_at,
     "tree_metric": tree_metric,
     "fixed_plan": fixed_plan,
+    "pose_clear": pose_clear,
 }
 
 
@@ -58,6 +60,9 @@ def entry_signatures() -> dict:
             (i8, A1, i8, A1, b1, I1, A1, f8, A2, A2, A1, i8)
             + (A1, A1, f8, f8, i8, i8, i8, f8, f8, f8, A1, A1, A2, A1, b1)
         ],
+        # x, y, theta, footprint (vertices, offsets, discs), obstacles (vertices, offsets,
+        # bounding circles, discs), reach, pad
+        "pose_clear": [(f8, f8, f8, A2, I1, A2, A2, I1, A2, A2, f8, f8)],
     }
 
 
