@@ -155,14 +155,14 @@ def _kernel_args(obstacles, footprint):
             discs.append([ob.center[0], ob.center[1], ob.radius])
         else:
             pieces.extend(ob.pieces)
-    O, O_off = _packed(pieces)
+    Ov, O_off = _packed(pieces)
     circ = np.zeros((len(pieces), 3))
     for j in range(len(pieces)):
-        P = O[O_off[j] : O_off[j + 1]]
+        P = Ov[O_off[j] : O_off[j + 1]]
         c = P.mean(axis=0)
         circ[j] = c[0], c[1], float(np.max(np.hypot(*(P - c).T)))
     O_disc = np.ascontiguousarray(np.asarray(discs, dtype=float).reshape(-1, 3))
-    return (F, F_off, F_disc, O, O_off, circ, O_disc, reach)
+    return (F, F_off, F_disc, Ov, O_off, circ, O_disc, reach)
 
 
 class Checker:

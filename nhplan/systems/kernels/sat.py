@@ -65,7 +65,7 @@ def _disc_clear(P, p0, p1, cx, cy, r, pad):
     return (not inside) and best > r + pad
 
 
-def _pose_clear(x, y, theta, F, F_off, F_disc, O, O_off, O_circ, O_disc, reach, pad):
+def _pose_clear(x, y, theta, F, F_off, F_disc, Ov, O_off, O_circ, O_disc, reach, pad):
     c, s = math.cos(theta), math.sin(theta)
     W = np.empty_like(F)  # the footprint's pieces at the pose
     for k in range(F.shape[0]):
@@ -83,10 +83,12 @@ def _pose_clear(x, y, theta, F, F_off, F_disc, O, O_off, O_circ, O_disc, reach, 
         o0, o1 = O_off[j], O_off[j + 1]
         for i in range(F_off.shape[0] - 1):
             f0, f1 = F_off[i], F_off[i + 1]
-            if not (_separated(W, f0, f1, O, o0, o1, pad) or _separated(O, o0, o1, W, f0, f1, pad)):
+            if _separated(W, f0, f1, Ov, o0, o1, pad):
+                continue
+            if not _separated(Ov, o0, o1, W, f0, f1, pad):
                 return False
         for k in range(Wd.shape[0]):
-            if not _disc_clear(O, o0, o1, Wd[k, 0], Wd[k, 1], Wd[k, 2], pad):
+            if not _disc_clear(Ov, o0, o1, Wd[k, 0], Wd[k, 1], Wd[k, 2], pad):
                 return False
     for j in range(O_disc.shape[0]):  # disc obstacles
         cx, cy, r = O_disc[j, 0], O_disc[j, 1], O_disc[j, 2]
@@ -105,7 +107,7 @@ _separated_c = jit(_separated)
 _disc_clear_c = jit(_disc_clear)
 if _separated_c is not None:  # the compiled pose test calls the compiled helpers
     _separated, _disc_clear = _separated_c, _disc_clear_c  # noqa: F811
-#: ``pose_clear(x, y, theta, F, F_off, F_disc, O, O_off, O_circ, O_disc, reach, pad)``:
+#: ``pose_clear(x, y, theta, F, F_off, F_disc, Ov, O_off, O_circ, O_disc, reach, pad)``:
 #: the compiled test, or None without numba
 pose_clear = jit(_pose_clear)
 #: the same test in Python (the reference of the tests, and the path without numba)
