@@ -19,6 +19,10 @@ from .base import fail, run_basis
 
 #: the kinds a route seeds (their output is the base pose)
 SEEDED_KINDS = ("differential_drive", "car")
+#: with the route's basis (no ``lambda0``), at least this many RK4 steps per period of its
+#: highest harmonic (TPCAP case 11, 59 m, 22 harmonics: 300 steps end 1.4 mm off the exact
+#: motion, 440 steps 0.3 mm)
+STEPS_PER_PERIOD = 20
 #: ``auto``: the planner and its time limit [s]
 AUTO = (("planner", "rrtconnect"), ("time_limit_s", 5.0))
 
@@ -128,10 +132,14 @@ def seed_run(config, system, goal, constraints, horizon: float | None):
         warnings.warn(SeedNotice(f"task.seed: {route.planner} found no route in "
                                  f"{limit:g} s; {fallback}"), stacklevel=2)  # fmt: skip
         return config, route
+    steps = config.steps
+    if config.lambda0 is None:  # the route's basis: RK4 steps enough for its highest harmonic
+        steps = max(steps, STEPS_PER_PERIOD * seed.harmonics)
     run = dataclasses.replace(
         config,
         basis=dataclasses.replace(config.basis, harmonics=seed.harmonics),
         horizon=config.horizon if horizon is not None else seed.horizon,
+        steps=steps,
     )
     lam = _tracked(run, system, seed)
     return dataclasses.replace(run, lambda0=tuple(float(x) for x in lam)), route
