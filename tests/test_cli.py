@@ -114,7 +114,14 @@ def test_config_runs_and_writes_spec_files(stem, short_run, tmp_path, capsys):
         rec = json.loads((out / inv / "result.json").read_text())
         res = api[inv]
         if cfg.task.kind == "plan":
-            assert set(rec) == PLAN_KEYS | ({"constraints"} if cfg.constrained else set())
+            wheeled = cfg.robot.system in ("differential_drive", "car", "mobile_manipulator")
+            assert set(rec) == (PLAN_KEYS | ({"constraints"} if cfg.constrained else set())
+                                | ({"path_length_m", "cusps"} if wheeled else set()))  # fmt: skip
+            if wheeled:  # the base's travel: at least the straight line from start to end
+                q = np.asarray(res.trajectory.q)
+                chord = float(np.hypot(*(q[-1, :2] - q[0, :2])))
+                assert rec["path_length_m"] >= chord - 1e-12
+                assert isinstance(rec["cusps"], int) and rec["cusps"] >= 0
             if res.constraints is not None:
                 block = rec["constraints"]
                 assert block["satisfied"] == res.constraints.satisfied
