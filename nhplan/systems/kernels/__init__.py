@@ -70,6 +70,7 @@ from .kinds import (
 from .linalg import cho_solve, cholesky, sym_eig_range
 from .maps import MAP_CAR, MAP_CHAIN, CarWheel, car_map_params, compiled_ackermann, tree_map
 from .rk4 import rollout
+from .sat import pose_clear
 from .signatures import ENTRY_POINTS, entry_signatures, precompile, warm_up
 
 __all__ = [
@@ -118,6 +119,7 @@ __all__ = [
     "map_metric",
     "metric",
     "mirror_metric",
+    "pose_clear",
     "precompile",
     "rollout",
     "sym_eig_range",
