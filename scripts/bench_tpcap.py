@@ -67,7 +67,9 @@ SPACING_M = 0.02  #: the check's largest travel of any corner of the car between
 PAD_M = 5.0
 TOL_POSE = 1e-3
 TOL_LIMIT = 1e-6
-METHODS = ("rrtconnect", "bitstar", "nhplan")
+#: the anchors with the shapely checker (``rrtconnect``, ``bitstar``) and with nhplan's compiled
+#: one (``_c``), then nhplan
+METHODS = ("rrtconnect", "bitstar", "rrtconnect_c", "bitstar_c", "nhplan")
 
 
 # -- the world ----------------------------------------------------------------------------------
@@ -128,6 +130,20 @@ class World:
         """One pose: the rectangle clear of every polygon (OMPL's validity checker)."""
         geom = shapely.Polygon(tpcap.vehicle_rectangle((x, y, yaw), self.vehicle))
         return len(self.tree.query(geom, predicate="intersects")) == 0
+
+    def compiled_free(self):
+        """``free`` by nhplan's compiled separating-axis test (the same exact rectangle and
+        polygons, touching counts as a collision): the anchor without the cost of a Python
+        geometry library per state. Its paths get the same shapely check as the others."""
+        from nhplan.constraints import Footprint, Polygon
+        from nhplan.routes.search import _kernel_args
+        from nhplan.systems.kernels.sat import pose_clear
+
+        args = _kernel_args(
+            [Polygon(p) for p in self.polygons],
+            Footprint([tpcap.vehicle_rectangle((0.0, 0.0, 0.0), self.vehicle)]),
+        )
+        return lambda x, y, yaw: bool(pose_clear(x, y, yaw, *args, 0.0))
 
     def bounds(self, poses, pad=PAD_M) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper corners of the obstacles and ``poses`` (local), padded."""
@@ -281,9 +297,14 @@ def _path_poses(space, path, spacing: float) -> np.ndarray:
 
 
 def ompl_plan(case, planner: str = "rrtconnect", time_s: float = 10.0) -> dict:
-    """One OMPL plan of ``case`` (``planner`` ``rrtconnect`` or ``bitstar``) and its check."""
+    """One OMPL plan of ``case`` (``planner`` ``rrtconnect`` or ``bitstar``; with ``_c`` the
+    validity checker is the compiled one, :meth:`World.compiled_free`) and its check."""
     ob, og, _ = _ompl()
+    method = planner
+    fast = planner.endswith("_c")
+    planner = planner.removesuffix("_c")
     world = World.of(case)
+    free = world.compiled_free() if fast else world.free
     start, goal = world.local(case.start), world.local(case.goal)
     for pose in (start, goal):  # OMPL's SE2 yaw is in [-pi, pi] (cases 10-12, 20 are not)
         pose[2] = math.remainder(pose[2], 2.0 * math.pi)
@@ -295,7 +316,7 @@ def ompl_plan(case, planner: str = "rrtconnect", time_s: float = 10.0) -> dict:
         bounds.setHigh(i, float(hi[i]))
     space.setBounds(bounds)
     ss = og.SimpleSetup(space)
-    ss.setStateValidityChecker(lambda s: world.free(s.getX(), s.getY(), s.getYaw()))
+    ss.setStateValidityChecker(lambda s: free(s.getX(), s.getY(), s.getYaw()))
     si = ss.getSpaceInformation()
     fraction = RESOLUTION_M / space.getMaximumExtent()
     si.setStateValidityCheckingResolution(fraction)
@@ -311,7 +332,7 @@ def ompl_plan(case, planner: str = "rrtconnect", time_s: float = 10.0) -> dict:
     if found and planner == "rrtconnect":
         ss.simplifySolution()
     wall = time.perf_counter() - t0
-    row = {"method": planner, "found": found, "time_s": wall, "status": str(status),
+    row = {"method": method, "found": found, "time_s": wall, "status": str(status),
            "resolution_fraction": fraction, "resolution_m": RESOLUTION_M,
            "space_extent_m": float(space.getMaximumExtent())}  # fmt: skip
     if not found:
@@ -441,6 +462,24 @@ def summarize(rows, methods=METHODS) -> dict:
     a = out["methods"].get("nhplan", {}).get("median_time_s")
     b = out["methods"].get("rrtconnect", {}).get("median_time_s")
     out["time_ratio_nhplan_over_rrtconnect"] = a / b if a is not None and b else None
+    out["pairs"] = {m: _pair(rows, m) for m in methods if m != "nhplan" and "nhplan" in methods}
+    return out
+
+
+def _pair(rows, anchor: str) -> dict:
+    """nhplan against one anchor on the cases both solved: medians of length, cusps and wall
+    time (and the ratio of the medians of every attempt's time)."""
+    both = [r for r in rows if anchor in r and "nhplan" in r and r[anchor]["success"]
+            and r["nhplan"]["success"]]  # fmt: skip
+    out = {"cases": len(both)}
+    for who in ("nhplan", anchor):
+        key = "nhplan" if who == "nhplan" else "anchor"
+        out[f"{key}_length_m"] = _median([r[who]["path_length_m"] for r in both])
+        out[f"{key}_cusps"] = _median([r[who]["cusps"] for r in both])
+        out[f"{key}_time_s"] = _median([r[who]["time_s"] for r in both])
+    a = _median([r["nhplan"].get("time_s") for r in rows if "nhplan" in r])
+    b = _median([r[anchor].get("time_s") for r in rows if anchor in r])
+    out["time_ratio_all_attempts"] = a / b if a is not None and b else None
     return out
 
 
@@ -467,6 +506,16 @@ def print_table(rows, summary, methods=METHODS, file=None) -> None:
             extra = (f", common cases: median length {s['median_length_m_common']:.2f} m, "
                      f"median cusps {s['median_cusps_common']:.1f}")  # fmt: skip
         print(f"{m}: {s['success']}/{summary['cases']} solved, median time {t}{extra}", file=file)
+    for m, pr in summary.get("pairs", {}).items():
+        if pr["cases"]:
+            print(
+                f"nhplan vs {m} on the {pr['cases']} cases both solved: median length "
+                f"{pr['nhplan_length_m']:.2f} vs {pr['anchor_length_m']:.2f} m, cusps "
+                f"{pr['nhplan_cusps']:.1f} vs {pr['anchor_cusps']:.1f}, time "
+                f"{pr['nhplan_time_s']:.2f} vs {pr['anchor_time_s']:.2f} s; median time of "
+                f"every attempt, ratio {pr['time_ratio_all_attempts']:.2f}",
+                file=file,
+            )
     ratio = summary["time_ratio_nhplan_over_rrtconnect"]
     print(f"common cases ({', '.join(summary['common']['methods'])}): "
           f"{len(summary['common']['cases'])}; nhplan / RRTConnect median time: "
