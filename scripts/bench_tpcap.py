@@ -67,9 +67,11 @@ SPACING_M = 0.02  #: the check's largest travel of any corner of the car between
 PAD_M = 5.0
 TOL_POSE = 1e-3
 TOL_LIMIT = 1e-6
-#: the anchors with the shapely checker (``rrtconnect``, ``bitstar``) and with nhplan's compiled
-#: one (``_c``), then nhplan
-METHODS = ("rrtconnect", "bitstar", "rrtconnect_c", "bitstar_c", "nhplan")
+#: the anchors with the shapely checker (``rrtconnect``, ``bitstar``) and RRTConnect with
+#: nhplan's compiled one (``rrtconnect_c``), then nhplan. ``bitstar_c`` can be asked for by
+#: ``--methods``; it is not a default because with the fast checker BIT* did not return from
+#: TPCAP case 20 within 9 minutes of its 10 s limit (OMPL 2.0.1, seed 1)
+METHODS = ("rrtconnect", "bitstar", "rrtconnect_c", "nhplan")
 
 
 # -- the world ----------------------------------------------------------------------------------
