@@ -138,14 +138,10 @@ class World:
         polygons, touching counts as a collision): the anchor without the cost of a Python
         geometry library per state. Its paths get the same shapely check as the others."""
         from nhplan.constraints import Footprint, Polygon
-        from nhplan.routes.search import _kernel_args
-        from nhplan.systems.kernels.sat import pose_clear
+        from nhplan.routes.search import Checker
 
-        args = _kernel_args(
-            [Polygon(p) for p in self.polygons],
-            Footprint([tpcap.vehicle_rectangle((0.0, 0.0, 0.0), self.vehicle)]),
-        )
-        return lambda x, y, yaw: bool(pose_clear(x, y, yaw, *args, 0.0))
+        rect = Footprint([tpcap.vehicle_rectangle((0.0, 0.0, 0.0), self.vehicle)])
+        return Checker([Polygon(p) for p in self.polygons], rect, pad=0.0).clear
 
     def bounds(self, poses, pad=PAD_M) -> tuple[np.ndarray, np.ndarray]:
         """Lower and upper corners of the obstacles and ``poses`` (local), padded."""

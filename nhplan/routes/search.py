@@ -5,9 +5,10 @@ right homotopy class. A sampling planner of OMPL (PyPI ``ompl``) finds one: the 
 ``(x, y, theta)`` in a Reeds-Shepp space (forward and reverse arcs of a least turning radius,
 the car's from its steering limit; a differential drive, which turns on the spot, gets a
 small radius so that its routes are rotate-and-drive motions a unicycle follows), every state
-checked by the exact footprint (a shapely polygon, padded by the clearance) against the
-obstacles. The route only starts the walk: :mod:`nhplan.routes.fit` turns it into control
-coefficients and the constrained walk decides the plan.
+checked by the exact footprint, padded by the clearance, against the obstacles (the compiled
+separating-axis test of :mod:`nhplan.systems.kernels.sat`). The route only starts the walk:
+:mod:`nhplan.routes.fit` turns it into control coefficients and the constrained walk decides
+the plan.
 
 OMPL's random numbers are seeded (:data:`RNG_SEED`) and RRTConnect stops at its first
 solution, so a route is the same on every run of the same input; the simplification after it
@@ -21,6 +22,8 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+
+from .measure import cusps, path_length
 
 #: planner names of ``task.seed.planner`` -> OMPL geometric planner classes
 PLANNERS = {
@@ -69,15 +72,11 @@ class Route:
     @property
     def length(self) -> float:
         """Path length [m] of the base's reference point."""
-        from .measure import path_length
-
         return path_length(self.poses) if self.found else 0.0
 
     @property
     def cusps(self) -> int:
         """Reversals of the driving direction along the route."""
-        from .measure import cusps
-
         return cusps(self.poses) if self.found else 0
 
     def block(self) -> dict:
@@ -97,42 +96,11 @@ def planner_name(name: str) -> str | None:
     return key if key in PLANNERS else None
 
 
-def _shapes(obstacles):
-    """shapely geometries of obstacle objects (discs as 64-gons, polygons from their convex
-    pieces)."""
-    import shapely
-
-    out = []
-    for ob in obstacles:
-        if ob.kind == "disc":
-            out.append(shapely.Point(*ob.center).buffer(float(ob.radius), quad_segs=16))
-        else:
-            out.append(shapely.union_all([shapely.Polygon(P) for P in ob.pieces]))
-    return out
-
-
-def footprint_shape(footprint, pad: float):
-    """The footprint (a :class:`~nhplan.constraints.Footprint` or discs ``(k, 3)``) as one
-    shapely geometry in the base frame, grown by ``pad`` [m]."""
-    import shapely
-
-    if isinstance(footprint, np.ndarray):
-        parts = [shapely.Point(x, y).buffer(r, quad_segs=16) for x, y, r in footprint]
-    else:
-        parts = [shapely.Polygon(P) for P in footprint.pieces]
-    shape = shapely.union_all(parts)
-    return shape.buffer(pad, quad_segs=4) if pad > 0 else shape
-
-
-def _ccw(P) -> np.ndarray:
-    P = np.ascontiguousarray(P, dtype=float)
-    area = np.sum(P[:, 0] * np.roll(P[:, 1], -1) - np.roll(P[:, 0], -1) * P[:, 1])
-    return P if area >= 0.0 else np.ascontiguousarray(P[::-1])
-
-
-def _packed(pieces) -> tuple[np.ndarray, np.ndarray]:
+def _packed(pieces, what: str) -> tuple[np.ndarray, np.ndarray]:
     """Convex pieces as one ``(k, 2)`` array of counter-clockwise vertices and offsets."""
-    pieces = [_ccw(P) for P in pieces]
+    from ..constraints.clearance import convex_ccw
+
+    pieces = [convex_ccw(P, f"{what} {i}") for i, P in enumerate(pieces)]
     off = np.zeros(len(pieces) + 1, dtype=np.int64)
     off[1:] = np.cumsum([len(P) for P in pieces])
     V = np.vstack(pieces) if pieces else np.zeros((0, 2))
@@ -146,7 +114,7 @@ def _kernel_args(obstacles, footprint):
         F_disc = np.ascontiguousarray(footprint, dtype=float).reshape(-1, 3)
         reach = float(np.max(np.hypot(F_disc[:, 0], F_disc[:, 1]) + F_disc[:, 2]))
     else:
-        F, F_off = _packed(footprint.pieces)
+        F, F_off = _packed(footprint.pieces, "footprint piece")
         F_disc = np.zeros((0, 3))
         reach = float(np.max(np.hypot(F[:, 0], F[:, 1])))
     pieces, discs = [], []
@@ -155,7 +123,7 @@ def _kernel_args(obstacles, footprint):
             discs.append([ob.center[0], ob.center[1], ob.radius])
         else:
             pieces.extend(ob.pieces)
-    Ov, O_off = _packed(pieces)
+    Ov, O_off = _packed(pieces, "obstacle piece")
     circ = np.zeros((len(pieces), 3))
     for j in range(len(pieces)):
         P = Ov[O_off[j] : O_off[j + 1]]
@@ -166,56 +134,26 @@ def _kernel_args(obstacles, footprint):
 
 
 class Checker:
-    """Is the footprint at a pose clear of the obstacles? The compiled separating-axis test
-    (:mod:`nhplan.systems.kernels.sat`), or shapely without numba."""
+    """Is the footprint at a pose clear of the obstacles? The separating-axis test of
+    :mod:`nhplan.systems.kernels.sat`: compiled, or its Python reference without numba."""
 
     def __init__(self, obstacles, footprint, pad: float):
-        import shapely
+        from ..systems.kernels.sat import pose_clear, pose_clear_py
 
-        from ..systems.kernels.sat import pose_clear
-
-        self._kernel = pose_clear
+        self._test = pose_clear if pose_clear is not None else pose_clear_py
         self._args = _kernel_args(tuple(obstacles), footprint)
         self.pad = float(pad)
-        self._shapely = shapely
-        self.shapes = _shapes(obstacles)
-        self.tree = shapely.STRtree(self.shapes) if self.shapes else None
-        shape = footprint_shape(footprint, pad)  # shapely's path and the drawings
-        self._xy = np.asarray(shape.exterior.coords) if shape.geom_type == "Polygon" else None
-        self.shape = shape
-        self._prepared = None
-        if self.shapes:
-            self._prepared = shapely.union_all(self.shapes)
-            shapely.prepare(self._prepared)
         self.calls = 0
-
-    def placed(self, x: float, y: float, theta: float):
-        from shapely import affinity
-
-        c, s = math.cos(theta), math.sin(theta)
-        return affinity.affine_transform(self.shape, (c, -s, s, c, x, y))
 
     def clear(self, x: float, y: float, theta: float) -> bool:
         self.calls += 1
-        if self.tree is None:
-            return True
-        if self._kernel is not None:
-            return bool(self._kernel(x, y, theta, *self._args, self.pad))
-        if self._xy is not None:  # one polygon: its vertices moved, faster than affinity
-            c, s = math.cos(theta), math.sin(theta)
-            V = self._xy
-            fp = self._shapely.Polygon(
-                np.column_stack([x + c * V[:, 0] - s * V[:, 1], y + s * V[:, 0] + c * V[:, 1]])
-            )
-        else:
-            fp = self.placed(x, y, theta)
-        return not self._prepared.intersects(fp) if self._prepared is not None else True
+        return bool(self._test(x, y, theta, *self._args, self.pad))
 
     def bounds(self, points, margin: float) -> tuple[np.ndarray, np.ndarray]:
         """A box around the obstacles and ``points`` grown by ``margin``."""
-        pts = [np.asarray(points, dtype=float).reshape(-1, 2)]
-        pts += [np.asarray(g.bounds, dtype=float).reshape(2, 2) for g in self.shapes]
-        P = np.vstack(pts)
+        Ov, O_disc = self._args[3], self._args[6]
+        P = np.vstack([np.asarray(points, dtype=float).reshape(-1, 2), Ov,
+                       O_disc[:, :2] - O_disc[:, 2:], O_disc[:, :2] + O_disc[:, 2:]])  # fmt: skip
         return P.min(axis=0) - margin, P.max(axis=0) + margin
 
 
