@@ -17,8 +17,6 @@ import numpy as np
 from ..exceptions import NhplanWarning
 from .base import fail, run_basis
 
-#: the kinds a route seeds (their output is the base pose)
-SEEDED_KINDS = ("differential_drive", "car")
 #: with the route's basis (no ``lambda0``), at least this many RK4 steps per period of its
 #: highest harmonic (TPCAP case 11, 59 m, 22 harmonics: 300 steps end 1.4 mm off the exact
 #: motion, 440 steps 0.3 mm)
@@ -27,31 +25,24 @@ STEPS_PER_PERIOD = 20
 AUTO = (("planner", "rrtconnect"), ("time_limit_s", 5.0))
 
 
-def _near(word: str, valid) -> str:
-    """``"; did you mean 'x'?"`` for the valid name nearest ``word``, or ``""``."""
-    import difflib
-
-    near = difflib.get_close_matches(word, sorted(valid), n=1, cutoff=0.6)
-    return f"; did you mean {near[0]!r}?" if near else ""
-
-
 def read_seed(c, value, path: str):
     """``task.seed`` of a file: ``auto``, ``none`` or ``{planner: NAME, time_limit_s: t > 0}``
     (the mapping as pairs in the file's order, both keys filled in); ``c`` the file's
     :class:`~nhplan.config.yaml_io.Checker`."""
+    from ..config.yaml_io import did_you_mean
     from ..routes.search import PLANNERS, planner_name
 
     if isinstance(value, str) and value in ("auto", "none"):
         return value
     if not isinstance(value, dict):
-        hint = _near(value, ("auto", "none")) if isinstance(value, str) else ""
+        hint = did_you_mean(value, ("auto", "none")) if isinstance(value, str) else ""
         raise c.fail(path, "auto, none or a mapping {planner, time_limit_s}", value, hint)
     defaults = dict(AUTO)
     c.keys(value, path, set(defaults))
     name = value.get("planner", defaults["planner"])
     key = planner_name(name) if isinstance(name, str) else None
     if key is None:
-        hint = _near(str(name).lower(), PLANNERS)
+        hint = did_you_mean(str(name).lower(), PLANNERS)
         raise c.fail(f"{path}.planner", f"one of {list(PLANNERS)}", name, hint)
     limit = c.positive(value.get("time_limit_s", defaults["time_limit_s"]),
                        f"{path}.time_limit_s")  # fmt: skip
@@ -74,11 +65,13 @@ def wants_seed(config) -> bool:
 
 def check_seed(config, system) -> None:
     """Refuse a seed the run cannot use, naming the key."""
+    from ..routes import ROUTE_KINDS
+
     if seed_settings(config) is None:
         return
-    if system.kind not in SEEDED_KINDS:
+    if system.kind not in ROUTE_KINDS:
         raise fail(config, "task.seed", f"none for a {system.kind} (a route seeds a "
-                   f"{' or a '.join(SEEDED_KINDS)}: a base whose output is its pose)",
+                   f"{' or a '.join(ROUTE_KINDS)}: a base whose output is its pose)",
                    config.seed)  # fmt: skip
     if config.lambda0 is None and not config.has_world:
         raise fail(config, "lambda0", "a list of numbers (the initial coefficients; task.seed "
