@@ -88,7 +88,7 @@ def test_segments_split_a_route_at_its_reversals_and_rest_at_each():
     assert [s.direction for s in segs] == [1.0, -1.0]
     assert [round(s.length, 9) for s in segs] == [2.0, 1.0]
     times = durations(segs, 0.3)
-    t, v, theta, kappa = samples(segs, times)
+    t, v, poses, kappa = samples(segs, times)
     assert t[-1] == pytest.approx(np.sum(times))
     # the speed profile starts and stops at rest in every segment, and drives each length
     edges = np.r_[0, np.cumsum([len(v) // 2] * 2)]
@@ -103,8 +103,9 @@ def test_fitted_controls_drive_a_unicycle_along_a_forward_and_back_route():
     segs = segments(poses)
     times = durations(segs, 0.3)
     basis = TrigonometricBasis(10)
-    lam = fit_controls("differential_drive", segs, times, basis, np.zeros(3))
-    end = _unicycle(basis, lam, float(np.sum(times)), np.zeros(3))
+    T = float(np.sum(times))
+    lam = fit_controls("differential_drive", samples(segs, times), T, basis, np.zeros(3))
+    end = _unicycle(basis, lam, T, np.zeros(3))
     assert np.hypot(end[0] - 1.0, end[1]) < 0.05  # near the route's end (a fit, not a plan)
     assert abs(end[2]) < 0.05
 

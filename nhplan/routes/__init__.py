@@ -72,7 +72,7 @@ def seed_plan(system, q0, goal, checker, footprint_radius: float, planner: str,
         harmonics: the run's harmonics, or None to take what the route needs.
         horizon: the run's horizon [s] (the route's timing scaled to it), or None.
     """
-    from .fit import durations, fit_controls, harmonics_for, route_poses, segments
+    from .fit import durations, fit_controls, harmonics_for, samples, segments
     from .search import find_route
 
     q0 = np.asarray(q0, dtype=float)
@@ -91,7 +91,9 @@ def seed_plan(system, q0, goal, checker, footprint_radius: float, planner: str,
         from .fit import bicycle_limit
 
         extra = {"wheelbase": float(system.wheelbase), "max_steering": bicycle_limit(system)}
-    lam = fit_controls(system.kind, segs, times, basis, q0, **extra)
+    route_samples = samples(segs, times)
+    T = float(np.sum(times))
+    lam = fit_controls(system.kind, route_samples, T, basis, q0, **extra)
     if hasattr(basis, "expand"):
         lam = basis.expand(lam, system.m)
-    return Seed(route, lam, float(np.sum(times)), H, route_poses(segs, times))
+    return Seed(route, lam, T, H, (route_samples[0], route_samples[2]))

@@ -25,6 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .measure import along, path_length
+
 #: the reference speeds of a seed's timing [m/s, rad/s] (``horizon: auto`` rescales after)
 V_REF, OMEGA_REF = 1.0, 1.0
 #: the shortest duration of a segment [s], at the reference speeds
@@ -50,9 +52,8 @@ class Segment:
 def segments(poses) -> list[Segment]:
     """The route cut at its reversals (moves along the heading change sign)."""
     P = np.asarray(poses, dtype=float)
-    d = np.diff(P[:, :2], axis=0)
-    along = d[:, 0] * np.cos(P[:-1, 2]) + d[:, 1] * np.sin(P[:-1, 2])
-    sign = np.where(np.abs(along) > 1e-9, np.sign(along), 0.0)
+    a = along(P)
+    sign = np.where(np.abs(a) > 1e-9, np.sign(a), 0.0)
     for i in range(1, sign.size):  # turns on the spot keep the direction before them
         if sign[i] == 0.0:
             sign[i] = sign[i - 1]
@@ -65,8 +66,7 @@ def segments(poses) -> list[Segment]:
     out = []
     for a, b in zip(np.r_[0, cuts], np.r_[cuts, sign.size], strict=True):
         seg = P[a : b + 1]
-        length = float(np.sum(np.hypot(*np.diff(seg[:, :2], axis=0).T)))
-        out.append(Segment(seg, float(sign[a]), length))
+        out.append(Segment(seg, float(sign[a]), path_length(seg)))
     return out
 
 
@@ -102,37 +102,25 @@ def _profile(seg: Segment, t0: float, Ti: float):
 
 
 def samples(route_segments, times):
-    """The route at the fit's times: ``(t, v, theta, kappa)`` (``kappa`` the curvature along
-    the driving direction, zero where the segment has no length)."""
-    ts, vs, ths, ks = [], [], [], []
+    """The route at the fit's times: ``(t, v, poses, kappa)``: the speed profile, the poses
+    ``(x, y, theta)`` it reaches and ``kappa`` the curvature along the driving direction (zero
+    where a segment has no length). ``(t, poses)`` is the timed route the tracking follows."""
+    ts, vs, ps, ks = [], [], [], []
     t0 = 0.0
     for seg, Ti in zip(route_segments, times, strict=True):
         t, v, theta, s, arc = _profile(seg, t0, Ti)
+        if seg.length > 1e-9:
+            xy = np.column_stack([np.interp(s, arc, seg.poses[:, i]) for i in (0, 1)])
+        else:
+            xy = np.repeat(seg.poses[:1, :2], len(t), axis=0)
         dth = np.diff(seg.poses[:, 2])
         dl = np.diff(arc)
         kap = np.where(dl > 1e-9, dth / np.maximum(dl, 1e-12), 0.0) * seg.direction
         mid = 0.5 * (arc[1:] + arc[:-1])
         k = np.interp(s, mid, kap) if mid.size > 1 else np.zeros_like(s)
-        ts.append(t), vs.append(v), ths.append(theta), ks.append(k)
+        ts.append(t), vs.append(v), ps.append(np.column_stack([xy, theta])), ks.append(k)
         t0 += Ti
-    return tuple(np.concatenate(a) for a in (ts, vs, ths, ks))
-
-
-def route_poses(route_segments, times) -> tuple[np.ndarray, np.ndarray]:
-    """The route as a timed path: sample times and poses ``(x, y, theta)`` along it at the
-    fit's speed profile."""
-    ts, ps = [], []
-    t0 = 0.0
-    for seg, Ti in zip(route_segments, times, strict=True):
-        t, _, theta, s, arc = _profile(seg, t0, Ti)
-        if seg.length > 1e-9:
-            xy = np.column_stack([np.interp(s, arc, seg.poses[:, i]) for i in (0, 1)])
-        else:
-            xy = np.repeat(seg.poses[:1, :2], len(t), axis=0)
-        ts.append(t)
-        ps.append(np.column_stack([xy, theta]))
-        t0 += Ti
-    return np.concatenate(ts), np.vstack(ps)
+    return np.concatenate(ts), np.concatenate(vs), np.vstack(ps), np.concatenate(ks)
 
 
 def _integrated(p: np.ndarray, t: np.ndarray) -> np.ndarray:
@@ -161,21 +149,22 @@ def _lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.linalg.lstsq(A, b, rcond=None)[0]
 
 
-def fit_controls(kind: str, route_segments, times, basis, q0, wheelbase: float = 0.0,
-                 max_steering: float = 1.0):  # fmt: skip
+def fit_controls(kind: str, route_samples, horizon: float, basis, q0,
+                 wheelbase: float = 0.0, max_steering: float = 1.0):  # fmt: skip
     """The coefficients (the walk's basis: full or rest) whose controls follow the route.
 
     Args:
         kind: ``"differential_drive"`` or ``"car"``.
-        times: each segment's duration [s]; the horizon is their sum.
+        route_samples: :func:`samples` of the route.
+        horizon: the sum of its segments' durations [s].
         basis: the run's one-input basis (``evaluate(t, T)``).
         q0: the start state (the car's ``delta_0`` is ``q0[3]``).
         wheelbase: the car's ``L`` [m].
         max_steering: the car's ``|delta|`` limit [rad]: the route's curvature is held to it
             (a short piece of a route, sampled densely, can show a larger one).
     """
-    t, v, theta, kappa = samples(route_segments, times)
-    T = float(np.sum(times))
+    t, v, poses, kappa = route_samples
+    T = float(horizon)
     p = basis.evaluate(t, T)
     lam_v = _lstsq(p, v)
     pint = _integrated(p, t)
@@ -185,7 +174,7 @@ def fit_controls(kind: str, route_segments, times, basis, q0, wheelbase: float =
         delta = smoothed(t, delta, T / (2.0 * harmonics))
         lam_w = _lstsq(pint, delta - float(q0[3]))
     else:
-        lam_w = _lstsq(pint, theta - float(q0[2]))
+        lam_w = _lstsq(pint, poses[:, 2] - float(q0[2]))
     return np.concatenate([lam_v, lam_w])
 
 

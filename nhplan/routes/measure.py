@@ -31,15 +31,21 @@ def _reversals(signs: np.ndarray) -> int:
     return int(np.count_nonzero(s[1:] != s[:-1])) if s.size > 1 else 0
 
 
+def along(poses) -> np.ndarray:
+    """Each move's displacement along the heading it starts with [m], ``(k - 1,)``: positive
+    forwards, negative in reverse."""
+    P = np.asarray(poses, dtype=float)
+    d = np.diff(P[:, :2], axis=0)
+    return d[:, 0] * np.cos(P[:-1, 2]) + d[:, 1] * np.sin(P[:-1, 2])
+
+
 def cusps(poses) -> int:
     """Reversals of the driving direction along poses ``(k, >= 3)``."""
     P = np.asarray(poses, dtype=float)
     if P.shape[0] < 3:
         return 0
-    d = np.diff(P[:, :2], axis=0)
-    along = d[:, 0] * np.cos(P[:-1, 2]) + d[:, 1] * np.sin(P[:-1, 2])
-    sign = np.where(np.abs(along) > STILL, np.sign(along), 0.0)
-    return _reversals(sign)
+    a = along(P)
+    return _reversals(np.where(np.abs(a) > STILL, np.sign(a), 0.0))
 
 
 def speed_cusps(t, v, travel: float = TRAVEL) -> int:
