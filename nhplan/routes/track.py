@@ -23,15 +23,11 @@ STEPS, DAMPING = 8, 1e-3
 END_WEIGHT = 10.0
 
 
-def _residual(ev, times, poses, end_w):
-    from numpy import interp
-
-    t = times
+def _residual(ev, target, end, end_w):
+    """Node poses minus the route's at the same times, then the weighted miss of its end."""
     q = ev.q
-    target = np.column_stack([interp(t, poses[0], poses[1][:, i]) for i in range(3)])
     r = (q[:, :3] - target).ravel()
-    r_end = end_w * (q[-1, :3] - poses[1][-1])
-    return np.concatenate([r, r_end])
+    return np.concatenate([r, end_w * (q[-1, :3] - end)])
 
 
 def _jacobian(ev, end_w):
@@ -45,7 +41,11 @@ def track(space, lam, route_t, route_poses, steps: int = STEPS):
     A step that does not lower the cost is refused (the damping grows instead)."""
     from ..exceptions import InputError
 
-    target = (np.asarray(route_t, dtype=float), np.asarray(route_poses, dtype=float))
+    route_t = np.asarray(route_t, dtype=float)
+    route_poses = np.asarray(route_poses, dtype=float)
+    # the route at the nodes, once; and its end (the goal)
+    target = np.column_stack([np.interp(space.t, route_t, route_poses[:, i]) for i in range(3)])
+    end = route_poses[-1]
     w = np.sqrt(END_WEIGHT)
 
     def cost_at(x):
@@ -53,7 +53,7 @@ def track(space, lam, route_t, route_poses, steps: int = STEPS):
             ev = space.evaluate(x, jacobian=False, sensitivities=True)
         except InputError:
             return None, np.inf, None
-        r = _residual(ev, space.t, target, w)
+        r = _residual(ev, target, end, w)
         c = float(r @ r)
         return ev, (c if np.isfinite(c) else np.inf), r
 
