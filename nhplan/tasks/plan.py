@@ -159,11 +159,11 @@ class PlanTask(Task):
         auto = is_auto(config)
         route = None
         if wants_seed(config):  # a route of OMPL gives lambda0 (and the basis it needs)
-            config, route = seed_run(config, system, goal, constraints,
-                                     None if auto else float(config.horizon))  # fmt: skip
+            config, route, space = seed_run(config, system, goal, constraints,
+                                            None if auto else float(config.horizon))  # fmt: skip
             if config.lambda0 is None:  # no route and nothing to walk from
                 return self._unseeded(config, system, goal, route, options, constraints)
-            if route.found or not auto:  # the route's horizon, or the run's
+            if space is None and not auto:  # no route: the run's own space
                 space = build_space(config, system)
         lam0 = np.asarray(config.lambda0, dtype=float)
         walk_constraints = constraints

@@ -98,8 +98,9 @@ class SeedNotice(NhplanWarning):
 
 
 def seed_run(config, system, goal, constraints, horizon: float | None):
-    """``(run, route)``: the run with the seed's ``lambda0`` (and the route's harmonics when
-    the file has no ``lambda0``), or the run as it is when no route was found.
+    """``(run, route, space)``: the run with the seed's ``lambda0`` (and the route's harmonics
+    when the file has no ``lambda0``) and the endogenous space it walks in; or the run as it
+    is and None when no route was found.
 
     Args:
         horizon: the horizon the walk runs on [s], or None (``horizon: auto``: the route's
@@ -124,7 +125,7 @@ def seed_run(config, system, goal, constraints, horizon: float | None):
         fallback = "walking from lambda0" if config.lambda0 is not None else "no lambda0"
         warnings.warn(SeedNotice(f"task.seed: {route.planner} found no route in "
                                  f"{limit:g} s; {fallback}"), stacklevel=2)  # fmt: skip
-        return config, route
+        return config, route, None
     steps = config.steps
     if config.lambda0 is None:  # the route's basis: RK4 steps enough for its highest harmonic
         steps = max(steps, STEPS_PER_PERIOD * seed.harmonics)
@@ -134,13 +135,13 @@ def seed_run(config, system, goal, constraints, horizon: float | None):
         horizon=config.horizon if horizon is not None else seed.horizon,
         steps=steps,
     )
-    lam = _tracked(run, system, seed)
-    return dataclasses.replace(run, lambda0=tuple(float(x) for x in lam)), route
+    lam, space = _tracked(run, system, seed)
+    return dataclasses.replace(run, lambda0=tuple(float(x) for x in lam)), route, space
 
 
-def _tracked(run, system, seed) -> np.ndarray:
+def _tracked(run, system, seed):
     """The seed's coefficients pulled onto its route (:func:`~nhplan.routes.track.track`) in
-    the walk's space, given back in the full basis."""
+    the walk's space, given back in the full basis, and that space."""
     from ..routes.track import track
     from .base import build_space
 
@@ -148,4 +149,4 @@ def _tracked(run, system, seed) -> np.ndarray:
     basis = space.basis
     lam = basis.reduce(seed.lam, system.m) if hasattr(basis, "reduce") else seed.lam
     lam, _ = track(space, lam, *seed.targets)
-    return basis.expand(lam, system.m) if hasattr(basis, "expand") else lam
+    return (basis.expand(lam, system.m) if hasattr(basis, "expand") else lam), space
