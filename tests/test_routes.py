@@ -154,16 +154,20 @@ def test_route_around_a_wall_is_clear_and_repeatable():
 
 
 # -- the keys ---------------------------------------------------------------------------------
-def _run_file(tmp_path, task_extra: str, world: bool = True, system="differential_drive",
-              lam: bool = False) -> Path:  # fmt: skip
+DISC = "world: {obstacles: [{kind: disc, center: [1.5, 0], radius: 0.3}]}"
+
+
+def _run_file(tmp_path, task_extra: str, world: str | None = DISC, head: str = "") -> Path:
+    """A Pioneer plan to (3, 0, 0): ``head`` (basis, lambda0) before its world, ``task_extra``
+    (lines of the task) after its goal."""
     urdf = ROOT / "urdf" / "pioneer2dx.urdf"
     text = f"""name: seeded
-robot: {{urdf: {urdf}, system: {system}}}
+robot: {{urdf: {urdf}, system: differential_drive}}
 q0: [0, 0, 0]
 horizon: 10.0
 steps: 100
-{"lambda0: [0.2, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]" if lam else ""}
-{"world: {obstacles: [{kind: disc, center: [1.5, 0], radius: 0.3}]}" if world else ""}
+{head}
+{world or ""}
 task:
   kind: plan
   goal: [3, 0, 0]
@@ -192,7 +196,7 @@ def test_bad_seed_keys_exit_2_naming_the_key(tmp_path, extra, key):
 
 
 def test_a_seed_without_a_world_still_needs_lambda0(tmp_path):
-    path = _run_file(tmp_path, "  seed: auto", world=False)
+    path = _run_file(tmp_path, "  seed: auto", world=None)
     res = cli("run", str(path), "--out", str(tmp_path / "o"))
     assert res.returncode == 2, res.stderr
     assert "lambda0" in res.stderr
@@ -283,26 +287,10 @@ def _walled_in(tmp_path, lam: bool) -> Path:
         for x, y, a, b in ((3, 1, 2.4, 0.2), (3, -1, 2.4, 0.2), (1.9, 0, 0.2, 2.2),
                            (4.1, 0, 0.2, 2.2))
     )  # fmt: skip
-    path = tmp_path / "ring.yaml"
-    path.write_text(f"""name: ring
-robot: {{urdf: {ROOT / "urdf" / "pioneer2dx.urdf"}, system: differential_drive}}
-q0: [0, 0, 0]
-horizon: 10.0
-steps: 100
-{"basis: {harmonics: 2}" if lam else ""}
-{"lambda0: [0.3, 0, 0, 0, 0, 0, 0, 0, 0, 0]" if lam else ""}
-world:
-  obstacles:
-{ring}
-task:
-  kind: plan
-  goal: [3, 0, 0]
-  max_iterations: 20
-  seed: {{planner: rrtconnect, time_limit_s: 0.3}}
-  constraints: {{limits: false}}
-output: {{animation: false, plots: false}}
-""")
-    return path
+    head = "basis: {harmonics: 2}\nlambda0: [0.3, 0, 0, 0, 0, 0, 0, 0, 0, 0]" if lam else ""
+    task = ("  max_iterations: 20\n  seed: {planner: rrtconnect, time_limit_s: 0.3}\n"
+            "  constraints: {limits: false}")  # fmt: skip
+    return _run_file(tmp_path, task, world=f"world:\n  obstacles:\n{ring}", head=head)
 
 
 def test_no_route_goes_on_from_lambda0_and_says_so(tmp_path):
