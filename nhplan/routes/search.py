@@ -143,10 +143,8 @@ class Checker:
         self._test = pose_clear if pose_clear is not None else pose_clear_py
         self._args = _kernel_args(tuple(obstacles), footprint)
         self.pad = float(pad)
-        self.calls = 0
 
     def clear(self, x: float, y: float, theta: float) -> bool:
-        self.calls += 1
         return bool(self._test(x, y, theta, *self._args, self.pad))
 
     def bounds(self, points, margin: float) -> tuple[np.ndarray, np.ndarray]:
