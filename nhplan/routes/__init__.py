@@ -46,15 +46,16 @@ class Seed:
     targets: tuple | None = None
 
 
-def turning_radius(system, footprint_radius: float) -> float:
+def turning_radius(system, footprint_radius: float, max_steering: float | None = None) -> float:
     """The Reeds-Shepp radius [m] of ``system``'s routes: a car's ``L / tan(delta_max)``
-    (:func:`~nhplan.routes.fit.bicycle_limit`) times :data:`CAR_RADIUS_MARGIN`, a
-    differential drive's a quarter of its footprint radius."""
+    (``max_steering``, by default :func:`~nhplan.routes.fit.bicycle_limit`) times
+    :data:`CAR_RADIUS_MARGIN`, a differential drive's a quarter of its footprint radius."""
     from .fit import bicycle_limit
     from .search import DIFF_DRIVE_RADIUS
 
     if system.kind == "car":  # a margin over the least radius: the fit overshoots a little
-        return float(CAR_RADIUS_MARGIN * system.wheelbase / np.tan(bicycle_limit(system)))
+        delta = bicycle_limit(system) if max_steering is None else max_steering
+        return float(CAR_RADIUS_MARGIN * system.wheelbase / np.tan(delta))
     return float(max(DIFF_DRIVE_RADIUS * footprint_radius, 0.02))
 
 
@@ -72,11 +73,13 @@ def seed_plan(system, q0, goal, checker, footprint_radius: float, planner: str,
         harmonics: the run's harmonics, or None to take what the route needs.
         horizon: the run's horizon [s] (the route's timing scaled to it), or None.
     """
-    from .fit import durations, fit_controls, harmonics_for, samples, segments
+    from .fit import bicycle_limit, durations, fit_controls, harmonics_for, samples, segments
     from .search import find_route
 
     q0 = np.asarray(q0, dtype=float)
-    radius = turning_radius(system, footprint_radius)
+    car = system.kind == "car"
+    max_steering = bicycle_limit(system) if car else None
+    radius = turning_radius(system, footprint_radius, max_steering)
     route = find_route(q0[:3], goal, checker, radius, planner, time_limit_s)
     if not route.found:
         return Seed(route)
@@ -86,11 +89,7 @@ def seed_plan(system, q0, goal, checker, footprint_radius: float, planner: str,
     if horizon is not None:
         times = times * (float(horizon) / float(np.sum(times)))
     basis = basis_for(H)
-    extra = {}
-    if system.kind == "car":
-        from .fit import bicycle_limit
-
-        extra = {"wheelbase": float(system.wheelbase), "max_steering": bicycle_limit(system)}
+    extra = {"wheelbase": float(system.wheelbase), "max_steering": max_steering} if car else {}
     route_samples = samples(segs, times)
     T = float(np.sum(times))
     lam = fit_controls(system.kind, route_samples, T, basis, q0, **extra)
