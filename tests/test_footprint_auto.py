@@ -218,6 +218,50 @@ def test_a_footprint_much_smaller_than_the_base_gets_a_note(tmp_path):
     assert share == pytest.approx(100 * union(pieces).area / hull.area, abs=8)  # 21 x 21 grid
 
 
+def test_a_mesh_that_does_not_load_drops_its_element_only(tmp_path):
+    # the chassis gets a second collision element, a mesh that resolves but is an empty file:
+    # its box stays in the footprint, the mesh is named in the one note
+    (tmp_path / "bumper.stl").write_bytes(b"")
+    bumper = CAR_COLLISION.replace(
+        "    </collision>\n  </link>",
+        '    </collision>\n    <collision>\n      <geometry><mesh filename="bumper.stl"/>'
+        "</geometry>\n    </collision>\n  </link>",
+        1,
+    )
+    path = edited_urdf(tmp_path, "car.urdf", URDF / "car.urdf", (CAR_COLLISION, bumper))
+    pieces, notes = footprint_polygons(load(path, "car"))
+    assert len(pieces) == 5  # the chassis box and the four wheels, as without the mesh
+    assert holds(union(pieces), CHASSIS)
+    chassis = [p for p in pieces if len(p) == 4 and np.ptp(p[:, 0]) > 0.7]
+    assert ShapelyPolygon(chassis[0]).symmetric_difference(CHASSIS).area < 1e-12
+    assert notes == ()  # the base link keeps usable collision geometry: nothing to say
+    # a base whose only collision geometry does not load: the inertia box, and the note says so
+    unreadable = bumper.replace(
+        '<geometry><box size="0.78 0.32 0.1"/></geometry>',
+        '<geometry><mesh filename="bumper.stl"/></geometry>',
+    )
+    edits = ((CAR_COLLISION, unreadable), (CAR_VISUALS, ""))
+    only = edited_urdf(tmp_path, "car2.urdf", URDF / "car.urdf", *edits)
+    pieces, notes = footprint_polygons(load(only, "car"))
+    assert len(notes) == 1 and "meshes that do not load: bumper.stl" in notes[0]
+    assert "box of the base's inertia" in notes[0] and notes[0].endswith(
+        "robot.footprint: {polygon: [[x, y], ...]}"
+    )
+
+
+def test_fetch_base_without_meshes_says_it_in_one_note():
+    system = load(PUBLISHED / "fetch.urdf", "differential_drive", wheel_radius=0.055325)
+    pieces, notes = footprint_polygons(system)
+    assert len(notes) == 1 and "\n" not in notes[0]
+    note = notes[0]
+    # every finding once, the fix once, at the end
+    for said in ("box of the base's inertia", "'l_wheel_link', 'r_wheel_link' (moving with",
+                 "links moved by torso_lift_joint"):  # fmt: skip
+        assert note.count(said) == 1, said
+    assert note.count("robot.footprint") == 1 and note.endswith("[[x, y], ...]}")
+    assert "package://" not in note  # file names, not URIs (the mesh warning has the rest)
+
+
 def test_mit_racecar_missing_chassis_mesh_note_and_inertia_box():
     system = load(PUBLISHED / "mit_racecar.urdf", "car")
     pieces, notes = footprint_polygons(system)

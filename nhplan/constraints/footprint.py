@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import math
 import xml.etree.ElementTree as ET
+from pathlib import Path
 
 import numpy as np
 
@@ -306,12 +307,16 @@ def _piece(gobj, oMi, chain) -> np.ndarray | None:
     return hull if len(hull) >= 3 else None
 
 
-def _geometry_without_missing(robot, kind: str):
+def _geometry_without_missing(robot, kind: str, lost_meshes: list):
     """Pinocchio's ``kind`` (``"visual"`` or ``"collision"``) geometry model of the robot,
-    every element whose mesh does not resolve left out; None if it cannot be built."""
+    every element whose mesh is in ``lost_meshes`` (``(link, kind, filename, why)``) left
+    out, and so is every element whose mesh resolves but does not load (an empty file, not
+    a mesh): Pinocchio names the file it could not load, that element goes, the model is
+    built again. Returns ``(model or None, the meshes that did not load)``, those as
+    ``(link, kind, filename, why)`` too."""
     import pinocchio as pin
 
-    lost = {(link, name) for link, k, name, _ in robot.missing_meshes if k == kind}
+    lost = {(link, name) for link, k, name, _ in lost_meshes if k == kind}
     text = robot.xml if robot.xml is not None else robot.path.read_text()
     root = ET.fromstring(text)
     for link in root.findall("link"):
@@ -320,13 +325,43 @@ def _geometry_without_missing(robot, kind: str):
             if mesh is not None and (link.get("name"), mesh.get("filename")) in lost:
                 link.remove(el)
     gtype = pin.GeometryType.VISUAL if kind == "visual" else pin.GeometryType.COLLISION
-    try:
-        return pin.buildGeomFromUrdfString(
-            robot.model, ET.tostring(root, encoding="unicode"), gtype,
-            package_dirs=robot.package_dirs,
-        )  # fmt: skip
-    except (ValueError, RuntimeError, OSError):
-        return None
+    broken: list[tuple] = []
+    for _ in range(len(root.findall(f"link/{kind}/geometry/mesh")) + 1):
+        try:
+            model = pin.buildGeomFromUrdfString(
+                robot.model, ET.tostring(root, encoding="unicode"), gtype,
+                package_dirs=robot.package_dirs,
+            )  # fmt: skip
+            return model, broken
+        except (ValueError, RuntimeError, OSError) as exc:
+            dropped = _drop_unloadable(robot, root, kind, str(exc))
+            if not dropped:
+                return None, broken
+            broken += dropped
+    return None, broken
+
+
+def _drop_unloadable(robot, root, kind: str, message: str) -> list[tuple]:
+    """Remove from ``root`` the ``kind`` elements whose mesh is the file Pinocchio's
+    ``message`` says it could not load; ``(link, kind, filename, why)`` of each."""
+    import re
+
+    from ..urdf_source import mesh_file
+
+    found = re.search(r"Could not load resource (.+?)\n(.*)", message)
+    if found is None:
+        return []
+    bad, why = Path(found.group(1).strip()), found.group(2).strip() or "cannot be read"
+    out = []
+    for link in root.findall("link"):
+        for el in link.findall(kind):
+            mesh = el.find("geometry/mesh")
+            name = None if mesh is None else mesh.get("filename")
+            path = None if name is None else mesh_file(name, robot.path, robot.package_dirs)[0]
+            if path is not None and Path(path).resolve() == bad.resolve():
+                link.remove(el)
+                out.append((link.get("name"), kind, name, f"does not load ({why})"))
+    return out
 
 
 def _inertia_box(model, root: int) -> np.ndarray | None:
@@ -368,18 +403,18 @@ def _covered_share(pieces, region: np.ndarray, n: int = 21) -> float:
     return float(hit.mean())
 
 
-def _listed(names, most: int = 4) -> str:
-    """``'a', 'b', 'c'`` or ``'a', 'b', 'c', 'd' and 3 more``."""
+def _listed(names, most: int = 4, quote: bool = True) -> str:
+    """``'a', 'b', 'c'`` or ``'a', 'b', 'c', 'd' and 3 more`` (unquoted: ``a, b, c``)."""
     names = list(names)
-    text = ", ".join(map(repr, names[:most]))
+    text = ", ".join(map(repr if quote else str, names[:most]))
     return text + (f" and {len(names) - most} more" if len(names) > most else "")
 
 
-def _lacking(robot, base_links: set, have: set, root: int) -> list[str]:
+def _lacking(robot, base_links: set, have: set, root: int, lost_meshes: list) -> list[str]:
     """The base links whose outline must come from elsewhere: those whose collision mesh is
     missing and, when the base body (the links on the root joint) has no usable collision
     geometry, its links with any geometry (or the root link)."""
-    lost = {link for link, kind, _, _ in robot.missing_meshes if kind == "collision"}
+    lost = {link for link, kind, _, _ in lost_meshes if kind == "collision"}
     out = {link for link in base_links & lost if link not in have}
     on_root = {f.name for f in robot.model.frames if f.parentJoint == root} & base_links
     if not have & on_root:
@@ -390,11 +425,12 @@ def _lacking(robot, base_links: set, have: set, root: int) -> list[str]:
     return sorted(out)
 
 
-def _base_fallback(robot, data, root: int, keep: dict, lacking: list[str]):
+def _base_fallback(robot, data, root: int, keep: dict, lacking: list[str], lost_meshes: list):
     """Pieces (root frame) for the base links in ``lacking`` (no usable collision geometry):
     their visual geometry, else the box of the base body's inertia; and the note that says
     which."""
-    vis = _geometry_without_missing(robot, "visual")
+    vis, broken = _geometry_without_missing(robot, "visual", lost_meshes)
+    lost_meshes = lost_meshes + broken
     pieces, used = [], set()
     for g in vis.geometryObjects if vis is not None else ():
         link = robot.model.frames[g.parentFrame].name
@@ -413,14 +449,24 @@ def _base_fallback(robot, data, root: int, keep: dict, lacking: list[str]):
             pieces.append(box)
             lo, hi = box.min(axis=0), box.max(axis=0)
             how.append(f"a box of the base's inertia ({hi[0] - lo[0]:.3g} x {hi[1] - lo[1]:.3g} m)")
-    lost = sorted({f for link, k, f, _ in robot.missing_meshes if link in lacking})
-    missing = f" (meshes not found: {_listed(lost)})" if lost else ""
+    mine = [(f, why) for link, _, f, why in lost_meshes if link in lacking]
+    unread = sorted({_file_name(f) for f, why in mine if why.startswith("does not load")})
+    absent = sorted({_file_name(f) for f, why in mine} - set(unread))
+    said = ([f"meshes not found: {_listed(absent, quote=False)}"] if absent else []) + (
+        [f"meshes that do not load: {_listed(unread, quote=False)}"] if unread else []
+    )
+    missing = f" ({'; '.join(said)})" if said else ""
     which = f"link {lacking[0]!r} has" if len(lacking) == 1 else f"links {_listed(lacking)} have"
     note = (
-        f"footprint: base {which} no usable collision geometry{missing}; "
-        f"used {' and '.join(how) or 'nothing'} instead; for the true outline give {_FIX}"
+        f"base {which} no usable collision geometry{missing}; "
+        f"used {' and '.join(how) or 'nothing'} instead"
     )
     return pieces, note
+
+
+def _file_name(uri: str) -> str:
+    """``base_link.STL`` of ``package://fetch_description/meshes/base_link.STL``."""
+    return uri.replace("\\", "/").rsplit("/", 1)[-1] or uri
 
 
 def footprint_polygons(system) -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]:
@@ -432,8 +478,9 @@ def footprint_polygons(system) -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]
 
     Returns:
         ``(pieces, notes)``: counter-clockwise ``(k, 2)`` arrays [m] in the base frame of
-        ``q[0:3]``, one per collision geometry (or fallback), and one-line notes for the user
-        (a fallback, links left out, a footprint much smaller than the base).
+        ``q[0:3]``, one per collision geometry (or fallback), and at most one note for the
+        user, one line: what was found (a fallback, links left out, a footprint much
+        smaller than the base) and, where it helps, the fix.
 
     Raises:
         GeometryError: ``robot.footprint``: the base has no collision, visual or inertial
@@ -446,17 +493,18 @@ def footprint_polygons(system) -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]
     keep, left_out = _joint_motions(system, model, data, root)
     base_links = {f.name for f in model.frames if _chain(model, f.parentJoint, root, keep) == []}
     pieces, have = [], set()
-    col = _geometry_without_missing(robot, "collision")
+    col, broken = _geometry_without_missing(robot, "collision", list(robot.missing_meshes))
+    lost_meshes = list(robot.missing_meshes) + broken  # not found, or found but unreadable
     for g in col.geometryObjects if col is not None else ():
         chain = _chain(model, g.parentJoint, root, keep)
         piece = None if chain is None else _piece(g, data.oMi, chain)
         if piece is not None:
             pieces.append(piece)
             have.add(model.frames[g.parentFrame].name)
-    lacking = _lacking(robot, base_links, have, root)
-    notes = []
+    lacking = _lacking(robot, base_links, have, root, lost_meshes)
+    found = []  # what the one note says, each with whether robot.footprint is its fix
     if lacking:
-        extra, note = _base_fallback(robot, data, root, keep, lacking)
+        extra, fallback = _base_fallback(robot, data, root, keep, lacking, lost_meshes)
         if not extra and not have & base_links - set(lacking):
             raise GeometryError(
                 "robot.footprint",
@@ -465,26 +513,29 @@ def footprint_polygons(system) -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]
                 "none",
             )
         pieces += extra
-        notes.append(note)
+        found.append((fallback, True))
     share = _covered_share(pieces, convex_hull(np.vstack(pieces)))
     if share < COVER_SHARE:
-        notes.append(
-            f"footprint: its pieces cover only {100 * share:.0f}% of their hull (the base's "
-            f"extent): a collision mesh may be missing; for the true outline give {_FIX}"
-        )
-    lost = {link for link, kind, _, _ in robot.missing_meshes if kind == "collision"} - have
+        found.append((f"its pieces cover only {100 * share:.0f}% of their hull (the base's "
+                      "extent): a collision mesh may be missing", True))  # fmt: skip
+    lost = {link for link, kind, _, _ in lost_meshes if kind == "collision"} - have
     moving = {f.name for f in model.frames if _chain(model, f.parentJoint, root, keep)}
     if lost & moving:
-        notes.append(
-            f"footprint: {_listed(sorted(lost & moving))} (moving with the base) left out: "
-            f"collision meshes not found; for the true outline give {_FIX}"
-        )
+        found.append((f"{_listed(sorted(lost & moving))} (moving with the base) left out: "
+                      "collision meshes not found", True))  # fmt: skip
     if left_out:
-        notes.append(
-            f"footprint: links moved by {', '.join(left_out)} (not a wheel or a steering joint) "
-            "are left out"
-        )
+        found.append((f"links moved by {', '.join(left_out)} (not a wheel or a steering "
+                      "joint) are left out", False))  # fmt: skip
+    notes = (_one_note(found),) if found else ()
     base = getattr(system, "base", None)
     if base is not None:
         pieces = [convex_hull(np.array([base.in_axle([x, y, 0.0]) for x, y in p])) for p in pieces]
-    return tuple(pieces), tuple(notes)
+    return tuple(pieces), notes
+
+
+def _one_note(found: list[tuple[str, bool]]) -> str:
+    """The footprint's findings as one line: ``footprint: A; B; for the true outline give
+    robot.footprint: ...`` (the fix once, when a finding has it)."""
+    text = "; ".join(f for f, _ in found)
+    fix = f"; for the true outline give {_FIX}" if any(has_fix for _, has_fix in found) else ""
+    return f"footprint: {text}{fix}"
