@@ -90,6 +90,8 @@ def encode_commands(commands: list[dict]) -> tuple[list[str], dict]:
         if isinstance(value, dict):
             return {k: swap(v) for k, v in value.items()}
         if isinstance(value, list | tuple):
+            if all(type(v) is float for v in value):  # a key's value: nothing to swap
+                return value
             return type(value)(swap(v) for v in value)
         size = len(value.data) if isinstance(value, umsgpack.Ext) else None
         if isinstance(value, bytes | str):

@@ -15,10 +15,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.layout_engine import PlaceHolderLayoutEngine  # noqa: E402
 
 from ..atomic import write_figure  # noqa: E402
 from . import floor  # noqa: E402
 from .controls_plot import controls  # noqa: E402, F401 -- plots.controls (controls.png)
+from .log_axis import log_y  # noqa: E402
 from .names import COLORS, LABELS  # noqa: E402, F401 -- plots.COLORS / plots.LABELS
 
 
@@ -140,7 +142,8 @@ def error_history(
         e = np.asarray(res.error_history, dtype=float)
         it = np.arange(len(e))
         ok = np.isfinite(e) & (e > 0)
-        ax.semilogy(it[ok], e[ok], color=COLORS.get(res.inverse), label=LABELS.get(res.inverse))
+        ax.plot(it[ok], e[ok], color=COLORS.get(res.inverse), label=LABELS.get(res.inverse))
+    log_y(ax)
     if tolerance is not None and np.isfinite(tolerance) and tolerance > 0:
         ax.axhline(tolerance, color="k", ls="--", lw=1.0, label=f"tolerance {tolerance:.3g}")
     return _finish(fig, ax, "iteration", r"$\|K(\lambda) - y_d\|$", title, grid="both")
@@ -221,7 +224,8 @@ def compare_immobilizations(system, results, title: str = "") -> Figure:
         top.set_title(f"{LABELS.get(inv, inv)}\nmax drift {res.max_drift:.2e}")
         y = np.asarray(res.y, dtype=float)
         drift = np.linalg.norm(y - y[0], axis=1)
-        bottom.semilogy(res.theta, np.maximum(drift, 1e-17), color=COLORS.get(inv))
+        bottom.plot(res.theta, np.maximum(drift, 1e-17), color=COLORS.get(inv))
+        log_y(bottom)
         holo = system.holonomic
         bottom.set_xlabel("t [s]" if holo else r"$\theta$")
         bottom.set_ylabel(r"$\|y - y(0)\|$")
@@ -519,9 +523,23 @@ def _feasible_interval(lims, n: int, m: int, i: int) -> tuple[float, float]:
     return out[1], out[0]
 
 
+def freeze_layout(fig: Figure) -> None:
+    """Lay ``fig`` out once, for good: its layout engine runs now (``tight_layout`` already
+    has) and is then removed, so that ``savefig`` draws the figure once. With an engine set,
+    matplotlib draws a figure twice per save (a layout pass without rendering, then the
+    render), each drawing every tick and text again: a third of the plots' time."""
+    engine = fig.get_layout_engine()
+    if engine is None:
+        return
+    if not isinstance(engine, PlaceHolderLayoutEngine):
+        engine.execute(fig)
+    fig.set_layout_engine(None)
+
+
 def save(fig: Figure, path) -> None:
-    """Write ``fig`` as PNG atomically and close it."""
+    """Write ``fig`` as PNG atomically (laid out once, :func:`freeze_layout`) and close it."""
     try:
+        freeze_layout(fig)
         write_figure(path, fig, dpi=110)
     finally:
         plt.close(fig)

@@ -362,13 +362,50 @@ def _add_markers(vis, root: str, radius: float, opacity: float) -> str:
     return marker_node
 
 
-def _key(clips: dict, path: str, time: float, T: np.ndarray) -> None:
-    """One keyframe (position and quaternion of ``T`` at ``time`` [s]) of the clip of ``path``."""
-    from meshcat.animation import AnimationClip, js_position, js_quaternion
+def quaternions(R: np.ndarray) -> np.ndarray:
+    """Unit quaternions ``(N, 4)`` as ``[x, y, z, w]`` (three.js' order), ``w >= 0``, of the
+    rotation matrices ``R`` ``(N, 3, 3)``: Shepperd's method, the largest of the four
+    candidates per matrix (no eigen-decomposition per key, as ``meshcat.transformations``
+    does; equal to it to rounding)."""
+    R = np.asarray(R, dtype=float)
+    tr = R[:, 0, 0] + R[:, 1, 1] + R[:, 2, 2]
+    diag = np.stack([R[:, 0, 0], R[:, 1, 1], R[:, 2, 2]], axis=1)
+    q = np.zeros((len(R), 4))
+    pick = np.argmax(np.column_stack([tr, diag]), axis=1)
+    for case in range(4):
+        m = pick == case
+        if not np.any(m):
+            continue
+        r = R[m]
+        if case == 0:  # w the largest
+            s = 2.0 * np.sqrt(1.0 + tr[m])
+            q[m] = np.column_stack([(r[:, 2, 1] - r[:, 1, 2]) / s, (r[:, 0, 2] - r[:, 2, 0]) / s,
+                                    (r[:, 1, 0] - r[:, 0, 1]) / s, 0.25 * s])  # fmt: skip
+            continue
+        i = case - 1
+        j, k = (i + 1) % 3, (i + 2) % 3
+        s = 2.0 * np.sqrt(np.maximum(1.0 + r[:, i, i] - r[:, j, j] - r[:, k, k], 0.0))
+        v = np.zeros((len(r), 4))
+        v[:, i] = 0.25 * s
+        v[:, j] = (r[:, j, i] + r[:, i, j]) / s
+        v[:, k] = (r[:, k, i] + r[:, i, k]) / s
+        v[:, 3] = (r[:, k, j] - r[:, j, k]) / s
+        q[m] = v
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    q[q[:, 3] < 0.0] *= -1.0
+    return q
 
-    clip = clips.setdefault(path, AnimationClip(fps=1))
-    clip.set_property(time, "position", "vector3", js_position(T))
-    clip.set_property(time, "quaternion", "quaternion", js_quaternion(T))
+
+def _clip(times: list[float], T: np.ndarray):
+    """The animation clip of one node: its positions and quaternions at ``times`` [s] from
+    its poses ``T`` ``(N, 4, 4)``, built in one go (``AnimationClip.set_property`` inserts
+    key by key, quadratic in the keys)."""
+    from meshcat.animation import AnimationClip, AnimationTrack
+
+    position = AnimationTrack("position", "vector3", list(times), T[:, :3, 3].tolist())
+    rotation = AnimationTrack("quaternion", "quaternion", list(times),
+                              quaternions(T[:, :3, :3]).tolist())  # fmt: skip
+    return AnimationClip(tracks={"position": position, "quaternion": rotation}, fps=1)
 
 
 def _track(rig: _Rig, motion: Motion, root: str, geom_nodes: list[str], marker_node):
@@ -383,27 +420,26 @@ def _track(rig: _Rig, motion: Motion, root: str, geom_nodes: list[str], marker_n
 
     model, data, vmodel, gdata = rig.model, rig.data, rig.vmodel, rig.gdata
     track_kind, track_id = rig.track
-    clips: dict = {}
     points: list = []
     t = np.asarray(motion.t, dtype=float)
     qs = np.asarray(motion.q_pin, dtype=float)
-    base_path = np.zeros((len(t), 3))
-    for i, (ti, q) in enumerate(zip(t, qs, strict=True)):
+    nodes = [*geom_nodes, f"{root}/base"] + ([marker_node] if marker_node is not None else [])
+    poses = np.zeros((len(nodes), len(t), 4, 4))
+    for i, q in enumerate(qs):
         pin.forwardKinematics(model, data, q)
         pin.updateFramePlacements(model, data)
         pin.updateGeometryPlacements(model, data, vmodel, gdata)
-        for gi, node in enumerate(geom_nodes):
-            _key(clips, node, float(ti), _homogeneous(gdata.oMg[gi]))
-        if track_kind == "joint":
-            Tb = _homogeneous(data.oMi[track_id])
-        else:
-            Tb = _homogeneous(data.oMf[track_id])
-        _key(clips, f"{root}/base", float(ti), Tb)
+        for gi in range(len(geom_nodes)):
+            poses[gi, i] = _homogeneous(gdata.oMg[gi])
+        tracked = data.oMi[track_id] if track_kind == "joint" else data.oMf[track_id]
+        poses[len(geom_nodes), i] = _homogeneous(tracked)
         if marker_node is not None:
-            _key(clips, marker_node, float(ti), _homogeneous(data.oMi[1]))
-        base_path[i] = Tb[:3, 3]
+            poses[-1, i] = _homogeneous(data.oMi[1])
         if i == 0 or i == len(t) - 1:  # the robot's own extent frames the camera, too
             points.extend(gdata.oMg[gi].translation.copy() for gi in range(len(geom_nodes)))
+    times = [float(ti) for ti in t]
+    clips = {node: _clip(times, poses[n]) for n, node in enumerate(nodes)}
+    base_path = poses[len(geom_nodes), :, :3, 3].copy()
     return clips, base_path, points
 
 
