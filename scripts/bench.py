@@ -13,6 +13,7 @@ Usage::
     python scripts/bench.py --constraints [--out bench_constraints.json]   # issue 12
     python scripts/bench.py --worlds [--out bench_worlds.json] [--repeats 5]
     python scripts/bench.py --tpcap [--tpcap-cases 1-20] [--tpcap-time 10] [--no-scenes]
+    python scripts/bench.py --first-hour [--suite] [--repeats 7] [--out bench_first_hour.json]
 
 What it measures:
 
@@ -40,6 +41,10 @@ What it measures:
   rectangle, every plan re-checked independently (scripts/bench_tpcap.py; its summary here);
   then (without ``--no-scenes``) 20 untuned Pioneer disc scenes and 10 box scenes, DC from the
   straight line and seeded against IPOPT, and the car's parking slots (scripts/bench_scenes.py).
+* ``--first-hour`` (only that): README's main command with its outputs (plots, page) against
+  the same run with every output off, and that against ``import numpy, pinocchio``; what the
+  bare run imports; the CPU of each output in process; with ``--suite`` the test suite's CPU
+  (scripts/bench_first_hour.py).
 * the same batch with plots off on a Dask cluster (a ``dask scheduler`` and 1 or 2
   ``dask worker`` subprocesses on 127.0.0.1, ``--scheduler``) against the local pool with as
   many processes: cases/s of the whole command, the first batch on fresh workers (cold) and a
@@ -933,7 +938,24 @@ def main(argv=None):
     )
     ap.add_argument("--tpcap-cases", default="1-20", help="with --tpcap (default: %(default)s)")
     ap.add_argument("--tpcap-time", type=float, default=10.0, help="with --tpcap: OMPL's limit [s]")
+    ap.add_argument(
+        "--first-hour",
+        action="store_true",
+        help="only the main command with and without outputs, against the imports "
+        "(scripts/bench_first_hour.py)",
+    )
+    ap.add_argument("--suite", action="store_true", help="with --first-hour: the suite's CPU")
     args = ap.parse_args(argv)
+    if args.first_hour:
+        import bench_first_hour
+
+        res = bench_first_hour.first_hour_section(7 if args.repeats == 5 else args.repeats,
+                                                  args.suite)  # fmt: skip
+        bench_first_hour.print_section(res)
+        out = "bench_first_hour.json" if args.out == "bench.json" else args.out
+        Path(out).write_text(json.dumps({"machine": machine(), "first_hour": res}, indent=2))
+        print(f"wrote {out}")
+        return
     if args.tpcap:
         res = tpcap_section(args.tpcap_cases if not args.quick else "1-3",
                             2.0 if args.quick else args.tpcap_time)  # fmt: skip
