@@ -1,10 +1,10 @@
 r"""URDF -> Pinocchio: the robot model at the bottom of the house.
 
-:func:`load_robot` reads a URDF (validated with ``yourdfpy``), builds a Pinocchio model with a
-chosen root joint and returns a :class:`Robot`, a read-only bundle of the model, a private
-Pinocchio ``Data`` workspace and the parsed URDF. Everything the constraint layer needs from
-the multibody comes from here: the joint-space inertia matrix :math:`M(q_{pin})` (``crba``,
-symmetrised), the kinetic energy and frame placements.
+:func:`load_robot` reads a URDF (parsed and validated by :mod:`nhplan.urdf_model`), builds a
+Pinocchio model with a chosen root joint and returns a :class:`Robot`, a read-only bundle of
+the model, a private Pinocchio ``Data`` workspace and the parsed URDF. Everything the
+constraint layer needs from the multibody comes from here: the joint-space inertia matrix
+:math:`M(q_{pin})` (``crba``, symmetrised), the kinetic energy and frame placements.
 
 Root joints:
 
@@ -25,7 +25,6 @@ line); published files' other quirks are handled in :mod:`nhplan.urdf_source`.
 from __future__ import annotations
 
 import functools
-import io
 import os
 import pathlib
 import re
@@ -130,7 +129,7 @@ class Robot:
         model: the ``pin.Model`` (do not modify).
         package_dirs: directories used to resolve ``package://`` paths.
         root: ``"planar"``, ``"free_flyer"`` or ``"fixed"``.
-        urdf: the parsed ``yourdfpy.URDF`` (wheel geometry, joint origins, ...).
+        urdf: the parsed :class:`~nhplan.urdf_model.UrdfModel` (wheel geometry, joint origins).
         root_link: name of the URDF's root link.
         data: a ``pin.Data`` scratch workspace for this model (not thread-safe; systems use it).
     """
@@ -309,8 +308,7 @@ def load_robot(path: str | os.PathLike, root: str = "fixed", package_dirs=None) 
     except (OSError, UnicodeDecodeError) as exc:
         raise ModelError(source, f"cannot read the file: {exc}") from exc
 
-    import yourdfpy
-
+    from .urdf_model import parse_urdf
     from .urdf_source import (
         check_joint_limits,
         check_not_xacro,
@@ -330,22 +328,7 @@ def load_robot(path: str | os.PathLike, root: str = "fixed", package_dirs=None) 
     check_tree(root_element, source)
     check_joint_limits(root_element, source)
     xml = deduplicate_materials(root_element, source)
-    try:
-        urdf = yourdfpy.URDF.load(
-            str(file) if xml is None else io.BytesIO(xml.encode()),
-            build_scene_graph=False,
-            build_collision_scene_graph=False,
-            load_meshes=False,
-            load_collision_meshes=False,
-        )
-    except Exception as exc:  # noqa: BLE001 -- yourdfpy raises many kinds on bad structure
-        raise ModelError(source, f"not a valid URDF: {type(exc).__name__}: {exc}") from exc
-    if urdf.robot is None or not urdf.robot.links:
-        raise ModelError(source, "not a valid URDF: no <robot> with links")
-    if not urdf.validate():
-        problems = "; ".join(str(e) for e in getattr(urdf, "_errors", [])[:5])
-        raise ModelError(source, f"invalid URDF: {problems}")
-
+    urdf = parse_urdf(root_element, source)  # the tree Pinocchio reads (repeats dropped)
     check_inertials(urdf, source)
     package_dirs = package_search_dirs(file, text, user_dirs)
     missing = missing_meshes(urdf, file, package_dirs)
