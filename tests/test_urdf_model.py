@@ -11,6 +11,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import math
+import os
 import struct
 import subprocess
 import sys
@@ -86,7 +87,8 @@ def _same(mine, theirs, where: str) -> int:
         )
     if isinstance(mine, list):
         assert isinstance(theirs, list) and len(mine) == len(theirs), where
-        return sum(_same(a, b, f"{where}[{i}]") for i, (a, b) in enumerate(zip(mine, theirs)))
+        pairs = enumerate(zip(mine, theirs, strict=True))
+        return sum(_same(a, b, f"{where}[{i}]") for i, (a, b) in pairs)
     if isinstance(mine, np.ndarray):
         assert isinstance(theirs, np.ndarray), where
         assert (mine.dtype, mine.shape) == (theirs.dtype, theirs.shape), where
@@ -251,6 +253,6 @@ def test_a_run_imports_neither_yourdfpy_nor_trimesh():
         text=True,
         check=True,
         cwd=ROOT,
-        env={**__import__("os").environ, "PYTHONPATH": str(ROOT)},
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
     ).stdout
     assert out.strip() == "UrdfModel []", out
