@@ -1,8 +1,8 @@
 """The constraint layer (issue 12): joint/steering/velocity limits and planar obstacles.
 
 Every derivative against central differences, closed forms by hand, the covering discs as a
-sampled property, limits against the URDF as yourdfpy reads it, and the augmented state's
-exact discrete RK4 derivative (docs/constraints.md) against central differences.
+sampled property, limits against the URDF as nhplan.urdf_model reads it, and the augmented
+state's exact discrete RK4 derivative (docs/constraints.md) against central differences.
 """
 
 from __future__ import annotations
