@@ -83,3 +83,28 @@ def test_a_constrained_figure_is_laid_out_before_its_one_draw(monkeypatch):
     fig.savefig(io.BytesIO(), format="png", dpi=50)
     assert len(draws) == 1
     plt.close(fig)
+
+
+SCRIPT = """
+import sys
+from nhplan.viz.meshcat_import import pinocchio_meshcat_visualizer
+cls = pinocchio_meshcat_visualizer()
+quiet = "trimesh" not in sys.modules and "pinocchio.visualize" not in sys.modules
+import pinocchio
+untouched = not hasattr(pinocchio, "visualize")
+from pinocchio.visualize import BaseVisualizer, MeshcatVisualizer  # the package, as usual
+print(quiet, untouched, MeshcatVisualizer is cls, issubclass(cls, BaseVisualizer))
+"""
+
+
+def test_pinocchio_meshcat_converter_alone_and_the_package_left_as_it_was():
+    import os
+    import subprocess
+    import sys
+
+    from cli_helpers import ROOT
+
+    proc = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True,
+                          env=dict(os.environ, PYTHONPATH=str(ROOT)), timeout=120)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == ["True", "True", "True", "True"]

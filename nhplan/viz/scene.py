@@ -327,10 +327,11 @@ def _add_geometries(vis, rig: _Rig, root: str, color) -> list[str]:
     """Every visual geometry under ``<root>/robot/gNNN``, in ``color`` (None: the URDF's own),
     with its mesh scale; returns the node paths (without ``/meshcat/``)."""
     import pinocchio as pin
-    from pinocchio.visualize import MeshcatVisualizer
+
+    from .meshcat_import import pinocchio_meshcat_visualizer
 
     # reuse Pinocchio's converter (primitives, STL, DAE with textures inlined)
-    pviz = MeshcatVisualizer(rig.model, None, rig.vmodel)
+    pviz = pinocchio_meshcat_visualizer()(rig.model, None, rig.vmodel)
     pviz.viewer = vis
     geom_nodes = []
     for gi, g in enumerate(rig.vmodel.geometryObjects):
