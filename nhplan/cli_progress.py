@@ -47,10 +47,8 @@ class PlanProgress:
             return
         if self._bar is None or inverse != self._inverse:
             self.close()
-            from tqdm import tqdm
-
             self._inverse = inverse
-            self._bar = tqdm(
+            self._bar = _bar_class()(
                 total=self.total or None,
                 desc=f"[{inverse}]",
                 unit="it",
@@ -69,3 +67,14 @@ class PlanProgress:
             self._bar.close()
             self._bar = None
             self._inverse = None
+
+
+def _bar_class():
+    """``tqdm`` without its monitor thread (it only tunes how often a stalled bar redraws): a
+    run with a second thread alive cannot fork its plot writers (nhplan.viz.jobs)."""
+    from tqdm import tqdm
+
+    class Bar(tqdm):
+        monitor_interval = 0
+
+    return Bar
