@@ -197,7 +197,7 @@ def execute_run(
     outcomes: list[Outcome] = []
     from .viz.jobs import OutputJobs
 
-    jobs = OutputJobs(parallel=background and config.output.plots)
+    jobs = OutputJobs(parallel=background and config.output.plots, prepare=_import_plots)
     for inverse in config.task.inverse:
         result, wall = solve(work, system, inverse, progress, space=space,
                              constraints=constraints)  # fmt: skip
@@ -299,6 +299,11 @@ def write_run_files(out: Path, config: RunConfig, system, outcomes: list[Outcome
             jobs.run("comparison.png", _write_comparison, *args)
     if config.output.animation:
         write_animation(out / "animation.html", config, system, outcomes)
+
+
+def _import_plots() -> None:
+    """matplotlib, imported once before the first plot writer is forked (they share it)."""
+    from .viz import plots  # noqa: F401
 
 
 def _write_comparison(path: Path, config: RunConfig, system, results, constraints) -> None:

@@ -41,7 +41,7 @@ def forkable(monkeypatch):
 
 
 def test_jobs_run_in_children_and_finish_waits_for_all(tmp_path, forkable):
-    jobs = OutputJobs(workers=2)
+    jobs = OutputJobs(workers=5)
     for i in range(5):
         jobs.run(f"file {i}", _write, tmp_path / f"f{i}.txt", f"job {i}")
     jobs.finish()
@@ -54,11 +54,23 @@ def test_jobs_run_in_children_and_finish_waits_for_all(tmp_path, forkable):
     assert os.getpid() not in pids and len(pids) == 5
 
 
-def test_a_failing_child_raises_its_error_in_the_parent_after_the_others(tmp_path, forkable):
+def test_with_every_worker_busy_a_job_runs_in_place(tmp_path, forkable):
+    import time
+
     jobs = OutputJobs(workers=1)
+    jobs.run("slow", time.sleep, 1.0)
+    jobs.run("next", _write, tmp_path / "n.txt", "next")  # the one child is still asleep
+    assert (tmp_path / "n.txt").read_text() == f"next from {os.getpid()}"
+    jobs.finish()
+    assert jobs.forked == 1
+
+
+def test_a_failing_child_raises_its_error_in_the_parent_after_the_others(tmp_path, forkable):
+    jobs = OutputJobs(workers=3)
     jobs.run("first", _write, tmp_path / "a.txt", "a")
     jobs.run("the plots of dc", _fail, "robot.footprint: expected a polygon")
     jobs.run("last", _write, tmp_path / "b.txt", "b")
+    assert jobs.forked == 3
     with pytest.raises(InputError, match="robot.footprint: expected a polygon") as info:
         jobs.finish()
     if sys.version_info >= (3, 11):  # where exceptions have notes: where it was raised
@@ -68,7 +80,7 @@ def test_a_failing_child_raises_its_error_in_the_parent_after_the_others(tmp_pat
 
 
 def test_an_exception_that_cannot_travel_comes_back_as_its_traceback(forkable):
-    jobs = OutputJobs(workers=1)
+    jobs = OutputJobs(workers=2)
     jobs.run("odd", _odd)
     with pytest.raises(RuntimeError, match=r"writing odd failed:[\s\S]*_Odd: 1-2"):
         jobs.finish()

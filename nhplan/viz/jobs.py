@@ -3,14 +3,14 @@ child process while the run goes on, or in the run's own process.
 
 A run's plots cost several times its solve (matplotlib lays out and draws every tick and label
 of nine figures); they depend on nothing but the results, so on a machine with a spare core
-:class:`OutputJobs` forks a child per job (at most ``workers`` at a time) and the run solves the
-next inverse or builds its page meanwhile. :meth:`OutputJobs.finish` waits for every child and
-raises the first failure, in the parent, as the child raised it; the run marks its folder
-complete only after that. Children are only forked where it is safe: POSIX ``fork`` (not
-macOS, whose system libraries do not survive a fork), and only from a process with a single
-thread (a fork copies no other thread and no lock they hold); elsewhere, and in batch workers
-(which are the parallelism already), each job runs in place, the same function on the same
-data, so the files are the same either way.
+:class:`OutputJobs` forks a child per job while one of its ``workers`` is free (else the job
+runs in place) and the run solves the next inverse or builds its page meanwhile.
+:meth:`OutputJobs.finish` waits for every child and raises the first failure, in the parent,
+as the child raised it; the run marks its folder complete only after that. Children are only
+forked where it is safe: POSIX ``fork`` (not macOS, whose system libraries do not survive a
+fork), and only from a process with a single thread (a fork copies no other thread and no lock
+they hold); elsewhere, and in batch workers (which are the parallelism already), each job runs
+in place, the same function on the same data, so the files are the same either way.
 """
 
 from __future__ import annotations
@@ -48,21 +48,27 @@ class OutputJobs:
             :data:`MAX_WORKERS`; no child on one core).
     """
 
-    def __init__(self, parallel: bool = True, workers: int | None = None):
+    def __init__(self, parallel: bool = True, workers: int | None = None,
+                 prepare: Callable[[], object] | None = None):  # fmt: skip
         spare = (os.cpu_count() or 1) - 1
         self.workers = min(MAX_WORKERS, spare) if workers is None else int(workers)
         self.parallel = bool(parallel) and self.workers > 0
+        self.prepare = prepare
         self._children: list[tuple[int, int, str]] = []  # (pid, read end, what)
         self._failure: BaseException | None = None
         self.forked = 0
 
     def run(self, what: str, fn: Callable, *args, **kwargs) -> None:
-        """Run ``fn(*args, **kwargs)`` (``what`` names it in an error) in a child, or here."""
-        if not (self.parallel and fork_available()):
+        """Run ``fn(*args, **kwargs)`` (``what`` names it in an error) in a child when one of
+        the ``workers`` is free, else here (the run's own process is the other worker: it
+        never waits for a child to start a job)."""
+        self._reap_finished()
+        if not (self.parallel and fork_available()) or len(self._children) >= self.workers:
             fn(*args, **kwargs)
             return
-        while len(self._children) >= self.workers:
-            self._reap(self._children.pop(0))
+        if self.prepare is not None:  # once, before the first child: what every job imports
+            prepare, self.prepare = self.prepare, None
+            prepare()
         sys.stdout.flush()
         sys.stderr.flush()
         read, write = os.pipe()
@@ -95,11 +101,20 @@ class OutputJobs:
         if failure is not None:
             raise failure
 
-    def _reap(self, child: tuple[int, int, str]) -> None:
+    def _reap_finished(self) -> None:
+        """Collect the children that have exited (without waiting for the others)."""
+        for child in list(self._children):
+            pid, status = os.waitpid(child[0], os.WNOHANG)
+            if pid != 0:
+                self._children.remove(child)
+                self._reap(child, status)
+
+    def _reap(self, child: tuple[int, int, str], status: int | None = None) -> None:
         pid, read, what = child
         with os.fdopen(read, "rb") as pipe:
             data = pipe.read()
-        _, status = os.waitpid(pid, 0)
+        if status is None:
+            _, status = os.waitpid(pid, 0)
         if self._failure is not None:
             return
         if data:
