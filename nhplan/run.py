@@ -302,8 +302,11 @@ def write_run_files(out: Path, config: RunConfig, system, outcomes: list[Outcome
 
 
 def _import_plots() -> None:
-    """matplotlib, imported once before the first plot writer is forked (they share it)."""
-    from .viz import plots  # noqa: F401
+    """matplotlib imported, its font loaded and its text caches warm, once, before the first
+    plot writer is forked (every child inherits them instead of loading them again)."""
+    from .viz import plots
+
+    plots.warm_up()
 
 
 def _write_comparison(path: Path, config: RunConfig, system, results, constraints) -> None:

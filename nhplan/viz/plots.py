@@ -15,13 +15,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
-from matplotlib.layout_engine import PlaceHolderLayoutEngine  # noqa: E402
 
-from ..atomic import write_figure  # noqa: E402
 from . import floor  # noqa: E402
 from .controls_plot import controls  # noqa: E402, F401 -- plots.controls (controls.png)
 from .log_axis import log_y  # noqa: E402
 from .names import COLORS, LABELS  # noqa: E402, F401 -- plots.COLORS / plots.LABELS
+from .render import freeze_layout, save, warm_up  # noqa: E402, F401 -- plots.save etc.
 
 
 def _names(names, count: int, prefix: str) -> list[str]:
@@ -521,28 +520,6 @@ def _feasible_interval(lims, n: int, m: int, i: int) -> tuple[float, float]:
             a, b = (c, b) if worst(np.array([c]))[0] <= 0.0 else (a, c)
         out.append(a)
     return out[1], out[0]
-
-
-def freeze_layout(fig: Figure) -> None:
-    """Lay ``fig`` out once, for good: its layout engine runs now (``tight_layout`` already
-    has) and is then removed, so that ``savefig`` draws the figure once. With an engine set,
-    matplotlib draws a figure twice per save (a layout pass without rendering, then the
-    render), each drawing every tick and text again: a third of the plots' time."""
-    engine = fig.get_layout_engine()
-    if engine is None:
-        return
-    if not isinstance(engine, PlaceHolderLayoutEngine):
-        engine.execute(fig)
-    fig.set_layout_engine(None)
-
-
-def save(fig: Figure, path) -> None:
-    """Write ``fig`` as PNG atomically (laid out once, :func:`freeze_layout`) and close it."""
-    try:
-        freeze_layout(fig)
-        write_figure(path, fig, dpi=110)
-    finally:
-        plt.close(fig)
 
 
 def write_plan_plots(
