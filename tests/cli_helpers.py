@@ -1,11 +1,17 @@
-"""The command line as a user meets it, for the tests: a subprocess, the shipped ball run with
-changes, the one line of a refusal."""
+"""The command line as a user meets it, for the tests: ``nhplan.cli.main`` called in-process
+(same parsing, messages and exit codes, no interpreter start), a real subprocess for the few
+tests that stand for a face of the command line, the shipped ball run with changes, the one
+line of a refusal."""
 
 from __future__ import annotations
 
+import contextlib
+import io
+import logging
 import os
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import yaml
@@ -15,6 +21,39 @@ BALL = ROOT / "configs" / "ball_planning.yaml"
 
 
 def cli(*args, cwd=None) -> subprocess.CompletedProcess:
+    """``nhplan ARGS`` in this process: the exit code, stdout and stderr as a subprocess gives
+    them. argparse's exits (``--help``, a bad option) are caught as their code. As in a fresh
+    interpreter: no system is kept loaded from before (its load warnings are given again),
+    warnings are shown once per call (``catch_warnings`` also undoes ``main``'s
+    ``showwarning``), and the root logger's handlers are set aside, so that ``main``'s
+    ``logging.basicConfig`` sends its lines to this stderr."""
+    from nhplan.cli import main
+    from nhplan.config.load import SYSTEMS
+
+    argv = [str(a) for a in args]
+    out, err = io.StringIO(), io.StringIO()
+    root = logging.getLogger()
+    handlers, root.handlers = root.handlers[:], []
+    here = os.getcwd()
+    try:
+        if cwd is not None:
+            os.chdir(cwd)
+        SYSTEMS.clear()
+        with warnings.catch_warnings(), contextlib.redirect_stdout(out), \
+                contextlib.redirect_stderr(err):  # fmt: skip
+            try:
+                code = main(argv)
+            except SystemExit as exc:  # argparse: --help (0), a bad option (2)
+                code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    finally:
+        os.chdir(here)
+        root.handlers = handlers
+    return subprocess.CompletedProcess(["nhplan", *argv], code, out.getvalue(), err.getvalue())
+
+
+def cli_process(*args, cwd=None) -> subprocess.CompletedProcess:
+    """``python -m nhplan.cli ARGS`` in a fresh interpreter (imports, exit status, streams as
+    a user's shell sees them): for the one test of each face of the command line."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     return subprocess.run(
         [sys.executable, "-m", "nhplan.cli", *map(str, args)],

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_helpers import cli
 
 from nhplan.exceptions import MeshWarning
 from nhplan.robot import load_robot
@@ -84,7 +85,7 @@ def _cli(*args, cwd=None) -> subprocess.CompletedProcess:
 
 def test_debug_adds_the_full_line():
     husky = DATA / "husky.urdf"
-    short = _cli("inspect", husky, "--system", "differential_drive")
+    short = cli("inspect", husky, "--system", "differential_drive")  # main, in-process
     full = _cli("inspect", husky, "--system", "differential_drive", "--debug")
     assert short.returncode == full.returncode == 0
     [line] = short.stderr.splitlines()

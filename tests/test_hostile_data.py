@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 import yaml
+from cli_helpers import cli
 from conftest import CONFIGS, ROOT, absolute_run
 from test_batch import FAST, write_batch  # the same small Pioneer runs and batches
 
@@ -261,15 +262,9 @@ def test_a_run_refused_before_its_first_file_leaves_no_folder(tmp_path):
     run = tmp_path / "run.yaml"
     run.write_text(yaml.safe_dump(data))
     out = tmp_path / "out"
-    proc = subprocess.run(
-        [sys.executable, "-m", "nhplan.cli", "run", str(run), "--out", str(out), "-q"],
-        capture_output=True, text=True, timeout=300, cwd=ROOT,
-    )  # fmt: skip
+    proc = cli("run", run, "--out", out, "-q", cwd=ROOT)
     assert proc.returncode == 2, proc.stderr
     assert "lambda0" in proc.stderr and not out.exists()
     out.mkdir()
-    proc = subprocess.run(
-        [sys.executable, "-m", "nhplan.cli", "run", str(run), "--out", str(out), "-q"],
-        capture_output=True, text=True, timeout=300, cwd=ROOT,
-    )  # fmt: skip
+    proc = cli("run", run, "--out", out, "-q", cwd=ROOT)
     assert proc.returncode == 2 and out.is_dir() and not list(out.iterdir())

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_helpers import cli
+from cli_helpers import cli, cli_process
 
 import nhplan
 from nhplan.constraints import Box, Disc, Footprint
@@ -303,7 +303,8 @@ def test_no_route_goes_on_from_lambda0_and_says_so(tmp_path):
 
 
 def test_no_route_and_no_lambda0_exits_1_at_rest(tmp_path):
-    res = cli("run", str(_walled_in(tmp_path, lam=False)), "--out", str(tmp_path / "o"))
+    # the one `nhplan run` that exits 1 in a fresh interpreter (the others call main)
+    res = cli_process("run", str(_walled_in(tmp_path, lam=False)), "--out", str(tmp_path / "o"))
     assert res.returncode == 1, res.stderr
     rec = json.loads((tmp_path / "o" / "dc" / "result.json").read_text())
     assert not rec["converged"] and rec["iterations"] == 0

@@ -7,7 +7,7 @@ import math
 
 import pytest
 import yaml
-from cli_helpers import ROOT, ball_run, cli, one_line_error
+from cli_helpers import ROOT, ball_run, cli, cli_process, one_line_error
 
 from nhplan.config import load_batch
 from nhplan.config.schema_doc import key_paths, numeric_paths, schema_markdown
@@ -38,7 +38,8 @@ def test_run_typo_suggests_the_nearest_key(tmp_path, typo, path, suggestion):
 
 def test_run_typo_in_a_choice_suggests_the_nearest(tmp_path):
     cfg = ball_run(tmp_path, **{"task.mode": "adaptiv"})
-    line = one_line_error(cli("run", cfg, "--out", tmp_path / "o"), "run")
+    # the one refusal of `nhplan run` in a fresh interpreter (the others call main in-process)
+    line = one_line_error(cli_process("run", cfg, "--out", tmp_path / "o"), "run")
     assert "task.mode: expected one of ['fixed', 'adaptive']" in line
     assert line.endswith("did you mean 'adaptive'?")
 
@@ -75,7 +76,8 @@ def test_batch_typo_suggests_the_nearest_key_path(tmp_path, section, body, where
 def test_batch_file_key_typo_suggests(tmp_path):
     path = tmp_path / "batch.yaml"
     path.write_text(yaml.safe_dump({"base": str(ball_run(tmp_path)), "sweeps": {"steps": [10]}}))
-    line = one_line_error(cli("batch", path), "batch")
+    # the one refusal of `nhplan batch` in a fresh interpreter
+    line = one_line_error(cli_process("batch", path), "batch")
     assert line.endswith("did you mean 'sweep'?")
 
 
@@ -95,7 +97,7 @@ def test_schema_page_documents_every_key_path_with_solver_defaults():
 
 
 def test_help_and_readme_point_at_the_schema_page():
-    proc = cli("run", "--help")
+    proc = cli_process("run", "--help")  # argparse's exit 0 as a shell sees it
     assert proc.returncode == 0 and "docs/schema.md" in proc.stdout and "SPEC" not in proc.stdout
     readme = (ROOT / "README.md").read_text()
     assert "(docs/schema.md)" in readme
