@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from cli_helpers import cli
 from conftest import ROOT
 from helpers import edited_urdf, pioneer_run
 
@@ -25,9 +26,10 @@ PIONEER = URDF / "pioneer2dx.urdf"
 NO_TRACE = "Traceback"
 
 
-def _cli(args: list[str], capsys) -> tuple[int, str]:
-    code = main(args)
-    return code, capsys.readouterr().err
+def _cli(args: list) -> tuple[int, str]:
+    """``nhplan ARGS`` in-process (:func:`cli_helpers.cli`): the exit code and stderr."""
+    proc = cli(*args)
+    return proc.returncode, proc.stderr
 
 
 def _one_line(err: str) -> str:
@@ -48,13 +50,13 @@ def _write(path, data) -> str:
 @pytest.mark.parametrize(
     ("key", "value"), [("lambda0", [1e300, 0, 0, 0.1, 0, 0]), ("q0", [1e308, 0, 0])]
 )
-def test_start_whose_rollout_overflows_is_bad_input(key, value, mode, tmp_path, capsys):
+def test_start_whose_rollout_overflows_is_bad_input(key, value, mode, tmp_path):
     """lambda0[0] = 1e300 or q0[0] = 1e308: the error overflows; refused naming the key."""
     data = pioneer_run(str(PIONEER), mode=mode)
     data[key] = value
     run = _write(tmp_path / "run.yaml", data)
     out = tmp_path / "o"
-    code, err = _cli(["run", run, "--out", str(out), "-q"], capsys)
+    code, err = _cli(["run", run, "--out", str(out), "-q"])
     line = _one_line(err)
     assert code == 2, err
     assert line.startswith(f"nhplan run: error: {run}: {key}: expected")
@@ -80,12 +82,12 @@ def test_unfinite_record_is_worded_not_formatted():
 # -- YAML nested too deeply --------------------------------------------------------------------
 @pytest.mark.parametrize("command", ["run", "batch"])
 @pytest.mark.parametrize("opening", ["[", "{a: "])
-def test_yaml_nested_too_deeply_is_bad_input(command, opening, tmp_path, capsys):
+def test_yaml_nested_too_deeply_is_bad_input(command, opening, tmp_path):
     """100k nested brackets: one line saying so, not a RecursionError (exit 3)."""
     closing = "]" if opening == "[" else "}"
     path = tmp_path / "deep.yaml"
     path.write_text("name: x\nq0: " + opening * 100_000 + "1" + closing * 100_000 + "\n")
-    code, err = _cli([command, str(path), "--out", str(tmp_path / "o"), "-q"], capsys)
+    code, err = _cli([command, str(path), "--out", str(tmp_path / "o"), "-q"])
     line = _one_line(err)
     assert code == 2
     assert line.startswith(f"nhplan {command}: error: {path}: <yaml>: expected YAML nested")
@@ -113,12 +115,12 @@ def _tmpfs(folder: Path, options: str):
         subprocess.run(["umount", str(folder)], check=True)
 
 
-def test_run_on_a_full_disk_is_one_line_naming_the_file(tmp_path, capsys, monkeypatch):
+def test_run_on_a_full_disk_is_one_line_naming_the_file(tmp_path, monkeypatch):
     """ENOSPC while a result file is written (simulated): exit 2, the file and the OS's words."""
     run = _write(tmp_path / "run.yaml", pioneer_run(str(PIONEER)))
     monkeypatch.setattr(os, "fsync", _no_space)
     out = tmp_path / "o"
-    code, err = _cli(["run", run, "--out", str(out), "-q"], capsys)
+    code, err = _cli(["run", run, "--out", str(out), "-q"])
     line = _one_line(err)
     assert code == 2
     assert line.startswith(f"nhplan run: error: {out}{os.sep}")
@@ -127,22 +129,22 @@ def test_run_on_a_full_disk_is_one_line_naming_the_file(tmp_path, capsys, monkey
 
 
 @pytest.mark.parametrize(("options", "words"), [("size=16k", "ENOSPC"), ("ro", "EROFS")])
-def test_run_on_a_full_or_read_only_tmpfs(options, words, tmp_path, capsys):
+def test_run_on_a_full_or_read_only_tmpfs(options, words, tmp_path):
     """A real small (or read-only) filesystem under --out: exit 2, one line naming the path."""
     data = pioneer_run(str(PIONEER))
     data["output"]["plots"] = True  # more than 16 kB
     run = _write(tmp_path / "run.yaml", data)
     with _tmpfs(tmp_path / "mnt", options) as mnt:
-        code, err = _cli(["run", run, "--out", str(mnt / "o"), "-q"], capsys)
+        code, err = _cli(["run", run, "--out", str(mnt / "o"), "-q"])
     line = _one_line(err)
     assert code == 2
     assert line.startswith(f"nhplan run: error: {mnt / 'o'}") and line.endswith(f"({words})")
 
 
-def test_run_into_an_unwritable_path(tmp_path, capsys):
+def test_run_into_an_unwritable_path(tmp_path):
     """--out under /proc (not writable even by root): exit 2 naming it."""
     run = _write(tmp_path / "run.yaml", pioneer_run(str(PIONEER)))
-    code, err = _cli(["run", run, "--out", "/proc/nhplan-out", "-q"], capsys)
+    code, err = _cli(["run", run, "--out", "/proc/nhplan-out", "-q"])
     line = _one_line(err)
     assert code == 2
     assert line.startswith("nhplan run: error: /proc/nhplan-out: ")
@@ -154,19 +156,19 @@ def _batch(tmp_path) -> str:
     return _write(tmp_path / "batch.yaml", batch)
 
 
-def test_batch_whose_summary_cannot_be_written(tmp_path, capsys, monkeypatch):
+def test_batch_whose_summary_cannot_be_written(tmp_path, monkeypatch):
     """ENOSPC on summary.json (simulated in the parent): exit 2 naming it; the old summary and
     the finished case stay."""
     import nhplan.atomic
 
     batch, out = _batch(tmp_path), tmp_path / "o"
-    assert _cli(["batch", batch, "--out", str(out), "-q", "-j", "1"], capsys)[0] == 1
+    assert _cli(["batch", batch, "--out", str(out), "-q", "-j", "1"])[0] == 1
     before = (out / "summary.json").read_bytes()
     import nhplan.batch.runner
 
     monkeypatch.setattr(nhplan.batch.runner, "mark_incomplete", lambda *a: None)  # summary first
     monkeypatch.setattr(nhplan.atomic.os, "fsync", _no_space)
-    code, err = _cli(["batch", batch, "--out", str(out), "-q", "--force", "-j", "1"], capsys)
+    code, err = _cli(["batch", batch, "--out", str(out), "-q", "--force", "-j", "1"])
     line = _one_line(err)
     assert code == 2
     assert line == f"nhplan batch: error: {out / 'summary.json'}: No space left on device (ENOSPC)"
@@ -192,12 +194,12 @@ def test_batch_case_on_a_full_disk_is_a_failed_row(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("options", ["size=4k", "ro"])  # one page: the summary does not fit
-def test_batch_on_a_full_or_read_only_tmpfs(options, tmp_path, capsys):
+def test_batch_on_a_full_or_read_only_tmpfs(options, tmp_path):
     """A real batch on a full (or read-only) filesystem: exit 2 with one line, no worker
     traceback."""
     batch = _batch(tmp_path)
     with _tmpfs(tmp_path / "mnt", options) as mnt:
-        code, err = _cli(["batch", batch, "--out", str(mnt / "o"), "-q", "-j", "1"], capsys)
+        code, err = _cli(["batch", batch, "--out", str(mnt / "o"), "-q", "-j", "1"])
     line = _one_line(err)
     assert code == 2
     assert line.startswith(f"nhplan batch: error: {mnt / 'o'}")
@@ -206,11 +208,11 @@ def test_batch_on_a_full_or_read_only_tmpfs(options, tmp_path, capsys):
 
 # -- --scheduler ----------------------------------------------------------------------------------
 @pytest.mark.parametrize("address", ["not a url", "tcp://127.0.0.1:99999", "http://h:1", "h:"])
-def test_scheduler_that_is_not_an_address(address, tmp_path, capsys):
+def test_scheduler_that_is_not_an_address(address, tmp_path):
     """Refused at once, before any folder is made, naming --scheduler and the form expected."""
     out = tmp_path / "o"
     start = time.monotonic()
-    code, err = _cli(["batch", _batch(tmp_path), "--out", str(out), "--scheduler", address], capsys)
+    code, err = _cli(["batch", _batch(tmp_path), "--out", str(out), "--scheduler", address])
     line = _one_line(err)
     assert code == 2 and time.monotonic() - start < 5
     assert line == (
@@ -255,7 +257,7 @@ def _babbler():
 
 
 @pytest.mark.parametrize("kind", ["closed", "not dask"])
-def test_scheduler_that_does_not_answer(kind, tmp_path, capsys):
+def test_scheduler_that_does_not_answer(kind, tmp_path):
     """A well-formed address where no scheduler answers: exit 2 within a bounded time, naming
     it (not exit 3 after 20 s of retries)."""
     with contextlib.ExitStack() as stack:
@@ -263,8 +265,7 @@ def test_scheduler_that_does_not_answer(kind, tmp_path, capsys):
         address = f"tcp://127.0.0.1:{port}"
         start = time.monotonic()
         code, err = _cli(
-            ["batch", _batch(tmp_path), "-q", "--out", str(tmp_path / "o"), "--scheduler", address],
-            capsys,
+            ["batch", _batch(tmp_path), "-q", "--out", str(tmp_path / "o"), "--scheduler", address]
         )
         took = time.monotonic() - start
     line = _one_line(err)
@@ -279,7 +280,7 @@ def test_scheduler_that_does_not_answer(kind, tmp_path, capsys):
 # -- a wheel of radius <= 0 -------------------------------------------------------------------
 @pytest.mark.parametrize("radius", ["0", "-0.0825", "nan"])
 @pytest.mark.parametrize("command", ["inspect", "run"])
-def test_wheel_cylinder_of_radius_not_positive(command, radius, tmp_path, capsys):
+def test_wheel_cylinder_of_radius_not_positive(command, radius, tmp_path):
     """A wheel cylinder of radius 0 (exit 3) or -0.0825 (accepted and printed): refused naming
     the link, the joint and the radius."""
     old = '<cylinder radius="0.0825" length="0.037"/>'
@@ -291,7 +292,7 @@ def test_wheel_cylinder_of_radius_not_positive(command, radius, tmp_path, capsys
     else:
         run = _write(tmp_path / "run.yaml", pioneer_run(str(urdf)))
         args = ["run", run, "--out", str(tmp_path / "o"), "-q"]
-    code, err = _cli(args, capsys)
+    code, err = _cli(args)
     line = _one_line(err)
     assert code == 2
     assert line.endswith(
@@ -301,11 +302,11 @@ def test_wheel_cylinder_of_radius_not_positive(command, radius, tmp_path, capsys
     assert not (tmp_path / "o").exists()
 
 
-def test_car_wheel_sphere_of_radius_zero(tmp_path, capsys):
+def test_car_wheel_sphere_of_radius_zero(tmp_path):
     """The same for a car's wheel, here made a sphere of radius 0."""
     old = '<cylinder radius="0.08" length="0.05"/>'
     urdf = edited_urdf(tmp_path, "car.urdf", URDF / "car.urdf", (old, '<sphere radius="0"/>'))
-    code, err = _cli(["inspect", str(urdf), "--system", "car"], capsys)
+    code, err = _cli(["inspect", str(urdf), "--system", "car"])
     line = _one_line(err)
     assert code == 2
     assert "sphere radius: expected a radius > 0 [m], found 0" in line and "wheel of joint" in line
@@ -358,7 +359,7 @@ def test_urdf_that_is_not_a_tree_is_named_by_nhplan_alone(kind, words, tmp_path,
 
 # -- joint limits with lower > upper ------------------------------------------------------------
 @pytest.mark.parametrize("command", ["inspect", "run"])
-def test_steering_limits_lower_above_upper_name_the_joint(command, tmp_path, capsys):
+def test_steering_limits_lower_above_upper_name_the_joint(command, tmp_path):
     """inspect said nothing and run blamed q0: both now name the URDF joint and its limits."""
     from conftest import CONFIGS, absolute_run
 
@@ -371,7 +372,7 @@ def test_steering_limits_lower_above_upper_name_the_joint(command, tmp_path, cap
         data = absolute_run(CONFIGS / "car_parallel_park.yaml", {"steps": 40})
         data["robot"]["urdf"] = str(urdf)
         args = ["run", _write(tmp_path / "run.yaml", data), "--out", str(tmp_path / "o"), "-q"]
-    code, err = _cli(args, capsys)
+    code, err = _cli(args)
     line = _one_line(err)
     assert code == 2
     assert line.endswith(
@@ -384,10 +385,10 @@ def test_steering_limits_lower_above_upper_name_the_joint(command, tmp_path, cap
 @pytest.mark.parametrize(
     ("q0", "k", "shown"), [(["nan", "0", "0"], 0, "nan"), (["0", "inf", "0"], 1, "inf")]
 )
-def test_inspect_q0_entry_not_finite_is_named(q0, k, shown, capsys):
+def test_inspect_q0_entry_not_finite_is_named(q0, k, shown):
     """--q0 nan 0 0 said "found 3": the entry that is not finite is named."""
     args = ["inspect", str(PIONEER), "--system", "differential_drive", "--q0", *q0]
-    code, err = _cli(args, capsys)
+    code, err = _cli(args)
     assert code == 2
     assert (
         _one_line(err)
@@ -395,12 +396,12 @@ def test_inspect_q0_entry_not_finite_is_named(q0, k, shown, capsys):
     )
 
 
-def test_batch_base_that_is_not_a_run_file_is_not_echoed(tmp_path, capsys):
+def test_batch_base_that_is_not_a_run_file_is_not_echoed(tmp_path):
     """base: /etc/passwd echoed the whole file: one short line naming the base."""
     secret = tmp_path / "notes.txt"
     secret.write_text("\n".join(f"user{i}:x:{i}:{i}::/home/user{i}:/bin/sh" for i in range(500)))
     batch = _write(tmp_path / "batch.yaml", {"base": str(secret), "sweep": {"steps": [10]}})
-    code, err = _cli(["batch", batch, "--out", str(tmp_path / "o"), "-q"], capsys)
+    code, err = _cli(["batch", batch, "--out", str(tmp_path / "o"), "-q"])
     line = _one_line(err)
     assert code == 2
     assert line == (

@@ -25,7 +25,6 @@ from helpers import pioneer_run, set_key
 import nhplan
 from nhplan import ConfigError, ConstraintError, ModelError, NhplanError
 from nhplan.batch import run_batch
-from nhplan.cli import main
 from nhplan.config import load_batch, load_run
 
 URDF = ROOT / "urdf"
@@ -133,10 +132,10 @@ def _write_urdf(tmp_path: Path, case_id: str, content) -> Path:
     return path
 
 
-def _cli(args: list[str], capsys) -> tuple[int, str]:
-    code = main(args)
-    err = capsys.readouterr().err
-    return code, err
+def _cli(args: list) -> tuple[int, str]:
+    """``nhplan ARGS`` in-process (:func:`cli_helpers.cli`): the exit code and stderr."""
+    proc = cli(*args)
+    return proc.returncode, proc.stderr
 
 
 def _one_clear_line(err: str) -> None:
@@ -147,9 +146,7 @@ def _one_clear_line(err: str) -> None:
 @pytest.mark.parametrize(
     ("case_id", "system", "content", "exc", "needle"), URDF_CASES, ids=[c[0] for c in URDF_CASES]
 )
-def test_bad_urdf_refused_by_api_run_and_inspect(
-    case_id, system, content, exc, needle, tmp_path, capsys
-):
+def test_bad_urdf_refused_by_api_run_and_inspect(case_id, system, content, exc, needle, tmp_path):
     urdf = _write_urdf(tmp_path, case_id, content)
     # the Python API: the specific subclass, naming the file and the fault
     with pytest.raises(exc) as info:
@@ -162,19 +159,19 @@ def test_bad_urdf_refused_by_api_run_and_inspect(
     run.write_text(yaml.safe_dump(data))
     with pytest.raises(exc):
         load_run(run)
-    code, err = _cli(["run", str(run), "--out", str(tmp_path / "out"), "-q"], capsys)
+    code, err = _cli(["run", str(run), "--out", str(tmp_path / "out"), "-q"])
     assert code == 2
     _one_clear_line(err)
     assert str(urdf) in err and needle in err
     assert not (tmp_path / "out" / "dc").exists()  # nothing written for a refused run
     # nhplan inspect on the URDF
-    code, err = _cli(["inspect", str(urdf), "--system", system], capsys)
+    code, err = _cli(["inspect", str(urdf), "--system", system])
     assert code == 2
     _one_clear_line(err)
     assert str(urdf) in err and needle in err
 
 
-def test_missing_and_directory_urdf(tmp_path, capsys):
+def test_missing_and_directory_urdf(tmp_path):
     missing = tmp_path / "absent.urdf"
     with pytest.raises(ModelError, match="absent.urdf: URDF file not found"):
         nhplan.load_system(missing, kind="differential_drive")
@@ -186,10 +183,10 @@ def test_missing_and_directory_urdf(tmp_path, capsys):
         with pytest.raises(NhplanError) as info:
             load_run(run)
         assert str(target) in str(info.value)
-        code, err = _cli(["run", str(run), "-q", "--out", str(tmp_path / "o")], capsys)
+        code, err = _cli(["run", str(run), "-q", "--out", str(tmp_path / "o")])
         assert code == 2 and str(target) in err
         _one_clear_line(err)
-        code, err = _cli(["inspect", str(target), "--system", "differential_drive"], capsys)
+        code, err = _cli(["inspect", str(target), "--system", "differential_drive"])
         assert code == 2 and str(target) in err
         _one_clear_line(err)
 
@@ -253,14 +250,14 @@ VALUE_CASES = [
 @pytest.mark.parametrize(
     ("case_id", "data", "key", "needle"), VALUE_CASES, ids=[c[0] for c in VALUE_CASES]
 )
-def test_bad_values_refused_with_the_key_path(case_id, data, key, needle, tmp_path, capsys):
+def test_bad_values_refused_with_the_key_path(case_id, data, key, needle, tmp_path):
     run = tmp_path / "bad.yaml"
     run.write_text(yaml.safe_dump(data))
     with pytest.raises(ConfigError) as info:
         load_run(run)
     assert info.value.path == key and needle in str(info.value)
     assert info.value.source == str(run)
-    code, err = _cli(["run", str(run), "--out", str(tmp_path / "o"), "-q"], capsys)
+    code, err = _cli(["run", str(run), "--out", str(tmp_path / "o"), "-q"])
     assert code == 2
     _one_clear_line(err)
     assert str(run) in err and key in err and needle in err
@@ -279,7 +276,7 @@ FILE_CASES = [
 
 
 @pytest.mark.parametrize(("case_id", "text", "needle"), FILE_CASES, ids=[c[0] for c in FILE_CASES])
-def test_files_that_are_not_runs(case_id, text, needle, tmp_path, capsys):
+def test_files_that_are_not_runs(case_id, text, needle, tmp_path):
     run = tmp_path / "bad.yaml"
     if isinstance(text, bytes):
         run.write_bytes(text)
@@ -289,16 +286,16 @@ def test_files_that_are_not_runs(case_id, text, needle, tmp_path, capsys):
         load_run(run)
     assert needle in str(info.value) and str(run) in str(info.value)
     for cmd in ("run", "batch"):
-        code, err = _cli([cmd, str(run), "--out", str(tmp_path / "o"), "-q"], capsys)
+        code, err = _cli([cmd, str(run), "--out", str(tmp_path / "o"), "-q"])
         assert code == 2, (cmd, err)
         _one_clear_line(err)
         assert str(run) in err
 
 
-def test_yaml_path_is_a_directory(tmp_path, capsys):
+def test_yaml_path_is_a_directory(tmp_path):
     with pytest.raises(ConfigError, match="a readable UTF-8 file"):
         load_run(tmp_path)
-    code, err = _cli(["run", str(tmp_path), "-q"], capsys)
+    code, err = _cli(["run", str(tmp_path), "-q"])
     assert code == 2 and str(tmp_path) in err
     _one_clear_line(err)
 
@@ -313,8 +310,8 @@ def test_yaml_path_is_a_directory(tmp_path, capsys):
         (["--system", "hovercraft"], "hovercraft"),
     ],
 )
-def test_inspect_bad_arguments(args, needle, capsys):
-    code, err = _cli(["inspect", PIONEER, *args], capsys)
+def test_inspect_bad_arguments(args, needle):
+    code, err = _cli(["inspect", PIONEER, *args])
     assert code == 2 and needle in err
     _one_clear_line(err)
 
@@ -323,12 +320,12 @@ def test_inspect_bad_arguments(args, needle, capsys):
     ("args", "needle"),
     [(["--workers", "0"], "--workers"), (["--case-time-limit", "-1"], "--case-time-limit")],
 )
-def test_batch_bad_arguments(args, needle, tmp_path, capsys):
+def test_batch_bad_arguments(args, needle, tmp_path):
     base = tmp_path / "base.yaml"
     base.write_text(yaml.safe_dump(pioneer_run(PIONEER)))
     batch = tmp_path / "b.yaml"
     batch.write_text(yaml.safe_dump({"base": "base.yaml", "sweep": {"horizon": [4.0]}}))
-    code, err = _cli(["batch", str(batch), "--out", str(tmp_path / "o"), "-q", *args], capsys)
+    code, err = _cli(["batch", str(batch), "--out", str(tmp_path / "o"), "-q", *args])
     assert code == 2 and needle in err
     _one_clear_line(err)
 
@@ -384,7 +381,7 @@ def test_bad_cases_in_a_batch_are_recorded_and_the_others_finish(tmp_path):
     assert not (out / ".tmp").exists()
 
 
-def test_lambda0_whose_rollout_is_not_finite(tmp_path, capsys):
+def test_lambda0_whose_rollout_is_not_finite(tmp_path):
     """The car's steering leaves |delta| < pi/2 under this lambda0: refused naming the key."""
     from conftest import CONFIGS, absolute_run
 
@@ -393,7 +390,7 @@ def test_lambda0_whose_rollout_is_not_finite(tmp_path, capsys):
     run = tmp_path / "car.yaml"
     run.write_text(yaml.safe_dump(data))
     load_run(run)  # the schema and the lengths are fine
-    code, err = _cli(["run", str(run), "--out", str(tmp_path / "o"), "-q"], capsys)
+    code, err = _cli(["run", str(run), "--out", str(tmp_path / "o"), "-q"])
     assert code == 2
     _one_clear_line(err)
     assert str(run) in err and "lambda0" in err and "finite" in err
