@@ -169,14 +169,16 @@ def load_run_from_dict(data, tmp_path):
 
 
 def test_not_converged_exits_1(short_run, tmp_path, capsys):
-    run = short_run("pioneer_plan", {"task.max_iterations": 1, "task.mode": "fixed"})
+    quiet = {"output.plots": False, "output.animation": False}  # the exit code and the record
+    run = short_run("pioneer_plan", {"task.max_iterations": 1, "task.mode": "fixed", **quiet})
     assert main(["run", str(run), "--out", str(tmp_path / "o"), "-q"]) == 1
     rec = json.loads((tmp_path / "o" / "dc" / "result.json").read_text())
     assert rec["converged"] is False and rec["iterations"] == 1
 
 
 def test_progress_and_quiet(short_run, tmp_path, capsys):
-    run = short_run("pioneer_plan", {"task.inverse": "dc", "output.animation": False})
+    run = short_run("pioneer_plan", {"task.inverse": "dc", "output.animation": False,
+                                     "output.plots": False})  # fmt: skip
     main(["run", str(run), "--out", str(tmp_path / "a")])
     err = capsys.readouterr().err
     assert "iteration" in err and "error" in err and "converged" in err

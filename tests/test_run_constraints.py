@@ -20,6 +20,8 @@ from nhplan.tasks import build_constraints
 from nhplan.viz import meshcat_export, plots
 
 PIONEER_SHORT = {"steps": 60, "output.animation": False}
+#: the runs whose assertions read no figure draw none (test_path_and_comparison_... draws them)
+NO_FIGURES = {**PIONEER_SHORT, "output.plots": False}
 
 
 def _record(out, inv):
@@ -44,7 +46,7 @@ def _disc_clearance(q, footprint, center, radius):
 
 def test_result_block_and_cli_lines_match_an_independent_check(short_run, tmp_path, capsys):
     """The shipped Pioneer-around-a-disc config, shortened, from the command line."""
-    run = short_run("pioneer_around_obstacle", PIONEER_SHORT)
+    run = short_run("pioneer_around_obstacle", NO_FIGURES)
     out = tmp_path / "out"
     code = main(["run", str(run), "--out", str(out)])
     err = capsys.readouterr().err
