@@ -60,7 +60,7 @@ def test_failing_case_is_recorded_and_rerun_skips(tmp_path, capsys):
     capsys.readouterr()
 
     before = {r["case"]: (out / r["case"] / "case.json").stat().st_mtime_ns for r in summary}
-    assert main(["batch", str(path), "--out", str(out), "--workers", "2"]) == 1
+    assert main(["batch", str(path), "--out", str(out), "--workers", "1"]) == 1  # 1 case left
     err = capsys.readouterr().err
     assert "2 of 3 cases already done" in err
     again = json.loads((out / "summary.json").read_text())["rows"]
@@ -132,9 +132,9 @@ def test_killed_worker_and_time_limit_are_recorded(tmp_path):
     ]
     path = write_batch(tmp_path, {"cases": cases})
     out = tmp_path / "out"
-    # 30 s: a normal case (a fresh worker process, imports, the plan) stays far below it even on
-    # a loaded machine (15 s was once exceeded there); the slow one runs into it
-    proc = _batch_proc(path, out, "--workers", "2", "--case-time-limit", "30")
+    # 10 s: the limit counts the case, not its worker's start-up and imports (test_hostile_data
+    # holds cases of well under 1 s to 4 s); the slow one runs into it, burning CPU until then
+    proc = _batch_proc(path, out, "--workers", "2", "--case-time-limit", "10")
     try:
         pid = _wait_for_tmp_case(out, "0001_")
         os.kill(pid, signal.SIGKILL)
@@ -254,8 +254,8 @@ def test_progress_is_one_live_line_on_a_terminal_and_plain_lines_otherwise(tmp_p
     assert "[1/3]" not in tty and "[3/3]" not in tty  # no line per converged case
     assert "summary: converged 2, invalid 1" in tty
 
-    proc = _batch_proc(path, tmp_path / "b", "--workers", "1")
-    _, err = proc.communicate(timeout=120)
+    proc = cli("batch", path, "--out", tmp_path / "b", "--workers", "1")  # stderr not a tty
+    err = proc.stderr
     assert proc.returncode == 1
     assert "\r" not in err and "ETA" not in err  # not a terminal: no live line
     assert "[1/3] 0000_" in err and "[3/3] 0002_" in err

@@ -146,11 +146,8 @@ def test_a_second_run_into_a_folder_in_use_exits_2_naming_it(tmp_path):
     try:
         wait_for(out.is_dir, 120, "the first run's folder")  # it plans from then on
         time.sleep(1.0)
-        second = nhplan_proc("run", fast, "--out", out, "-q")
-        try:
-            _, err = second.communicate(timeout=120)
-        finally:
-            stop(second)
+        second = cli("run", fast, "--out", out, "-q")  # in-process: the lock is the first's
+        err = second.stderr
         assert first.poll() is None  # still running: it held the folder all along
     finally:
         stop(first)
