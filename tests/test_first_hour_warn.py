@@ -105,7 +105,10 @@ def test_a_batch_gives_the_workers_mesh_warning_once_as_the_run_does(tmp_path, q
     goals = ", ".join(f"{{task.goal: [{0.5 + 0.1 * i}, 0.5, 0]}}" for i in range(4))
     (tmp_path / "b.yaml").write_text(f"base: run.yaml\ncases: [{goals}]\n")
     quiet_flag = ["-q"] if quiet else []
-    done = _cli("batch", "b.yaml", "--out", "out", "--workers", 2, *quiet_flag, cwd=tmp_path)
+    # the batch's parent in a fresh interpreter once (not quiet), in-process when quiet: the
+    # workers are their own processes either way
+    run_cli = cli if quiet else _cli
+    done = run_cli("batch", "b.yaml", "--out", "out", "--workers", 2, *quiet_flag, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     lines = [line for line in done.stderr.splitlines() if "do not resolve" in line]
     assert lines == [
