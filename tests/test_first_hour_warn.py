@@ -4,16 +4,13 @@ is not an unlimited joint, misspelt frame and joint names name the nearest valid
 
 from __future__ import annotations
 
-import os
 import pickle
-import subprocess
-import sys
 import warnings
 from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_helpers import cli
+from cli_helpers import cli, cli_process
 
 from nhplan.exceptions import MeshWarning
 from nhplan.robot import load_robot
@@ -75,18 +72,10 @@ def test_without_packages_the_fix_is_to_put_the_files_where_the_urdf_names_them(
     assert [m[:3] for m in w.message.missing] == [("base_link", "visual", "m/a.stl")]
 
 
-def _cli(*args, cwd=None) -> subprocess.CompletedProcess:
-    env = dict(os.environ, PYTHONPATH=str(ROOT))
-    return subprocess.run(
-        [sys.executable, "-m", "nhplan.cli", *map(str, args)],
-        capture_output=True, text=True, env=env, cwd=cwd, timeout=600,
-    )  # fmt: skip
-
-
 def test_debug_adds_the_full_line():
     husky = DATA / "husky.urdf"
     short = cli("inspect", husky, "--system", "differential_drive")  # main, in-process
-    full = _cli("inspect", husky, "--system", "differential_drive", "--debug")
+    full = cli_process("inspect", husky, "--system", "differential_drive", "--debug")
     assert short.returncode == full.returncode == 0
     [line] = short.stderr.splitlines()
     assert line.startswith("nhplan inspect: warning: husky.urdf: meshes of ")
@@ -107,7 +96,7 @@ def test_a_batch_gives_the_workers_mesh_warning_once_as_the_run_does(tmp_path, q
     quiet_flag = ["-q"] if quiet else []
     # the batch's parent in a fresh interpreter once (not quiet), in-process when quiet: the
     # workers are their own processes either way
-    run_cli = cli if quiet else _cli
+    run_cli = cli if quiet else cli_process
     done = run_cli("batch", "b.yaml", "--out", "out", "--workers", 2, *quiet_flag, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
     lines = [line for line in done.stderr.splitlines() if "do not resolve" in line]
