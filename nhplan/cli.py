@@ -255,8 +255,7 @@ def _cmd_run(args, rep: _Reporter) -> int:
 
     try:
         with folder_lock(out):  # a second run into out is refused, not interleaved
-            execute_run(config, out, progress=bar, on_outcome=report, notify=_warning_line,
-                        background=True)  # fmt: skip
+            execute_run(config, out, progress=bar, on_outcome=report, notify=_warning_line)
     finally:
         bar.close()
     rep.line(f"wrote {out}")

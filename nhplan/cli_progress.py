@@ -47,8 +47,10 @@ class PlanProgress:
             return
         if self._bar is None or inverse != self._inverse:
             self.close()
+            from tqdm import tqdm
+
             self._inverse = inverse
-            self._bar = _bar_class()(
+            self._bar = tqdm(
                 total=self.total or None,
                 desc=f"[{inverse}]",
                 unit="it",
@@ -67,14 +69,3 @@ class PlanProgress:
             self._bar.close()
             self._bar = None
             self._inverse = None
-
-
-def _bar_class():
-    """``tqdm`` without its monitor thread (it only tunes how often a stalled bar redraws): a
-    run with a second thread alive cannot fork its plot writers (nhplan.viz.jobs)."""
-    from tqdm import tqdm
-
-    class Bar(tqdm):
-        monitor_interval = 0
-
-    return Bar

@@ -161,7 +161,6 @@ def execute_run(
     system=None,
     on_outcome: Callable[[Outcome], None] | None = None,
     notify: Callable[[str], None] | None = None,
-    background: bool = False,
 ) -> list[Outcome]:
     """Solve every inverse of ``config`` and write its files under ``out_dir``.
 
@@ -174,9 +173,6 @@ def execute_run(
             before its files and plots are written (the command line prints its result line).
         notify: where the constraint layer's warning lines go (limits asked of a URDF that
             sets none), once per run; default the module's logger.
-        background: write the plots in forked children while the run goes on, where that is
-            safe (:class:`nhplan.viz.jobs.OutputJobs`; ``nhplan run`` does); the files are
-            the same either way.
 
     Returns:
         One :class:`Outcome` per inverse, in the order of ``task.inverse``.
@@ -195,9 +191,6 @@ def execute_run(
     out.mkdir(parents=True, exist_ok=True)
     space = work.task.space(work, system)
     outcomes: list[Outcome] = []
-    from .viz.jobs import OutputJobs
-
-    jobs = OutputJobs(parallel=background and config.output.plots, prepare=_import_plots)
     for inverse in config.task.inverse:
         result, wall = solve(work, system, inverse, progress, space=space,
                              constraints=constraints)  # fmt: skip
@@ -206,16 +199,14 @@ def execute_run(
             on_outcome(outcomes[-1])
         if len(outcomes) == 1:  # before the first file: a run stopped mid-way is marked
             mark_incomplete(out, f"the run {config.name!r}")
-        write_outcome(out / inverse, work, system, outcomes[-1], jobs)
-    write_run_files(out, config, system, outcomes, drawn=work, jobs=jobs)
-    jobs.finish()  # every child's files written (or its error raised) before complete
+        write_outcome(out / inverse, work, system, outcomes[-1])
+    write_run_files(out, config, system, outcomes, drawn=work)
     mark_complete(out)
     return outcomes
 
 
-def write_outcome(folder: Path, config: RunConfig, system, outcome: Outcome, jobs=None) -> None:
-    """``result.json``, ``trajectory.npz`` and the plots of one inverse (through ``jobs``, an
-    :class:`~nhplan.viz.jobs.OutputJobs`, when given)."""
+def write_outcome(folder: Path, config: RunConfig, system, outcome: Outcome) -> None:
+    """``result.json``, ``trajectory.npz`` and the plots of one inverse."""
     folder.mkdir(parents=True, exist_ok=True)
     write_json(folder / "result.json", outcome.record)
     traj = config.task.trajectory(outcome.result)
@@ -229,11 +220,7 @@ def write_outcome(folder: Path, config: RunConfig, system, outcome: Outcome, job
         write_robot_files(folder, config, system, outcome)
     if config.output.plots:
         world = world_drawing(config)
-        args = (folder, system, outcome.result, outcome.constraints, world)
-        if jobs is None:
-            config.task.write_plots(*args)
-        else:
-            jobs.run(f"the plots of {outcome.inverse}", config.task.write_plots, *args)
+        config.task.write_plots(folder, system, outcome.result, outcome.constraints, world)
 
 
 def write_robot_files(folder: Path, config: RunConfig, system, outcome: Outcome) -> list[str]:
@@ -284,37 +271,20 @@ def world_drawing(config: RunConfig) -> dict:
 
 
 def write_run_files(out: Path, config: RunConfig, system, outcomes: list[Outcome],
-                    drawn: RunConfig | None = None, jobs=None) -> None:  # fmt: skip
+                    drawn: RunConfig | None = None) -> None:  # fmt: skip
     """``config.yaml`` (of ``config``), the side-by-side comparison and ``animation.html`` of a
-    run (in the frame of ``drawn``, the run as computed; default ``config``); the comparison
-    through ``jobs`` when given (:func:`write_outcome`)."""
+    run (in the frame of ``drawn``, the run as computed; default ``config``)."""
     write_text(out / "config.yaml", yaml.safe_dump(config.to_dict(), sort_keys=False))
     config = drawn if drawn is not None else config
     results = [o.result for o in outcomes]
     if config.output.plots and len(results) > 1:
-        args = (out / "comparison.png", config, system, results, outcomes[0].constraints)
-        if jobs is None:
-            _write_comparison(*args)
-        else:
-            jobs.run("comparison.png", _write_comparison, *args)
+        from .viz import plots
+
+        fig = config.task.comparison(system, results, config.name, outcomes[0].constraints,
+                                     world_drawing(config))  # fmt: skip
+        plots.save(fig, out / "comparison.png")
     if config.output.animation:
         write_animation(out / "animation.html", config, system, outcomes)
-
-
-def _import_plots() -> None:
-    """matplotlib imported, its font loaded and its text caches warm, once, before the first
-    plot writer is forked (every child inherits them instead of loading them again)."""
-    from .viz import plots
-
-    plots.warm_up()
-
-
-def _write_comparison(path: Path, config: RunConfig, system, results, constraints) -> None:
-    from .viz import plots
-
-    fig = config.task.comparison(system, results, config.name, constraints,
-                                 world_drawing(config))  # fmt: skip
-    plots.save(fig, path)
 
 
 def write_animation(path: Path, config: RunConfig, system, outcomes: list[Outcome]) -> dict:

@@ -11,11 +11,14 @@ Rows (every time here is a median over ``--repeats`` rounds; in each round the t
 run one after the other, so that a change in the machine's load hits all three alike):
 
 * ``import``: ``python -c "import numpy, pinocchio"``, the floor of any run;
+* ``numba``: numpy, pinocchio and numba imported and one trivial function loaded from numba's
+  disk cache and called: the floor of any process that runs compiled code (calling a cached
+  function initialises numba's target, which imports scipy.linalg);
 * ``bare``: ``nhplan run -q`` of the ball (``configs/ball_planning.yaml``) with every output
   off (``plots``, ``animation``, ``csv``, ``mcap``): what the run costs itself; target
   ``bare / import <= 5``;
 * ``full``: README's main command, ``nhplan run configs/ball_planning.yaml`` (8 plots, the
-  comparison, the animation page); target ``full / bare <= 1.5``.
+  comparison, the animation page); target ``full / bare <= 1.5``;
 
 Each is reported as wall time and as CPU time (user + system of the child, from
 ``resource.getrusage``), the steadier of the two on a shared machine. Then, in this process
@@ -68,10 +71,25 @@ def bare_run_file(folder: Path) -> Path:
     return path
 
 
+NUMBA_FLOOR = """import numpy, pinocchio, numba
+
+
+@numba.njit(cache=True)
+def total(x):
+    return x.sum()
+
+
+total(numpy.ones(3))
+"""
+
+
 def commands(folder: Path) -> dict[str, list[str]]:
     py = sys.executable
+    floor = folder / "numba_floor.py"
+    floor.write_text(NUMBA_FLOOR)
     return {
         "import": [py, "-c", "import numpy, pinocchio"],
+        "numba": [py, str(floor)],
         "bare": [py, "-m", "nhplan.cli", "run", "-q", str(bare_run_file(folder)),
                  "--out", str(folder / "bare")],
         "full": [py, "-m", "nhplan.cli", "run", "-q", str(BALL), "--out", str(folder / "full")],
@@ -82,7 +100,8 @@ def startup_rows(repeats: int, log) -> dict:
     """Median wall and CPU time of ``import``, ``bare`` and ``full`` (module doc), and the
     ratios the issue sets targets for."""
     env = dict(os.environ, PYTHONPATH=str(ROOT))
-    rows: dict = {name: {"wall_s": [], "cpu_s": []} for name in ("import", "bare", "full")}
+    names = ("import", "numba", "bare", "full")
+    rows: dict = {name: {"wall_s": [], "cpu_s": []} for name in names}
     with tempfile.TemporaryDirectory() as tmp:
         cmds = commands(Path(tmp))
         for cmd in cmds.values():  # warm: the kernels' cache, the file system
@@ -100,28 +119,28 @@ def startup_rows(repeats: int, log) -> dict:
            for name, row in rows.items()}  # fmt: skip
     for what in ("wall_s", "cpu_s"):
         out[f"bare_over_import_{what[:-2]}"] = out["bare"][what] / out["import"][what]
+        out[f"numba_over_import_{what[:-2]}"] = out["numba"][what] / out["import"][what]
         out[f"full_over_bare_{what[:-2]}"] = out["full"][what] / out["bare"][what]
     return out
 
 
 def imported_by_bare_run() -> dict:
-    """Which of :data:`NOT_NEEDED` the bare run imports, and the top-level packages it imports
-    with their cumulative import time [s] (``-X importtime``, the slowest ten)."""
+    """Which of :data:`NOT_NEEDED` the bare run imports, and the packages it imports with
+    their cumulative import time [s] (``-X importtime``, the slowest ten; a package imported
+    inside another counts in both)."""
     with tempfile.TemporaryDirectory() as tmp:
         cmd = commands(Path(tmp))["bare"]
         env = dict(os.environ, PYTHONPATH=str(ROOT))
         proc = subprocess.run([cmd[0], "-X", "importtime", *cmd[1:]], capture_output=True,
                               text=True, env=env, cwd=ROOT)  # fmt: skip
-    top: dict[str, float] = {}
-    every: set[str] = set()
+    top: dict[str, float] = {}  # package: its largest cumulative import time, at any depth
     for line in proc.stderr.splitlines():
         if not line.startswith("import time:") or "cumulative" in line:
             continue
         _, cumulative, name = line.split("|")
         package = name.strip().split(".")[0]
-        every.add(package)
-        if not name[1:].startswith(" "):  # a top-level import (nested ones are indented)
-            top[package] = max(top.get(package, 0.0), int(cumulative) * 1e-6)
+        top[package] = max(top.get(package, 0.0), int(cumulative) * 1e-6)
+    every = set(top)
     unneeded = sorted(p for p in NOT_NEEDED if p in every)
     slowest = dict(sorted(top.items(), key=lambda kv: -kv[1])[:10])
     return {"unneeded_imported": unneeded, "slowest_s": slowest}
@@ -189,10 +208,12 @@ def print_section(res: dict) -> None:
     s = res["startup"]
     print("| what | wall | CPU | target |\n|---|---|---|---|")
     for name, what in (("import", "`import numpy, pinocchio`"),
+                       ("numba", "the same + numba, one cached function called"),
                        ("bare", "the ball, every output off"),
                        ("full", "README's main command (plots, page)")):  # fmt: skip
         print(f"| {what} | {s[name]['wall_s']:.2f} s | {s[name]['cpu_s']:.2f} s | |")
-    for key, what, target in (("bare_over_import", "bare / import", 5.0),
+    for key, what, target in (("numba_over_import", "numba floor / import", 5.0),
+                              ("bare_over_import", "bare / import", 5.0),
                               ("full_over_bare", "full / bare", 1.5)):  # fmt: skip
         w, c = s[f"{key}_wall"], s[f"{key}_cpu"]
         met = "met" if w <= target else "NOT met"

@@ -79,9 +79,9 @@ def test_result_line_when_its_plan_ends(tmp_path, monkeypatch):
         events.append(f"solve {inverse}")
         return solve(config, system, inverse, *a, **k)
 
-    def writing(folder, config, system, outcome, *jobs):
+    def writing(folder, config, system, outcome):
         events.append(f"files {outcome.inverse}")
-        return write_outcome(folder, config, system, outcome, *jobs)
+        return write_outcome(folder, config, system, outcome)
 
     class Stream:
         def write(self, text):

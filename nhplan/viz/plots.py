@@ -20,7 +20,7 @@ from . import floor  # noqa: E402
 from .controls_plot import controls  # noqa: E402, F401 -- plots.controls (controls.png)
 from .log_axis import log_y  # noqa: E402
 from .names import COLORS, LABELS  # noqa: E402, F401 -- plots.COLORS / plots.LABELS
-from .render import freeze_layout, save, warm_up  # noqa: E402, F401 -- plots.save etc.
+from .render import freeze_layout, save  # noqa: E402, F401 -- plots.save, plots.freeze_layout
 
 
 def _names(names, count: int, prefix: str) -> list[str]:

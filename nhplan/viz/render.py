@@ -1,6 +1,5 @@
-"""How nhplan's figures are rendered: laid out once (:func:`freeze_layout`), written as PNG
-atomically (:func:`save`), and matplotlib warmed up before plot writers are forked
-(:func:`warm_up`, :mod:`nhplan.viz.jobs`)."""
+"""How nhplan's figures are rendered: laid out once (:func:`freeze_layout`) and written as
+PNG atomically (:func:`save`)."""
 
 from __future__ import annotations
 
@@ -14,20 +13,7 @@ from matplotlib.layout_engine import PlaceHolderLayoutEngine  # noqa: E402
 
 from ..atomic import write_figure  # noqa: E402
 
-__all__ = ["freeze_layout", "save", "warm_up"]
-
-
-def warm_up() -> None:
-    """Draw a small figure with a title, labels and ticks once: matplotlib loads its font and
-    fills its text caches at the first draw of a process (see :mod:`nhplan.viz.jobs`)."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-
-    fig = Figure(figsize=(2, 1.5))
-    ax = fig.add_subplot(1, 1, 1)
-    ax.plot([0.0, 1.0], [0.0, 1.0], label="a")
-    ax.set_title("w")
-    ax.legend(fontsize=8)
-    FigureCanvasAgg(fig).draw()
+__all__ = ["freeze_layout", "save"]
 
 
 def freeze_layout(fig: Figure) -> None:
