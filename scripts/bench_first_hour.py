@@ -44,6 +44,7 @@ from pathlib import Path
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # this checkout's nhplan, in process too
 BALL = ROOT / "configs" / "ball_planning.yaml"
 #: packages a run without outputs has no use for (it must not import them)
 NOT_NEEDED = ("yourdfpy", "trimesh", "matplotlib", "meshcat", "shapely", "networkx", "ompl",
