@@ -465,18 +465,3 @@ def parse_urdf(root: ET.Element, source: str) -> UrdfModel:
     materials = [reader.material(e, f"<material> {i + 1}") for i, e in
                  enumerate(root.findall("material"))]  # fmt: skip
     return UrdfModel(RobotDescription(name, links, joints, materials))
-
-
-def load_urdf_file(path, source: str | None = None) -> UrdfModel:
-    """Parse a URDF file (without :mod:`nhplan.urdf_source`'s text checks): a convenience for
-    tests and scripts.
-
-    Raises:
-        ModelError: malformed XML or an invalid URDF.
-    """
-    source = str(path) if source is None else source
-    try:
-        root = ET.parse(str(path)).getroot()
-    except ET.ParseError as exc:
-        raise ModelError(source, f"malformed XML: {exc}") from exc
-    return parse_urdf(root, source)

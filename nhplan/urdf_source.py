@@ -323,10 +323,15 @@ def warn_missing_meshes(missing: list[tuple], source: str, package_dirs: list[st
     )
 
 
+def mesh_file_name(filename: str) -> str:
+    """``base_link.STL`` of ``package://fetch_description/meshes/base_link.STL`` (what the
+    short lines about meshes show)."""
+    return filename.replace("\\", "/").rsplit("/", 1)[-1] or filename
+
+
 def _short_mesh_line(per_link: dict[str, list[str]], source: str, packages: list[str]) -> str:
     """The warning's one short line (under 200 characters for any robot)."""
-    names = list(dict.fromkeys(f.replace("\\", "/").rsplit("/", 1)[-1] for fs in per_link.values()
-                               for f in fs))  # fmt: skip
+    names = list(dict.fromkeys(mesh_file_name(f) for fs in per_link.values() for f in fs))
     shown = [names[0] if len(names[0]) <= 32 else names[0][:29] + "..."]
     for n in names[1:SHORT_FILES]:  # the first files while the list stays short
         if len(", ".join([*shown, n])) > 48:

@@ -230,11 +230,9 @@ def test_malformed_xml_and_a_foreign_root_refused(tmp_path):
     path.write_text("<robot name='r'><link name='a'></robot")
     with pytest.raises(ModelError, match="broken.urdf: malformed XML"):
         load_robot(path)
-    from nhplan.urdf_model import load_urdf_file
-
-    path.write_text("<sdf><model name='m'/></sdf>")
+    foreign = check_not_xacro("<sdf><model name='m'/></sdf>", str(path))  # as load_robot parses
     with pytest.raises(ModelError, match="invalid URDF: <sdf>: expected a <robot> root"):
-        load_urdf_file(path)
+        parse_urdf(foreign, str(path))
 
 
 def test_a_run_imports_neither_yourdfpy_nor_trimesh():

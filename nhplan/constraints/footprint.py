@@ -48,6 +48,8 @@ AXIS_TOL = 1e-6
 #: pieces covering less than this share of their hull get a note (a missing chassis)
 COVER_SHARE = 0.5
 _FIX = "robot.footprint: {polygon: [[x, y], ...]}"
+#: the ``why`` of a mesh that resolves but does not load (beside the missing ones' "where")
+UNLOADABLE = "does not load"
 
 
 def cover_rectangle(center, half, yaw: float) -> np.ndarray:
@@ -360,7 +362,7 @@ def _drop_unloadable(robot, root, kind: str, message: str) -> list[tuple]:
             path = None if name is None else mesh_file(name, robot.path, robot.package_dirs)[0]
             if path is not None and Path(path).resolve() == bad.resolve():
                 link.remove(el)
-                out.append((link.get("name"), kind, name, f"does not load ({why})"))
+                out.append((link.get("name"), kind, name, f"{UNLOADABLE} ({why})"))
     return out
 
 
@@ -449,9 +451,11 @@ def _base_fallback(robot, data, root: int, keep: dict, lacking: list[str], lost_
             pieces.append(box)
             lo, hi = box.min(axis=0), box.max(axis=0)
             how.append(f"a box of the base's inertia ({hi[0] - lo[0]:.3g} x {hi[1] - lo[1]:.3g} m)")
+    from ..urdf_source import mesh_file_name
+
     mine = [(f, why) for link, _, f, why in lost_meshes if link in lacking]
-    unread = sorted({_file_name(f) for f, why in mine if why.startswith("does not load")})
-    absent = sorted({_file_name(f) for f, why in mine} - set(unread))
+    unread = sorted({mesh_file_name(f) for f, why in mine if why.startswith(UNLOADABLE)})
+    absent = sorted({mesh_file_name(f) for f, _ in mine} - set(unread))
     said = ([f"meshes not found: {_listed(absent, quote=False)}"] if absent else []) + (
         [f"meshes that do not load: {_listed(unread, quote=False)}"] if unread else []
     )
@@ -462,11 +466,6 @@ def _base_fallback(robot, data, root: int, keep: dict, lacking: list[str], lost_
         f"used {' and '.join(how) or 'nothing'} instead"
     )
     return pieces, note
-
-
-def _file_name(uri: str) -> str:
-    """``base_link.STL`` of ``package://fetch_description/meshes/base_link.STL``."""
-    return uri.replace("\\", "/").rsplit("/", 1)[-1] or uri
 
 
 def footprint_polygons(system) -> tuple[tuple[np.ndarray, ...], tuple[str, ...]]:

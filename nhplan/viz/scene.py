@@ -438,7 +438,7 @@ def _track(rig: _Rig, motion: Motion, root: str, geom_nodes: list[str], marker_n
             poses[-1, i] = _homogeneous(data.oMi[1])
         if i == 0 or i == len(t) - 1:  # the robot's own extent frames the camera, too
             points.extend(gdata.oMg[gi].translation.copy() for gi in range(len(geom_nodes)))
-    times = [float(ti) for ti in t]
+    times = t.tolist()
     clips = {node: _clip(times, poses[n]) for n, node in enumerate(nodes)}
     base_path = poses[len(geom_nodes), :, :3, 3].copy()
     return clips, base_path, points
