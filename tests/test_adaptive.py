@@ -41,21 +41,32 @@ def test_car_parks_with_dc_in_adaptive_mode():
     cfg, space = config_space("car_parallel_park", steps=60)
     lam0, goal = np.array(cfg.lambda0), np.array(cfg.task.goal)
     for inverse in ("dc", "pinv"):
-        res = nhplan.plan_motion(space, lam0, goal, inverse=inverse, mode="adaptive", tol=1e-4,
-                                 max_iterations=300, record_lam=True)  # fmt: skip
+        res = nhplan.plan_motion(
+            space,
+            lam0,
+            goal,
+            inverse=inverse,
+            mode="adaptive",
+            tol=1e-4,
+            max_iterations=300,
+            record_lam=True,
+            max_steps=3200,
+        )  # fmt: skip  (60 steps do not resolve DC's)
         assert res.converged and res.error < 1e-4, res.reason
         assert all_finite(res)
         assert np.abs(res.trajectory.q[:, 3]).max() < math.pi / 2
         assert res.condition_history.max() < 1e12  # no accepted iterate was singular
-        # every accepted step lowered the error (Armijo)
-        assert np.all(np.diff(res.error_history) < 0)
+        # every accepted step lowered the error (Armijo), on each grid: the error rises only
+        # where the walk moved on to a doubled grid (the same lambda, its finer endpoint)
+        doublings = round(math.log2(res.integration.steps / 60))
+        assert np.sum(np.diff(res.error_history) >= 0) <= doublings
         # and stayed inside the trust region, which starts at max(1, ||lam0||) = 1
         steps = np.linalg.norm(np.diff(res.lam_history, axis=0), axis=1)
         assert steps[0] <= 1.0 + 1e-12
     # without the trust region (radius 1e9: plain Newton + backtracking) the trial points
     # outside the steering's domain are rejected as non-finite: it converges too, in more trials
     plain = nhplan.plan_motion(space, lam0, goal, inverse="dc", mode="adaptive",
-                               max_iterations=300, trust_radius=1e9)  # fmt: skip
+                               max_iterations=300, trust_radius=1e9, max_steps=3200)  # fmt: skip
     assert plain.converged and all_finite(plain)
     assert np.abs(plain.trajectory.q[:, 3]).max() < math.pi / 2
 

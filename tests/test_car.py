@@ -85,10 +85,15 @@ def test_car_outside_the_bicycle_domain_is_nan(car):
 
 
 # -- the Ackermann formula, once (nhplan.systems.kernels.ackermann) --------------------------
+#: the last-place units two implementations of one formula may differ by
+ULPS = 4
+
+
 def test_ackermann_is_one_formula_for_the_car_the_limits_and_the_kernel(car):
     """Car.steering_angles/_rates, the steering limits (NumPy arrays) and the compiled map call
-    the same function: the angles agree exactly, the rates to rounding (``x ** 2`` is Python's
-    ``pow`` on floats, a product in NumPy and numba)."""
+    the same function: they agree to a few units in the last place (``x ** 2`` is Python's
+    ``pow`` on floats, a product in NumPy and numba; ``atan2`` is the C library's in math and
+    numba, NumPy's own SIMD loop in newer NumPy, which differ in the last bit)."""
     from nhplan.constraints.limits import _ackermann
     from nhplan.systems.kernels.ackermann import ackermann
 
@@ -96,13 +101,15 @@ def test_ackermann_is_one_formula_for_the_car_the_limits_and_the_kernel(car):
     L, ys = car.wheelbase, [sw.y for sw in car.steered]
     angle, rate, slope = _ackermann(car, deltas)
     for k, d in enumerate(deltas):
-        np.testing.assert_array_equal(angle[k], car.steering_angles(d))
-        np.testing.assert_allclose(rate[k], car.steering_rates(d), rtol=4e-16, atol=0)
+        np.testing.assert_array_max_ulp(angle[k], car.steering_angles(d), maxulp=ULPS)
+        np.testing.assert_array_max_ulp(rate[k], car.steering_rates(d), maxulp=ULPS)
         for j, y in enumerate(ys):
             s, c = math.sin(d), math.cos(d)
-            assert ackermann(L, y, s, c)[0] == angle[k, j]
+            np.testing.assert_array_max_ulp(ackermann(L, y, s, c)[0], angle[k, j], maxulp=ULPS)
             if kernels.AVAILABLE:
-                assert kernels.compiled_ackermann(L, y, s, c) == (angle[k, j], rate[k, j])
+                a, r = kernels.compiled_ackermann(L, y, s, c)
+                np.testing.assert_array_max_ulp(a, angle[k, j], maxulp=ULPS)
+                np.testing.assert_array_max_ulp(r, rate[k, j], maxulp=ULPS)
     # the slope is the rate's derivative
     h = 1e-6
     up, down = _ackermann(car, deltas + h)[1], _ackermann(car, deltas - h)[1]
@@ -152,14 +159,22 @@ def test_car_width_read_from_the_file(car):
 
 @pytest.mark.parametrize("inverse", ["dc", "pinv"])
 def test_car_parallel_parking(car, inverse):
-    """Sideways by one car width, same heading, in T = 10 s (H = 2, 100 RK4 steps)."""
+    """Sideways by one car width, same heading, in T = 10 s (H = 2, 100 RK4 steps, refined
+    where they do not resolve the motion: DC's, error estimate 3.9e-4 on 100 steps)."""
     width = car_width(car)
     goal = np.array([0.0, width, 0.0])
     space = nhplan.EndogenousSpace(car, np.zeros(4), 10.0, nhplan.TrigonometricBasis(2), 100)
     lam0 = np.zeros(space.s)
     lam0[1], lam0[5] = 0.3, 0.3  # v ~ sin(w t), steering rate ~ 1/sqrt(T)
     res = nhplan.plan_motion(
-        space, lam0, goal, inverse=inverse, mode="adaptive", tol=1e-4, max_iterations=100
+        space,
+        lam0,
+        goal,
+        inverse=inverse,
+        mode="adaptive",
+        tol=1e-4,
+        max_iterations=100,
+        max_steps=3200,
     )
     assert res.converged, res.reason
     assert res.error < 1e-4

@@ -274,7 +274,7 @@ def test_fixed_mode_goes_around_the_disc_too(inverse):
     obstacles = nhplan.Obstacles([nhplan.Disc([1.5, 0.05], 0.4)], footprint=fp, clearance=0.05)
     res = nhplan.plan_motion(
         space, lam0, [3.0, 0.0, 0.0], inverse=inverse, mode="fixed", gamma=0.5,
-        max_iterations=300, constraints=[obstacles],
+        max_iterations=300, constraints=[obstacles], max_steps=3200,  # 100 do not resolve it
     )  # fmt: skip
     assert res.converged, res.reason
     assert res.constraints.satisfied and res.constraints.min_clearance >= 0.05 - 1e-6

@@ -293,7 +293,8 @@ def test_rescaling_is_checked_again_and_says_what_failed():
     lam0 = np.zeros(space.s)
     lam0[0], lam0[6] = 0.3, 0.3
     goal = np.array([1.0, 0.8, 0.0])
-    walked = plan_motion(space, lam0, goal, mode="adaptive", tol=1e-6, max_iterations=200)
+    walked = plan_motion(space, lam0, goal, mode="adaptive", tol=1e-6, max_iterations=200,
+                         max_steps=3200)  # fmt: skip
     assert walked.converged
     steer = np.abs(walked.trajectory.q[:, 3]).max()
     ok = rescale(cfg, sys_, walked, space, goal, [vel], tol=1e-6)

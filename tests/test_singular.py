@@ -56,7 +56,7 @@ def test_zero_controls_stop_with_a_reason_or_damp(which, inverse, mode, ball, pi
         assert "sigma_min" in res.reason
     np.testing.assert_array_equal(res.lam, lam)  # everything so far: the start
     damped = nhplan.plan_motion(space, lam, goal, inverse=inverse, mode=mode, gamma=0.5,
-                                damping=1e-2, max_iterations=300)  # fmt: skip
+                                damping=1e-2, max_iterations=300, max_steps=3200)  # fmt: skip
     assert damped.converged and damped.error < 1e-4, damped.reason
     assert damped.damping[0] == 1e-2 and all_finite(damped)
     assert np.all(damped.damping[1:] >= 0.0)

@@ -46,7 +46,13 @@ def _table(con, Q):
     return d.reshape(len(Q), -1), None
 
 
-def _lever(con) -> float:
+def point_clearance(con, Q) -> np.ndarray:
+    """The least footprint-obstacle distance ``(N,)`` [m] at each pose of ``Q[:, :3]``."""
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    return np.min(_table(con, Q[:, :3])[0], axis=1)
+
+
+def footprint_lever(con) -> float:
     """Largest distance from the base origin of a footprint point the distance depends on."""
     if isinstance(con, Obstacles):
         return float(np.max(np.hypot(con.footprint[:, 0], con.footprint[:, 1])))
@@ -121,7 +127,7 @@ def certified_clearance(con, t, q, dq, max_splits: int = MAX_SPLITS) -> float:
             :class:`~nhplan.constraints.obstacles.Obstacles` with at least one obstacle.
     """
     q = np.atleast_2d(np.asarray(q, dtype=float))
-    lever = _lever(con)
+    lever = footprint_lever(con)
     D, Nrm = _table(con, q[:, :3])
     best = float(np.min(D))
     if len(q) < 2:

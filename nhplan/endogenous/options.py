@@ -119,9 +119,14 @@ class PlanOptions:
     #: (a waypoint beside it on each side, :mod:`nhplan.endogenous.escape`); 0: none, and no
     #: stall test either (the walk runs to its other stops, as before)
     constraint_escapes: int = 4
+    #: a walk converged on its grid whose integration-error estimate is too large goes on
+    #: on doubled grids up to this many RK4 steps (docs/trust.md); None: the space's grid only
+    max_steps: int | None = None
 
     def __post_init__(self):
         own = "plan_motion"
+        if self.max_steps is not None:
+            _set(self, "max_steps", _integer(own, "max_steps", self.max_steps, 1))
         _choice(own, "constraint_form", self.constraint_form, CONSTRAINT_FORMS)
         margin = _number(own, "constraint_margin", self.constraint_margin, "a number >= 0")
         if margin < 0.0:

@@ -77,6 +77,7 @@ from .task import (
     task_error,
     task_jacobian,
 )
+from .trust import trusted
 
 __all__ = ["MODES", "Continuation", "PlanOptions", "plan_motion"]
 
@@ -146,7 +147,14 @@ def plan_motion(
             constraint; False: always the Python loop (the reference).
 
     Returns:
-        A :class:`~nhplan.endogenous.results.PlanResult`.
+        A :class:`~nhplan.endogenous.results.PlanResult` with its grid's
+        :class:`~nhplan.endogenous.integration.IntegrationEstimate` (``integration``): the
+        walk's result is converged only when ``error + integration.error_estimate <= tol``
+        and, with constraints, they hold on a finer grid too (docs/trust.md). A walk converged
+        on its grid but not trusted goes on on the same grid to a tighter tolerance where the
+        grid resolves the motion, or, with ``max_steps``, on doubled grids up to that many
+        steps (``trajectory`` is then on the last grid); else it is returned not converged,
+        its ``reason`` saying so.
 
     Raises:
         InputError: on invalid arguments (lengths, non-finite values, names);
@@ -158,16 +166,29 @@ def plan_motion(
         raise InputError(
             f"plan_motion: space: expected an EndogenousSpace, found {type(space).__name__}"
         )
+    start = time.perf_counter()
     lam = space.check_lam(lam0, "lam0")
     goal = _check_goal(space, goal)
     opts = with_overrides(PlanOptions, "plan_motion", options, kwargs)
     cons = check_constraints(constraints)
-    if cons:
-        check_start(cons, space)
-    elif fixed_compiled and covers(space, opts):
-        # the whole iteration compiled (mode="fixed", no damping, the space's compiled form)
-        return plan_fixed_compiled(space, lam, goal, opts, callback, record_lam)
-    return Continuation(space, goal, opts, cons, callback, record_lam).solve(lam)
+
+    def solve(sp, lam, o, done=0):
+        """The walk from ``lam`` on ``sp`` (its iterations counted on from ``done``)."""
+        report = callback
+        if callback is not None and done:
+
+            def report(iteration, error):
+                callback(done + iteration, error)
+
+        if cons:
+            check_start(cons, sp)
+        elif fixed_compiled and covers(sp, o):
+            # the whole iteration compiled (mode="fixed", no damping, the space's compiled form)
+            return plan_fixed_compiled(sp, lam, goal, o, report, record_lam)
+        return Continuation(sp, goal, o, cons, report, record_lam).solve(lam)
+
+    # the walk, then the verdict with its grid's integration error (docs/trust.md)
+    return trusted(solve(space, lam, opts), space, goal, opts, cons, solve, start)
 
 
 def _check_goal(space: EndogenousSpace, goal) -> np.ndarray:

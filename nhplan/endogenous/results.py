@@ -68,6 +68,10 @@ class PlanResult:
             requires ``constraints.satisfied``).
         seed: the :class:`~nhplan.routes.Route` the walk started from (``task.seed``), or
             None.
+        integration: the :class:`~nhplan.endogenous.integration.IntegrationEstimate` of the
+            grid the result was computed on (``converged`` then also requires
+            ``error + integration.error_estimate <= tol``; docs/trust.md).
+        basis: the :class:`~nhplan.endogenous.basis.Basis` ``lam`` is written in.
     """
 
     converged: bool
@@ -87,6 +91,8 @@ class PlanResult:
     lam_history: np.ndarray | None = None
     constraints: ConstraintReport | None = None
     seed: object | None = None
+    integration: object | None = None
+    basis: object | None = None
 
 
 @dataclass(frozen=True)
@@ -119,3 +125,8 @@ class ImmobilizationResult:
     theta_of_trajectories: np.ndarray = field(default_factory=lambda: np.zeros(0))
     completed: bool = True
     reason: str = "completed"
+    #: an endogenous space's: the integration estimate of the last motion's grid
+    #: (:class:`~nhplan.endogenous.integration.IntegrationEstimate`; docs/trust.md), and the
+    #: basis its ``lam`` is written in
+    integration: object | None = None
+    basis: object | None = None
