@@ -9,7 +9,9 @@ q0: [0, 0, 0, 0]
 horizon: 8.0
 basis: {kind: trigonometric, harmonics: 3}
 lambda0: [0.1, 0, 0, 0, 0, 0, 0,   0, 0, 0.1, 0, 0, 0, 0]
-steps: 200
+# no steps: auto, the grid refined where it cannot resolve the motion (docs/trust.md). DC's
+# plan steers within 4 mrad of the bicycle's singularity at pi/2: on 200 steps it converged on
+# its grid while its exact motion ends 1.5 cm off; it is planned on 800.
 task:
   kind: plan
   goal: [0, 0.5, 0]

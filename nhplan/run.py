@@ -191,6 +191,7 @@ def execute_run(
     out.mkdir(parents=True, exist_ok=True)
     space = work.task.space(work, system)
     outcomes: list[Outcome] = []
+    failed: list = []  # (where, exception) of the files that could not be written
     for inverse in config.task.inverse:
         result, wall = solve(work, system, inverse, progress, space=space,
                              constraints=constraints)  # fmt: skip
@@ -199,10 +200,44 @@ def execute_run(
             on_outcome(outcomes[-1])
         if len(outcomes) == 1:  # before the first file: a run stopped mid-way is marked
             mark_incomplete(out, f"the run {config.name!r}")
-        write_outcome(out / inverse, work, system, outcomes[-1])
-    write_run_files(out, config, system, outcomes, drawn=work)
+        failed += _kept_going(f"{inverse}/", write_outcome, out / inverse, work, system,
+                              outcomes[-1])  # fmt: skip
+    failed += _kept_going("", write_run_files, out, config, system, outcomes, drawn=work)
+    if failed:  # every other file is written; the folder stays marked INCOMPLETE
+        first = failed[0][1]
+        lines = "; ".join(f"{where}: {type(exc).__name__}: {exc}" for where, exc in failed)
+        raise OutputError(f"the run {config.name!r} is solved but some of its files could not "
+                          f"be written ({lines})") from first  # fmt: skip
     mark_complete(out)
     return outcomes
+
+
+class OutputError(RuntimeError):
+    """Some of a solved run's files could not be written (the others were; an internal
+    error, exit 3)."""
+
+
+def _kept_going(where: str, write, *args, **kwargs) -> list:
+    """``write(*args, **kwargs)``; ``[(where, exception)]`` for each output that failed (the
+    writer's :class:`_Failures`), or for the writer as a whole (the files written so far
+    kept). An :class:`OSError` (a full disk, a folder that cannot be written) is raised."""
+    try:
+        write(*args, **kwargs)
+    except _Failures as exc:
+        return [(where + name, e) for name, e in exc.failures]
+    except (OSError, KeyboardInterrupt):
+        raise
+    except Exception as exc:
+        return [(where or "the run's files", exc)]
+    return []
+
+
+class _Failures(Exception):
+    """The outputs of one folder that failed, as ``(name, exception)`` pairs."""
+
+    def __init__(self, failures):
+        super().__init__("; ".join(f"{n}: {e}" for n, e in failures))
+        self.failures = failures
 
 
 def write_outcome(folder: Path, config: RunConfig, system, outcome: Outcome) -> None:
@@ -216,11 +251,17 @@ def write_outcome(folder: Path, config: RunConfig, system, outcome: Outcome) -> 
         q=outcome.frame.states_to_world(traj.q),
         u=np.asarray(traj.u, dtype=float),
     )
+    failures = []  # one output failing keeps the others
     if config.output.csv or config.output.mcap:
-        write_robot_files(folder, config, system, outcome)
+        failures += _kept_going("", write_robot_files, folder, config, system, outcome)
+        failures = [("trajectory.csv/.mcap", e) for _, e in failures]
     if config.output.plots:
         world = world_drawing(config)
-        config.task.write_plots(folder, system, outcome.result, outcome.constraints, world)
+        more = _kept_going("", config.task.write_plots, folder, system, outcome.result,
+                           outcome.constraints, world)  # fmt: skip
+        failures += [("plots", e) for _, e in more]
+    if failures:
+        raise _Failures(failures)
 
 
 def write_robot_files(folder: Path, config: RunConfig, system, outcome: Outcome) -> list[str]:
@@ -235,9 +276,13 @@ def write_robot_files(folder: Path, config: RunConfig, system, outcome: Outcome)
 
     lam = np.asarray(outcome.result.lam, dtype=float)
     lam = lam[-1] if lam.ndim == 2 else lam  # an immobilization: its last coefficients
-    # the result's coefficients are in the full trigonometric basis (task.rest too) and its
-    # grid ends at the horizon used (horizon: auto too)
-    basis = TrigonometricBasis(harmonics=config.basis.harmonics)
+    # the result's coefficients are in the full trigonometric basis (task.rest too) of the
+    # harmonics it was computed with (a seed's route may have chosen them) and its grid ends
+    # at the horizon used (horizon: auto too)
+    basis = getattr(outcome.result, "basis", None)
+    basis = getattr(basis, "base", basis)
+    if basis is None:
+        basis = TrigonometricBasis(harmonics=config.basis.harmonics)
     traj = config.task.trajectory(outcome.result)
     horizon = float(np.asarray(traj.t, dtype=float)[-1])
     samples = resample(system, basis, horizon, lam, traj, config.output.rate_hz,
@@ -274,17 +319,44 @@ def write_run_files(out: Path, config: RunConfig, system, outcomes: list[Outcome
                     drawn: RunConfig | None = None) -> None:  # fmt: skip
     """``config.yaml`` (of ``config``), the side-by-side comparison and ``animation.html`` of a
     run (in the frame of ``drawn``, the run as computed; default ``config``)."""
-    write_text(out / "config.yaml", yaml.safe_dump(config.to_dict(), sort_keys=False))
+    write_text(out / "config.yaml", yaml.safe_dump(resolved(config, outcomes).to_dict(),
+                                                   sort_keys=False))  # fmt: skip
     config = drawn if drawn is not None else config
     results = [o.result for o in outcomes]
-    if config.output.plots and len(results) > 1:
+    failures = []  # one output failing keeps the others
+
+    def comparison():
         from .viz import plots
 
         fig = config.task.comparison(system, results, config.name, outcomes[0].constraints,
                                      world_drawing(config))  # fmt: skip
         plots.save(fig, out / "comparison.png")
+
+    if config.output.plots and len(results) > 1:
+        failures += [("comparison.png", e) for _, e in _kept_going("", comparison)]
     if config.output.animation:
-        write_animation(out / "animation.html", config, system, outcomes)
+        more = _kept_going("", write_animation, out / "animation.html", config, system, outcomes)
+        failures += [("animation.html", e) for _, e in more]
+    if failures:
+        raise _Failures(failures)
+
+
+def resolved(config: RunConfig, outcomes: list[Outcome]) -> RunConfig:
+    """The run as it was run: with no ``lambda0`` in the file, a seed's route chose the
+    harmonics (the same for every inverse: the one route), and ``config.yaml`` records them
+    (run again, the seed chooses them again)."""
+    if config.lambda0 is not None or not config.task.in_space:
+        return config
+    used = set()
+    for o in outcomes:
+        basis = getattr(o.result, "basis", None)
+        basis = getattr(basis, "base", basis)
+        used.add(getattr(basis, "harmonics", None))
+    if len(used) != 1 or None in used:
+        return config
+    return dataclasses.replace(
+        config, basis=dataclasses.replace(config.basis, harmonics=used.pop())
+    )
 
 
 def write_animation(path: Path, config: RunConfig, system, outcomes: list[Outcome]) -> dict:

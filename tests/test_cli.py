@@ -26,8 +26,11 @@ from nhplan.config import load_run
 PLAN_KEYS = {
     "name", "system", "inverse", "task", "converged", "iterations",
     "jacobian_evaluations", "error", "goal", "y_final", "lambda", "wall_time_s",
+    "steps", "basis", "integration",
 }  # fmt: skip
 IMM_KEYS = {"name", "system", "inverse", "task", "theta", "y", "max_drift", "wall_time_s"}
+#: the grid the motion was computed on and its integration error (docs/trust.md)
+GRID_KEYS = {"steps", "basis", "integration"}
 RUNS = sorted(p.stem for p in CONFIGS.glob("*.yaml") if "base" not in yaml.safe_load(p.read_text()))
 
 
@@ -135,12 +138,17 @@ def test_config_runs_and_writes_spec_files(stem, short_run, tmp_path, capsys):
             assert rec["error"] == pytest.approx(
                 np.linalg.norm(np.array(rec["y_final"]) - rec["goal"]), rel=1e-9, abs=1e-15
             )
+            est = res.integration
+            assert rec["steps"] == est.steps == len(res.trajectory.t) - 1
+            assert rec["integration"] == est.block()
+            assert rec["converged"] <= (rec["error"] + est.error_estimate <= cfg.task.options.tol)
+            assert rec["basis"]["harmonics"] == res.basis.harmonics
             converged_all &= rec["converged"]
             for png in ("path.png", "controls.png", "states.png", "error.png"):
                 assert (out / inv / png).stat().st_size > 5000
             traj = res.trajectory
         else:
-            assert set(rec) == IMM_KEYS
+            assert set(rec) == IMM_KEYS | (GRID_KEYS if cfg.task.in_space else set())
             np.testing.assert_allclose(rec["theta"], res.theta, rtol=1e-12)
             np.testing.assert_allclose(rec["y"], res.y, rtol=1e-12, atol=1e-14)
             assert rec["max_drift"] == pytest.approx(res.max_drift, rel=1e-9, abs=1e-15)

@@ -38,6 +38,7 @@ NUMERIC_TYPES = (
     "number",
     "number or `auto`",
     "integer",
+    "integer or `auto`",
     "list of numbers",
     "mapping joint -> number",
 )
@@ -169,9 +170,14 @@ RUN_KEYS: tuple[Key, ...] = (
     Key("lambda0", "list of numbers",
         "the initial coefficients, s numbers; not for a holonomic immobilization",
         check="vector", space=True, required="a list of numbers (the initial coefficients)"),
-    Key("steps", "integer", "RK4 steps >= 1 on [0, T]; a run whose arrays would not fit in "
-        "the machine's memory is refused before it starts", default=OWNER, owner="run",
+    Key("steps", "integer or `auto`", "RK4 steps >= 1 on [0, T], kept as given (the result "
+        "says whether they resolve the motion); `auto`: plans start on 200 steps (more for a "
+        "seed's route) and go on on doubled grids, up to `max_steps`, until the integration "
+        "error is within the tolerance (docs/trust.md); a run whose arrays would not fit in "
+        "the machine's memory is refused before it starts", default="`auto`", owner="run",
         check="integer", minimum=1, space=True),
+    Key("max_steps", "integer", "`steps: auto`: the most RK4 steps a plan's grid is refined "
+        "to", default=OWNER, owner="run", check="integer", minimum=1, space=True),
     Key("task", "mapping", "what to do", required="a task mapping"),
     Key("task.kind", "choice", "{choices}", check="choice", choices=TASK_KINDS,
         required=f"one of {list(TASK_KINDS)}"),

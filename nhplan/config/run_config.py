@@ -150,7 +150,12 @@ class RunConfig:
     horizon: float | str | None = None
     basis: BasisConfig = field(default_factory=BasisConfig)
     lambda0: tuple[float, ...] | None = None
+    #: the RK4 steps (with ``steps_auto``: the first grid of a plan)
     steps: int = 200
+    #: ``steps: auto`` (or no ``steps`` in the file): a plan's grid is refined up to
+    #: ``max_steps`` until it resolves the motion (docs/trust.md)
+    steps_auto: bool = True
+    max_steps: int = 3200
     output: OutputConfig = field(default_factory=OutputConfig)
     source: str | None = None
     # world.obstacles, task.constraints, robot.footprint (none: an unconstrained run)
@@ -190,8 +195,11 @@ class RunConfig:
         if self.task.in_space:
             out["horizon"] = self.horizon
             out["basis"] = asdict(self.basis)
-            out["lambda0"] = list(self.lambda0 or ())
-            out["steps"] = self.steps
+            if self.lambda0 is not None:  # none: a seed's route gives it
+                out["lambda0"] = list(self.lambda0)
+            out["steps"] = "auto" if self.steps_auto else self.steps
+            if self.steps_auto:
+                out["max_steps"] = self.max_steps
         task = {"kind": self.task.kind, "inverse": list(self.task.inverse)}
         out["task"] = {**task, **section_values(self, "task")}
         out["output"] = asdict(self.output)

@@ -250,8 +250,17 @@ def parse_space(c: Checker, data: dict, task: Task) -> dict:
         kw["lambda0"] = None  # the route gives it (checked against the world later)
     else:
         kw["lambda0"] = _required(c, data, "lambda0")
-    if "steps" in data:
+    if data.get("steps", "auto") == "auto":  # refined as the motion needs (docs/trust.md)
+        kw["steps_auto"] = True
+    else:
         kw["steps"] = _read(c, data, "steps")
+        kw["steps_auto"] = False
+    if "max_steps" in data:
+        if not kw["steps_auto"]:
+            raise c.fail("max_steps", "no max_steps beside a number of steps (it bounds "
+                         "steps: auto's refinement; named steps are kept)",
+                         data["max_steps"])  # fmt: skip
+        kw["max_steps"] = _read(c, data, "max_steps")
     return kw
 
 

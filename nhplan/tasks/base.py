@@ -79,6 +79,34 @@ def build_space(config, system, horizon: float | None = None):
     )
 
 
+def walked_space(space, result):
+    """The space ``result`` was computed on: ``space``, or its refined grid when the walk went
+    on on finer ones (``steps: auto``, docs/trust.md)."""
+    est = getattr(result, "integration", None)
+    if est is None or int(est.steps) == int(space.steps):
+        return space
+    from ..endogenous.integration import finer_space
+
+    return finer_space(space, int(est.steps) // int(space.steps))
+
+
+def grid_fields(config, result) -> dict:
+    """``steps``, ``basis`` and ``integration`` of ``result.json``: the grid and the basis the
+    result's ``lambda`` was computed on and the grid's integration error (docs/trust.md);
+    none for a result without an estimate."""
+    est = getattr(result, "integration", None)
+    if est is None:
+        return {}
+    basis = getattr(result, "basis", None)
+    harmonics = getattr(getattr(basis, "base", basis), "harmonics", config.basis.harmonics)
+    return {
+        "steps": int(est.steps),
+        "basis": {"kind": config.basis.kind, "harmonics": int(harmonics),
+                  "rest": bool(getattr(config, "rest", False))},
+        "integration": est.block(),
+    }  # fmt: skip
+
+
 def check_memory(config, system, s: int) -> None:
     """Refuse, naming ``steps``, a run too large for the machine (:mod:`nhplan.memory`)."""
     from ..memory import check_run_memory

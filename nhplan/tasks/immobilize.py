@@ -11,6 +11,7 @@ Two tasks share ``task.kind: immobilize`` and the record (``theta``, ``y``, ``ma
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,6 +25,7 @@ from .base import (
     check_memory,
     fail,
     finite,
+    grid_fields,
     number_text,
 )
 
@@ -118,7 +120,16 @@ class EndogenousImmobilization(Immobilization):
 
         lam0 = np.asarray(config.lambda0, dtype=float)
         options = self.options_for(inverse)
-        return immobilize_endogenous(space, lam0, np.asarray(self.f0, dtype=float), options=options)
+        from ..endogenous.integration import estimate
+
+        result = immobilize_endogenous(space, lam0, np.asarray(self.f0, dtype=float),
+                                       options=options)  # fmt: skip
+        # the grid's integration error on the last motion (its verdict is the record's own)
+        est = estimate(space, np.atleast_2d(result.lam)[-1])[0]
+        return dataclasses.replace(result, integration=est, basis=space.basis)
+
+    def record_fields(self, config, result) -> dict:
+        return {**super().record_fields(config, result), **grid_fields(config, result)}
 
 
 @dataclass(frozen=True)

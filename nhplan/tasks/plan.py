@@ -24,7 +24,9 @@ from .base import (
     coefficient_count,
     fail,
     finite,
+    grid_fields,
     number_text,
+    walked_space,
 )
 from .seeding import check_seed, seed_run, wants_seed
 from .timing import (
@@ -155,6 +157,8 @@ class PlanTask(Task):
                 progress(_inv, iteration, error)
 
         options = self.options_for(inverse)
+        if config.steps_auto:  # the grid refined where it cannot resolve the motion
+            options = dataclasses.replace(options, max_steps=config.max_steps)
         goal = np.asarray(self.goal, dtype=float)
         auto = is_auto(config)
         route = None
@@ -177,6 +181,7 @@ class PlanTask(Task):
         extra = {"constraints": walk_constraints} if walk_constraints else {}
         result = plan_motion(space, lam0, goal, options=options, callback=callback,
                              **extra)  # fmt: skip
+        space = walked_space(space, result)  # the grid the walk ended on
         if auto:
             result = rescale(config, system, result, space, goal, constraints, options.tol)
         if route is not None:
@@ -207,6 +212,7 @@ class PlanTask(Task):
             "y_final": as_list(result.y),
             "lambda": as_list(result.lam),
         }
+        fields.update(grid_fields(config, result))
         if is_auto(config):  # the horizon the rescaled plan uses
             fields["horizon"] = float(result.trajectory.t[-1])
         block = constraints_record(result)

@@ -19,7 +19,6 @@ import dataclasses
 import numpy as np
 
 from ..exceptions import InputError
-from .base import build_space
 
 #: the value of ``horizon`` that asks for the shortest horizon keeping the limits
 AUTO = "auto"
@@ -128,9 +127,14 @@ def rescale(config, system, result, space, goal, constraints, tol: float):
     The rescaled plan is converged when the walk was, its error is still below ``tol`` and
     the dense check of every constraint holds; otherwise the reason says which failed.
     """
+    from ..endogenous import EndogenousSpace
+    from ..endogenous.integration import verify
     from ..endogenous.rescale import rescaled_coefficients, time_scale
     from ..endogenous.task import dense_check, task_error
+    from ..endogenous.trust import cannot_resolve, judged, unresolved_constraints
+    from .base import walked_space
 
+    space = walked_space(space, result)  # the grid the walk ended on (steps: auto)
     speed, accel, joint, _ = split(constraints, system.m)
     lam = result.lam
     cons = [c for c in constraints if c.size]
@@ -147,7 +151,9 @@ def rescale(config, system, result, space, goal, constraints, tol: float):
         reason = f"not rescaled ({why or f'time scale {c}'}; the walk stopped: {result.reason})"
         return dataclasses.replace(result, converged=False, reason=reason,
                                    constraints=dense_report(space, lam, cons))  # fmt: skip
-    new_space = build_space(config, system, horizon=c * space.horizon)
+    # the walk's grid (its steps, refined or not) on the rescaled horizon
+    new_space = EndogenousSpace(system, space.q0, c * space.horizon, space.basis,
+                                steps=space.steps)  # fmt: skip
     new_lam = rescaled_coefficients(lam, c)
     ev = new_space.evaluate(new_lam, jacobian=False, constraints=cons or None)
     err = task_error(ev, goal)
@@ -157,10 +163,18 @@ def rescale(config, system, result, space, goal, constraints, tol: float):
     if result.converged and not ok:
         what = "constraints violated" if err < tol else f"error {err:.3g} above the tolerance"
         reason = f"{what} after rescaling to T = {new_space.horizon:.6g} s"
-    return dataclasses.replace(
+    # the rescaled motion's own verdict, with every constraint (docs/trust.md)
+    verdict = verify(new_space, new_lam, goal, tol, err, cons, report, ev.y, ev.q)
+    if ok and not verdict.trusted:
+        ok = False
+        reason = (cannot_resolve(verdict.estimate) if not verdict.error_ok
+                  else unresolved_constraints(new_space.steps, verdict.why))  # fmt: skip
+        reason = f"{reason} after rescaling to T = {new_space.horizon:.6g} s"
+    out = dataclasses.replace(
         result, converged=ok, error=err, lam=new_lam, y=ev.y.copy(),
         trajectory=new_space.trajectory(ev), reason=reason, constraints=report,
     )  # fmt: skip
+    return judged(out, verdict, new_space)
 
 
 def full_coefficients(basis, result, m: int):
@@ -170,4 +184,5 @@ def full_coefficients(basis, result, m: int):
     hist = result.lam_history
     if hist is not None:
         hist = np.vstack([basis.expand(h, m) for h in hist]) if len(hist) else hist
-    return dataclasses.replace(result, lam=basis.expand(result.lam, m), lam_history=hist)
+    return dataclasses.replace(result, lam=basis.expand(result.lam, m), lam_history=hist,
+                               basis=basis.base)  # fmt: skip
