@@ -14,6 +14,7 @@ Usage::
     python scripts/bench.py --worlds [--out bench_worlds.json] [--repeats 5]
     python scripts/bench.py --tpcap [--tpcap-cases 1-20] [--tpcap-time 10] [--no-scenes]
     python scripts/bench.py --first-hour [--suite] [--repeats 7] [--out bench_first_hour.json]
+    python scripts/bench.py --trust [--repeats 5] [--out bench_trust.json]
 
 What it measures:
 
@@ -45,6 +46,9 @@ What it measures:
   the same run with every output off, and that against ``import numpy, pinocchio``; what the
   bare run imports; the CPU of each output in process; with ``--suite`` the test suite's CPU
   (scripts/bench_first_hour.py).
+* ``--trust`` (only that): what the verdict costs on every shipped plan (the finer grid's
+  rollout and checks) as a share of the plan's CPU time, and the refinement of ``steps: auto``
+  against the plan kept on its first grid (scripts/bench_trust.py); target: median <= 2 %.
 * the same batch with plots off on a Dask cluster (a ``dask scheduler`` and 1 or 2
   ``dask worker`` subprocesses on 127.0.0.1, ``--scheduler``) against the local pool with as
   many processes: cases/s of the whole command, the first batch on fresh workers (cold) and a
@@ -945,7 +949,23 @@ def main(argv=None):
         "(scripts/bench_first_hour.py)",
     )
     ap.add_argument("--suite", action="store_true", help="with --first-hour: the suite's CPU")
+    ap.add_argument(
+        "--trust",
+        action="store_true",
+        help="only the verdict's cost on the shipped plans: the integration estimate and the "
+        "finer grid's check, and the refinement, as shares of the plan's time "
+        "(scripts/bench_trust.py)",
+    )
     args = ap.parse_args(argv)
+    if args.trust:
+        import bench_trust
+
+        res = bench_trust.bench(2 if args.quick else args.repeats)
+        bench_trust.print_section(res)
+        out = "bench_trust.json" if args.out == "bench.json" else args.out
+        Path(out).write_text(json.dumps({"machine": machine(), "trust": res}, indent=2))
+        print(f"wrote {out}")
+        return
     if args.first_hour:
         import bench_first_hour
 
