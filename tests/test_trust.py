@@ -15,6 +15,7 @@ import pytest
 import yaml
 from cli_helpers import cli
 from exact import exact_motion, least_clearance
+from helpers import system
 
 import nhplan
 from nhplan.constraints import footprint_from_system
@@ -26,19 +27,17 @@ TOL = 1e-3
 CLEARANCE = 0.05
 
 
-def _load(urdf: str, kind: str):
+def _load(name: str):
+    """A system of tests/helpers.py, loaded once, its load warnings (limits) kept quiet."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        return nhplan.load_system(ROOT / "urdf" / urdf, kind)
+        return system(name)
 
 
 @pytest.fixture(scope="module")
 def systems():
-    return {
-        "differential_drive": _load("pioneer2dx.urdf", "differential_drive"),
-        "car": _load("car.urdf", "car"),
-        "rolling_ball": _load("rolling_ball.urdf", "rolling_ball"),
-    }
+    return {"differential_drive": _load("pioneer"), "car": _load("car"),
+            "rolling_ball": _load("ball")}  # fmt: skip
 
 
 # -- the estimate against closed forms ------------------------------------------------------
@@ -251,7 +250,7 @@ def _parking(tmp_path, name, steps=None, max_steps=None, output=None):
 
 
 def _exact_parking_error(rec):
-    car = _load("car.urdf", "car")
+    car = _load("car")
     ex = exact_motion(car, TrigonometricBasis(rec["basis"]["harmonics"]), 8.0, rec["lambda"],
                       np.zeros(4))  # fmt: skip
     return float(np.linalg.norm(ex.y - np.array(rec["goal"]))) if ex.ok else math.inf
@@ -352,7 +351,7 @@ output: {{animation: true, plots: true, csv: true, mcap: true}}
         for name in ("trajectory.csv", "trajectory.mcap", "path.png", "controls.png"):
             assert (out / inv / name).stat().st_size > 0
         # the exact motion keeps the clearance the result reports
-        pioneer = _load("pioneer2dx.urdf", "differential_drive")
+        pioneer = _load("pioneer")
         ex = exact_motion(pioneer, TrigonometricBasis(H), 12.0, rec["lambda"], np.zeros(3),
                           reach=0.4)  # fmt: skip
         assert float(np.linalg.norm(ex.y - np.array(rec["goal"]))) <= 1e-4
