@@ -20,7 +20,7 @@ from helpers import system
 import nhplan
 from nhplan.constraints import footprint_from_system
 from nhplan.endogenous import EndogenousSpace, TrigonometricBasis
-from nhplan.endogenous.integration import estimate, finer_space, verify
+from nhplan.endogenous.integration import clearance_grid, estimate, verify
 
 ROOT = Path(__file__).resolve().parents[1]
 TOL = 1e-3
@@ -88,14 +88,17 @@ def test_the_finer_grid_for_the_dense_check_keeps_footprint_points_within_a_cent
     cons = [nhplan.Obstacles([nhplan.Disc([0.0, 0.533], 0.2)], footprint=fp, clearance=0.02)]
     space = EndogenousSpace(pioneer, np.zeros(3), 4.0, TrigonometricBasis(0), steps=20)
     lam = np.array([0.8, 1.5]) * 2.0
-    est, fev, fine, spaced = estimate(space, lam, constraints=cons)
-    d = np.diff(fev.q, axis=0)
-    reach = float(np.max(np.hypot(fp[:, 0], fp[:, 1]) + fp[:, 2]))
+    q = space.rollout(lam).q
+    c, spaced, fq = clearance_grid(space, lam, q, cons)
+    d = np.diff(fq, axis=0)
+    reach = float(np.max(np.hypot(fp[:, 0], fp[:, 1])))
     travel = np.hypot(d[:, 0], d[:, 1]) + reach * np.abs(d[:, 2])
-    assert spaced and est.factor > 2 and fine.steps == 20 * est.factor
+    assert spaced and c > 2 and len(fq) == 20 * c + 1
     assert float(np.max(travel)) <= 0.01 + 1e-12
-    coarse = estimate(finer_space(space, 1), lam, constraints=None)[0]
-    assert coarse.factor == 2  # without obstacles: twice the steps
+    np.testing.assert_allclose(fq[::c], q, atol=1e-3)  # the same motion, finer
+    est = estimate(space, lam, constraints=cons)[0]
+    assert est.factor == 2 and est.steps == 20  # the error on twice the steps
+    assert verify(space, lam, q[-1], 1.0, 0.0, cons).estimate.factor == c
 
 
 def test_verdict_adds_the_estimate_to_the_error(systems):

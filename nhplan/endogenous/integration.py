@@ -31,6 +31,7 @@ bounded from their nodes.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -163,21 +164,27 @@ def _step_travel(system, q: np.ndarray, reach: float) -> np.ndarray:
 NEAR = 0.01
 
 
-def _near_steps(worlds, q: np.ndarray, travel: np.ndarray) -> np.ndarray:
-    """The steps of the nodes ``q`` whose footprint can come within :data:`NEAR` of a world
-    constraint's clearance (by the clearance at the nearer end less 1.5 times the step's
-    travel: a step's path is longer than its chord)."""
+def node_clearances(worlds, q: np.ndarray) -> list:
+    """The least footprint-obstacle distance at each node of ``q``, per world constraint."""
     from ..constraints.certify import point_clearance
 
+    return [point_clearance(con, q) for con in worlds]
+
+
+def _near_steps(worlds, q: np.ndarray, travel: np.ndarray, clear=None) -> np.ndarray:
+    """The steps of the nodes ``q`` whose footprint can come within :data:`NEAR` of a world
+    constraint's clearance (by the clearance at the nearer end less 1.5 times the step's
+    travel: a step's path is longer than its chord); ``clear``: the
+    :func:`node_clearances`, when computed."""
+    clear = node_clearances(worlds, q) if clear is None else clear
     near = np.zeros(len(travel), dtype=bool)
-    for con in worlds:
-        d = point_clearance(con, q)
+    for con, d in zip(worlds, clear, strict=True):
         low = np.maximum(d[:-1], d[1:]) - 1.5 * travel
         near |= low < float(con.clearance) + NEAR
     return near
 
 
-def _factor(system, q, constraints, max_factor: int) -> tuple[int, bool]:
+def _factor(system, q, constraints, max_factor: int, clear=None) -> tuple[int, bool]:
     """The finer grid's factor (a power of two >= 2) for the dense check's spacing on the steps
     near an obstacle, and whether the spacing is reached within ``max_factor``."""
     worlds = _worlds(constraints)
@@ -186,7 +193,7 @@ def _factor(system, q, constraints, max_factor: int) -> tuple[int, bool]:
     travel = _step_travel(system, q, _reach(worlds))
     if not np.all(np.isfinite(travel)):
         return 2, False
-    near = _near_steps(worlds, q, travel)
+    near = _near_steps(worlds, q, travel, clear)
     if not np.any(near):
         return 2, True
     # 1.5: a step's path is longer than its chord (a turn within the step)
@@ -221,28 +228,27 @@ def _fine_evaluation(fine: EndogenousSpace, lam: np.ndarray, stages: bool) -> Ev
 
 def _with_rates(fine: EndogenousSpace, ev: Evaluation) -> Evaluation:
     """``ev`` with the stage controls' rates ``u'`` (for a constraint on them)."""
-    import dataclasses
-
     pd_nodes, pd_mid = fine._rate_basis()
     m = fine.m
     ud = _stages(fine.basis.controls(pd_nodes, ev.lam, m), fine.basis.controls(pd_mid, ev.lam, m))
     return dataclasses.replace(ev, Ud_stage=ud)
 
 
-def estimate(space: EndogenousSpace, lam, y=None, q=None, constraints=None,
-             max_factor: int = MAX_FACTOR):  # fmt: skip
-    """``(IntegrationEstimate, finer evaluation, finer space, spacing reached)`` of ``lam``
-    on ``space``; ``y`` and ``q`` the coarse endpoint and nodes when already computed."""
+def estimate(space: EndogenousSpace, lam, y=None, q=None, constraints=None):
+    """``(IntegrationEstimate, finer evaluation, finer space)`` of ``lam`` on ``space``: the
+    rollout on twice the steps (with the RK4 stage arrays the dense check of the limits reads
+    when there are ``constraints``); ``y`` and ``q`` the coarse endpoint and nodes when
+    already computed (:func:`verify` sets ``factor`` to that of the clearance's grid,
+    :func:`clearance_grid`)."""
     lam = np.asarray(lam, dtype=float)
     if y is None or q is None:
         ev = space.evaluate(lam, jacobian=False)
         y, q = ev.y, ev.q
+    c = 2
     with np.errstate(all="ignore"):
-        c, spaced = _factor(space.system, q, constraints, max_factor)
         fine = finer_space(space, c)
         fev = _fine_evaluation(fine, lam, stages=bool(constraints))
-        diff = float(np.linalg.norm(np.asarray(y) - fev.y))
-        E = diff * c**4 / (c**4 - 1.0)
+        E = float(np.linalg.norm(np.asarray(y) - fev.y)) * c**4 / (c**4 - 1.0)
         qf = fev.q[::c]
         system = space.system
         if _has_base(system):
@@ -257,10 +263,23 @@ def estimate(space: EndogenousSpace, lam, y=None, q=None, constraints=None,
     if not math.isfinite(E):
         E, shift, foot = math.inf, math.inf, math.inf
     est = IntegrationEstimate(space.steps, E, shift, c, foot)
-    return est, fev, fine, spaced
+    return est, fev, fine
 
 
-def _fine_clearance(con, q, fq, c: int, lever: float) -> float:
+def clearance_grid(space: EndogenousSpace, lam, q, constraints, twice=None, clear=None):
+    """``(factor, spacing reached, nodes)``: the grid ``factor`` times as fine as ``space``'s
+    on which no footprint point moves more than the dense check's spacing between nodes on
+    the steps near an obstacle (:func:`_factor`), and its nodes (``twice``: the nodes of the
+    doubled grid, already rolled out, used when the factor is 2)."""
+    c, spaced = _factor(space.system, q, constraints, MAX_FACTOR, clear)
+    if c == 2 and twice is not None:
+        return c, spaced, twice
+    with np.errstate(all="ignore"):
+        fev = _fine_evaluation(finer_space(space, c), np.asarray(lam, dtype=float), False)
+    return c, spaced, fev.q
+
+
+def _fine_clearance(con, q, fq, c: int, lever: float, coarse=None) -> float:
     """The least clearance [m] of the finer grid's nodes ``fq`` (``c`` per step of the
     coarse nodes ``q``), exact where it can be below the constraint's clearance: elsewhere the
     lower bound from the nearest coarse node's clearance less the footprint's travel from it
@@ -268,7 +287,7 @@ def _fine_clearance(con, q, fq, c: int, lever: float) -> float:
     from ..constraints.certify import point_clearance
 
     n = len(q) - 1
-    coarse = point_clearance(con, q)
+    coarse = point_clearance(con, q) if coarse is None else coarse
     d = np.diff(fq, axis=0)
     step = np.hypot(d[:, 0], d[:, 1]) + lever * np.abs(d[:, 2])  # (n c,)
     at = fq[::c]
@@ -303,15 +322,23 @@ def verify(space: EndogenousSpace, lam, goal, tol: float, error: float, constrai
     if y is None or q is None:
         ev = space.evaluate(np.asarray(lam, dtype=float), jacobian=False)
         y, q = ev.y, ev.q
-    est, fev, fine, spaced = estimate(space, lam, y, q, cons)
+    est, fev, fine = estimate(space, lam, y, q, cons)
     error_ok = bool(math.isfinite(est.error_estimate) and error + est.error_estimate <= tol)
     if not cons:
         return Verdict(est, error_ok)
     why = ""
     ok = True
     if not (fev.finite and math.isfinite(est.footprint_shift_m)):
-        return Verdict(est, error_ok, False, "the finer grid's rollout is not finite", spaced)
+        return Verdict(est, error_ok, False, "the finer grid's rollout is not finite", False)
     worlds = _worlds(cons)
+    spaced, grid_steps = True, fine.steps
+    if worlds:  # the clearance's grid: as fine as its spacing needs near the obstacles
+        clear = node_clearances(worlds, np.asarray(q, float))
+        c, spaced, fq = clearance_grid(space, lam, np.asarray(q, float), cons, fev.q, clear)
+        est = dataclasses.replace(est, factor=c)
+        grid_steps = space.steps * c
+        if not np.all(np.isfinite(fq)):
+            return Verdict(est, error_ok, False, "the finer grid's rollout is not finite", False)
     others = [c for c in cons if not any(c is w for w in worlds)]
     if others:  # the limits on every stage point of the finer grid
         if any(c.rate for c in others):
@@ -321,12 +348,12 @@ def verify(space: EndogenousSpace, lam, goal, tol: float, error: float, constrai
             ok = False
             what = ", ".join(report.violated) or "a limit"
             why = f"on {fine.steps} steps: {what}"
-    for con in worlds if ok else ():  # the clearance on the finer grid's nodes
+    for k, con in enumerate(worlds) if ok else ():  # the clearance on the finer grid's nodes
         lever = footprint_lever(con)
-        least = _fine_clearance(con, np.asarray(q, float), fev.q, est.factor, lever)
+        least = _fine_clearance(con, np.asarray(q, float), fq, c, lever, clear[k])
         if least < float(con.clearance) - CHECK_TOL:
             ok = False
-            why = (f"on {fine.steps} steps: least clearance {least:.4g} m, below "
+            why = (f"on {grid_steps} steps: least clearance {least:.4g} m, below "
                    f"{float(con.clearance):g} m")  # fmt: skip
     if ok and worlds and coarse_report is not None and coarse_report.min_clearance is not None:
         need = min(float(c.clearance) for c in worlds)
@@ -339,5 +366,5 @@ def verify(space: EndogenousSpace, lam, goal, tol: float, error: float, constrai
     if ok and not spaced:
         ok = False
         why = (f"the motion moves more than {_spacing(cons):g} m between samples even on "
-               f"{fine.steps} steps")  # fmt: skip
+               f"{grid_steps} steps")  # fmt: skip
     return Verdict(est, error_ok, ok, why, spaced)
