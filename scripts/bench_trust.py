@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import json
 import statistics
 import sys
@@ -85,9 +86,15 @@ def _verdict_of(work, system, constraints, result):
     return run
 
 
-def bench(repeats: int, log=print) -> dict:
+def _plan(work, system, inverse, constraints, space=None):
+    """The plan of one inverse, as ``nhplan run`` solves it (its space built when None)."""
     from nhplan.run import solve
 
+    space = work.task.space(work, system) if space is None else space
+    return solve(work, system, inverse, None, space=space, constraints=constraints)[0]
+
+
+def bench(repeats: int, log=print) -> dict:
     rows = []
     for path in _plans():
         with warnings.catch_warnings():
@@ -96,22 +103,15 @@ def bench(repeats: int, log=print) -> dict:
             for inverse in work.task.inverse:
                 space = work.task.space(work, system)
 
-                def plan(work=work, inverse=inverse, space=space):
-                    return solve(work, system, inverse, None, space=space,
-                                 constraints=constraints)[0]  # fmt: skip
-
+                plan = functools.partial(_plan, work, system, inverse, constraints, space)
                 result = plan()
                 guard = _verdict_of(work, system, constraints, result)
                 kept = None
                 first = int(work.steps)
                 refined = int(result.integration.steps) != first
-                if refined:
+                if refined:  # the same plan kept on its first grid
                     fixed = dataclasses.replace(work, steps_auto=False)
-
-                    def kept(fixed=fixed, inverse=inverse):
-                        sp = fixed.task.space(fixed, system)
-                        return solve(fixed, system, inverse, None, space=sp,
-                                     constraints=constraints)[0]  # fmt: skip
+                    kept = functools.partial(_plan, fixed, system, inverse, constraints, None)
 
                 t_plan, t_guard, t_kept = [], [], []
                 for _ in range(repeats):
@@ -134,11 +134,13 @@ def bench(repeats: int, log=print) -> dict:
                     "error_estimate": float(result.integration.error_estimate),
                     "plan_cpu_s": statistics.median(t_plan),
                     "guard_cpu_s": statistics.median(t_guard),
-                    "guard_share": statistics.median(g / p for g, p in zip(t_guard, t_plan)),
+                    "guard_share": statistics.median(
+                        g / p for g, p in zip(t_guard, t_plan, strict=True)
+                    ),
                 }
                 if t_kept:
                     row["refinement_ratio"] = statistics.median(
-                        p / k for p, k in zip(t_plan, t_kept)
+                        p / k for p, k in zip(t_plan, t_kept, strict=True)
                     )
                 rows.append(row)
                 log(f"{path.stem:28s} {inverse:4s} steps {row['steps']:5d} "
