@@ -65,9 +65,12 @@ def test_no_progress_when_piped(tmp_path):
     )
     assert p.returncode == 1, p.stderr  # 40 iterations: not converged
     assert "\r" not in p.stderr and "it/s" not in p.stderr and "%|" not in p.stderr
-    lines = [ln for ln in p.stderr.splitlines() if ln.startswith("[")]
+    lines = [ln for ln in p.stderr.splitlines() if ln.startswith("[") and "converged" in ln]
     assert [ln.split("]")[0] for ln in lines] == ["[dc", "[pinv"]
     assert all("NOT converged (max_iterations (40))" in ln for ln in lines), lines
+    grids = [ln for ln in p.stderr.splitlines() if "] grid: " in ln]
+    assert [ln.split("]")[0] for ln in grids] == ["[dc", "[pinv"]  # each one's grid
+    assert all("grid: 60 RK4 steps, integration error " in ln for ln in grids), grids
 
 
 def test_result_line_when_its_plan_ends(tmp_path, monkeypatch):

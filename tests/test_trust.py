@@ -369,3 +369,36 @@ output: {{animation: true, plots: true, csv: true, mcap: true}}
         b = json.loads((tmp_path / "b" / inv / "result.json").read_text())
         for key in ("lambda", "error", "steps", "basis", "integration", "iterations"):
             assert a[key] == b[key], (inv, key)
+
+
+def test_one_inverse_s_failing_output_loses_none_of_the_others(tmp_path, monkeypatch):
+    """The first inverse's plots fail: its result.json, trajectory files and the second
+    inverse's files are all written, the run exits 3 naming what failed, INCOMPLETE stays."""
+    from nhplan.viz import plots
+
+    calls = []
+    real = plots.write_plan_plots
+
+    def flaky(folder, *args, **kwargs):
+        calls.append(folder)
+        if len(calls) == 1:
+            raise RuntimeError("the plot backend fell over")
+        return real(folder, *args, **kwargs)
+
+    monkeypatch.setattr(plots, "write_plan_plots", flaky)
+    data = yaml.safe_load((ROOT / "configs" / "pioneer_plan.yaml").read_text())
+    data["robot"]["urdf"] = str(ROOT / "urdf" / "pioneer2dx.urdf")
+    data["task"]["inverse"] = ["dc", "pinv"]
+    data["output"] = {"animation": True, "plots": True, "csv": True, "mcap": False}
+    path = tmp_path / "run.yaml"
+    path.write_text(yaml.safe_dump(data))
+    out = tmp_path / "o"
+    res = cli("run", str(path), "--out", str(out))
+    assert res.returncode == 3, res.stderr
+    assert "dc/plots" in res.stderr and "the plot backend fell over" in res.stderr
+    assert (out / "INCOMPLETE").exists()
+    for inv in ("dc", "pinv"):
+        assert json.loads((out / inv / "result.json").read_text())["converged"]
+        assert (out / inv / "trajectory.csv").stat().st_size > 0
+    assert (out / "pinv" / "path.png").stat().st_size > 0 and not (out / "dc" / "path.png").exists()
+    assert (out / "animation.html").stat().st_size > 0 and (out / "config.yaml").exists()

@@ -268,6 +268,11 @@ class PlanTask(Task):
             f"[{inverse}] {state}: error {error} after {rec['iterations']} "
             f"iterations, {rec['jacobian_evaluations']} Jacobians, {rec['wall_time_s']:.2f} s"
         ]
+        grid = rec.get("integration")
+        if grid is not None:  # the grid the motion is on and its own error (docs/trust.md)
+            estimate = number_text(grid["error_estimate"], ".2g")
+            lines.append(f"[{inverse}] grid: {grid['steps']} RK4 steps, integration error "
+                         f"{estimate}")  # fmt: skip
         if "horizon" in rec:  # horizon: auto
             lines.append(f"[{inverse}] horizon auto: T = {rec['horizon']:.4g} s")
         if "constraints" in rec:
