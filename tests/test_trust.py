@@ -402,3 +402,14 @@ def test_one_inverse_s_failing_output_loses_none_of_the_others(tmp_path, monkeyp
         assert (out / inv / "trajectory.csv").stat().st_size > 0
     assert (out / "pinv" / "path.png").stat().st_size > 0 and not (out / "dc" / "path.png").exists()
     assert (out / "animation.html").stat().st_size > 0 and (out / "config.yaml").exists()
+
+
+BAD_STEPS = [("fine", "'fine'"), ("atuo", "'atuo'; did you mean 'auto'?"), (0, "0"), (2.5, "2.5")]
+
+
+@pytest.mark.parametrize(("value", "found"), BAD_STEPS)
+def test_a_bad_steps_value_is_refused_naming_what_is_expected(tmp_path, value, found):
+    path, _ = _parking(tmp_path, "bad", steps=value)
+    res = cli("run", str(path), "--out", str(tmp_path / "o"))
+    assert res.returncode == 2, res.stderr
+    assert "steps: expected an integer" in res.stderr and found in res.stderr, res.stderr

@@ -37,7 +37,7 @@ from .run_config import (
     RobotConfig,
     RunConfig,
 )
-from .yaml_io import Checker
+from .yaml_io import Checker, did_you_mean
 
 #: the keys of an entry of ``world.obstacles``, by its kind (``docs/schema.md``)
 OBSTACLE_KEYS = {
@@ -250,8 +250,11 @@ def parse_space(c: Checker, data: dict, task: Task) -> dict:
         kw["lambda0"] = None  # the route gives it (checked against the world later)
     else:
         kw["lambda0"] = _required(c, data, "lambda0")
-    if data.get("steps", "auto") == "auto":  # refined as the motion needs (docs/trust.md)
+    steps = data.get("steps", "auto")
+    if steps == "auto":  # refined as the motion needs (docs/trust.md)
         kw["steps_auto"] = True
+    elif isinstance(steps, str):
+        raise c.fail("steps", "an integer >= 1 or auto", steps, did_you_mean(steps, ("auto",)))
     else:
         kw["steps"] = _read(c, data, "steps")
         kw["steps_auto"] = False
