@@ -174,7 +174,7 @@ RUN_KEYS: tuple[Key, ...] = (
         "says whether they resolve the motion); `auto`: plans start on 200 steps (more for a "
         "seed's route) and go on on doubled grids, up to `max_steps`, until the integration "
         "error is within the tolerance (docs/trust.md); a run whose arrays would not fit in "
-        "the machine's memory is refused before it starts", default="`auto`", owner="run",
+        "the machine's memory is refused before it starts", default="auto", owner="run",
         check="integer", minimum=1, space=True),
     Key("max_steps", "integer", "`steps: auto`: the most RK4 steps a plan's grid is refined "
         "to", default=OWNER, owner="run", check="integer", minimum=1, space=True),
