@@ -34,7 +34,7 @@ from .config.load import check_against, load_run, load_system_for
 from .config.run_config import RunConfig
 from .exceptions import ConfigError, InputError, RolloutError
 from .tasks import build_space
-from .tasks.base import Progress
+from .tasks.base import Progress, result_basis
 from .tasks.frame import LocalFrame
 
 __all__ = [
@@ -218,9 +218,10 @@ class OutputError(RuntimeError):
 
 
 def _kept_going(where: str, write, *args, **kwargs) -> list:
-    """``write(*args, **kwargs)``; ``[(where, exception)]`` for each output that failed (the
-    writer's :class:`_Failures`), or for the writer as a whole (the files written so far
-    kept). An :class:`OSError` (a full disk, a folder that cannot be written) is raised."""
+    """``write(*args, **kwargs)``; ``[(where, exception)]`` for the writer as a whole (the
+    files written so far kept), or ``[(where + name, exception)]`` for each output of its
+    :class:`_Failures`. An :class:`OSError` (a full disk, a folder that cannot be written) is
+    raised."""
     try:
         write(*args, **kwargs)
     except _Failures as exc:
@@ -253,13 +254,12 @@ def write_outcome(folder: Path, config: RunConfig, system, outcome: Outcome) -> 
     )
     failures = []  # one output failing keeps the others
     if config.output.csv or config.output.mcap:
-        failures += _kept_going("", write_robot_files, folder, config, system, outcome)
-        failures = [("trajectory.csv/.mcap", e) for _, e in failures]
+        failures += _kept_going("trajectory.csv/.mcap", write_robot_files, folder, config,
+                                system, outcome)  # fmt: skip
     if config.output.plots:
         world = world_drawing(config)
-        more = _kept_going("", config.task.write_plots, folder, system, outcome.result,
-                           outcome.constraints, world)  # fmt: skip
-        failures += [("plots", e) for _, e in more]
+        failures += _kept_going("plots", config.task.write_plots, folder, system,
+                                outcome.result, outcome.constraints, world)  # fmt: skip
     if failures:
         raise _Failures(failures)
 
@@ -279,8 +279,7 @@ def write_robot_files(folder: Path, config: RunConfig, system, outcome: Outcome)
     # the result's coefficients are in the full trigonometric basis (task.rest too) of the
     # harmonics it was computed with (a seed's route may have chosen them) and its grid ends
     # at the horizon used (horizon: auto too)
-    basis = getattr(outcome.result, "basis", None)
-    basis = getattr(basis, "base", basis)
+    basis = result_basis(outcome.result)
     if basis is None:
         basis = TrigonometricBasis(harmonics=config.basis.harmonics)
     traj = config.task.trajectory(outcome.result)
@@ -333,10 +332,10 @@ def write_run_files(out: Path, config: RunConfig, system, outcomes: list[Outcome
         plots.save(fig, out / "comparison.png")
 
     if config.output.plots and len(results) > 1:
-        failures += [("comparison.png", e) for _, e in _kept_going("", comparison)]
+        failures += _kept_going("comparison.png", comparison)
     if config.output.animation:
-        more = _kept_going("", write_animation, out / "animation.html", config, system, outcomes)
-        failures += [("animation.html", e) for _, e in more]
+        failures += _kept_going("animation.html", write_animation, out / "animation.html",
+                                config, system, outcomes)  # fmt: skip
     if failures:
         raise _Failures(failures)
 
@@ -347,11 +346,7 @@ def resolved(config: RunConfig, outcomes: list[Outcome]) -> RunConfig:
     (run again, the seed chooses them again)."""
     if config.lambda0 is not None or not config.task.in_space:
         return config
-    used = set()
-    for o in outcomes:
-        basis = getattr(o.result, "basis", None)
-        basis = getattr(basis, "base", basis)
-        used.add(getattr(basis, "harmonics", None))
+    used = {getattr(result_basis(o.result), "harmonics", None) for o in outcomes}
     if len(used) != 1 or None in used:
         return config
     return dataclasses.replace(

@@ -55,6 +55,10 @@ class Exact:
     y: np.ndarray
     ok: bool
 
+    def miss(self, goal) -> float:
+        """How far [units of y] the exact motion ends from ``goal`` (inf where it failed)."""
+        return float(np.linalg.norm(self.y - np.asarray(goal, float))) if self.ok else math.inf
+
 
 def exact_motion(system, basis, horizon: float, lam, q0, reach: float = 0.0) -> Exact:
     """The exact motion of ``lam`` (coefficients of ``basis`` on ``[0, horizon]``) from ``q0``;

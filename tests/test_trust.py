@@ -129,8 +129,7 @@ def _car_turn(car, max_steps):
 
 
 def _exact_error(system, result, T, H, q0):
-    ex = exact_motion(system, TrigonometricBasis(H), T, result.lam, q0)
-    return float(np.linalg.norm(ex.y - result.goal)) if ex.ok else math.inf
+    return exact_motion(system, TrigonometricBasis(H), T, result.lam, q0).miss(result.goal)
 
 
 def test_a_grid_that_cannot_resolve_the_motion_is_not_converged_and_says_so(systems):
@@ -203,8 +202,7 @@ def _campaign_run(systems, c, max_steps):
     r = nhplan.plan_motion(space, lam0, c["goal"], mode=c["mode"], inverse="dc", tol=TOL,
                            max_iterations=300, max_steps=max_steps, **kw)  # fmt: skip
     ex = exact_motion(system, basis, c["T"], r.lam, c["q0"], reach=0.4)
-    error = float(np.linalg.norm(ex.y - c["goal"])) if ex.ok else math.inf
-    true = ex.ok and error <= TOL
+    true = ex.miss(c["goal"]) <= TOL
     if true and obstacles:
         fp = kw["constraints"][0].footprint
         true = least_clearance(fp, obstacles, ex.q) >= CLEARANCE - 1e-3
@@ -256,7 +254,7 @@ def _exact_parking_error(rec):
     car = _load("car")
     ex = exact_motion(car, TrigonometricBasis(rec["basis"]["harmonics"]), 8.0, rec["lambda"],
                       np.zeros(4))  # fmt: skip
-    return float(np.linalg.norm(ex.y - np.array(rec["goal"]))) if ex.ok else math.inf
+    return ex.miss(rec["goal"])
 
 
 def test_a_run_naming_steps_keeps_them_and_gets_the_verdict(tmp_path):
@@ -357,7 +355,7 @@ output: {{animation: true, plots: true, csv: true, mcap: true}}
         pioneer = _load("pioneer")
         ex = exact_motion(pioneer, TrigonometricBasis(H), 12.0, rec["lambda"], np.zeros(3),
                           reach=0.4)  # fmt: skip
-        assert float(np.linalg.norm(ex.y - np.array(rec["goal"]))) <= 1e-4
+        assert ex.miss(rec["goal"]) <= 1e-4
         boxes = [nhplan.Box([0.65, 0], [0.2, 1.6]), nhplan.Box([0.0, 0.7], [1.5, 0.2]),
                  nhplan.Box([0.0, -0.7], [1.5, 0.2])]  # fmt: skip
         fp = footprint_from_system(pioneer)

@@ -98,15 +98,14 @@ class Verdict:
         error_ok: ``error + E <= tol``.
         constraints_ok: every constraint holds on the finer grid and the coarse clearance less
             the footprint shift keeps the margin (True without constraints).
-        why: the constraint failure in words, or ``""``.
-        spacing_ok: the finer grid reached the dense check's spacing (:data:`TRAVEL`).
+        why: the constraint failure in words, or ``""`` (a spacing the finest grid does not
+            reach is one).
     """
 
     estimate: IntegrationEstimate
     error_ok: bool
     constraints_ok: bool = True
     why: str = ""
-    spacing_ok: bool = True
 
     @property
     def trusted(self) -> bool:
@@ -148,15 +147,19 @@ def _spacing(constraints) -> float:
     return min([TRAVEL] + [0.5 * c for c in clear])
 
 
+def _moves(a: np.ndarray, b: np.ndarray, lever: float) -> np.ndarray:
+    """How far a footprint point ``lever`` from the base origin can be apart between the poses
+    ``a`` and ``b`` (rows ``(x, y, theta, ...)``): the origin's distance plus the lever times
+    the heading's difference."""
+    moved = np.hypot(a[:, 0] - b[:, 0], a[:, 1] - b[:, 1])
+    return moved + lever * np.abs(a[:, 2] - b[:, 2]) if lever else moved
+
+
 def _step_travel(system, q: np.ndarray, reach: float) -> np.ndarray:
     """The travel bound ``(N,)`` of a footprint point over each step of the nodes ``q``."""
     if not _has_base(system) or len(q) < 2:
         return np.zeros(max(len(q) - 1, 0))
-    d = np.diff(q, axis=0)
-    travel = np.hypot(d[:, 0], d[:, 1])
-    if _has_heading(system):
-        travel = travel + reach * np.abs(d[:, 2])
-    return travel
+    return _moves(q[1:], q[:-1], reach if _has_heading(system) else 0.0)
 
 
 #: a step whose clearance can come within this of an obstacle constraint's [m] is sampled at
@@ -184,9 +187,10 @@ def _near_steps(worlds, q: np.ndarray, travel: np.ndarray, clear=None) -> np.nda
     return near
 
 
-def _factor(system, q, constraints, max_factor: int, clear=None) -> tuple[int, bool]:
+def _factor(system, q, constraints, clear=None) -> tuple[int, bool]:
     """The finer grid's factor (a power of two >= 2) for the dense check's spacing on the steps
-    near an obstacle, and whether the spacing is reached within ``max_factor``."""
+    near an obstacle, and whether the spacing is reached within :data:`MAX_FACTOR` and
+    :data:`MAX_FINE_STEPS`."""
     worlds = _worlds(constraints)
     if not worlds:
         return 2, True
@@ -199,7 +203,7 @@ def _factor(system, q, constraints, max_factor: int, clear=None) -> tuple[int, b
     # 1.5: a step's path is longer than its chord (a turn within the step)
     need = 1.5 * float(np.max(travel[near])) / _spacing(constraints)
     c = 2
-    while c < need and c < max_factor and 2 * c * len(travel) <= MAX_FINE_STEPS:
+    while c < need and c < MAX_FACTOR and 2 * c * len(travel) <= MAX_FINE_STEPS:
         c *= 2
     return c, c >= need
 
@@ -252,14 +256,13 @@ def estimate(space: EndogenousSpace, lam, y=None, q=None, constraints=None):
         qf = fev.q[::c]
         system = space.system
         if _has_base(system):
-            shift = float(np.max(np.hypot(q[:, 0] - qf[:, 0], q[:, 1] - qf[:, 1])))
+            shift = float(np.max(_moves(q, qf, 0.0)))
         else:
             shift = _output_shift(system, q, qf)
         foot = shift
         worlds = _worlds(constraints)
         if worlds and _has_heading(system):
-            foot = float(np.max(np.hypot(q[:, 0] - qf[:, 0], q[:, 1] - qf[:, 1])
-                                + _reach(worlds) * np.abs(q[:, 2] - qf[:, 2])))  # fmt: skip
+            foot = float(np.max(_moves(q, qf, _reach(worlds))))
     if not math.isfinite(E):
         E, shift, foot = math.inf, math.inf, math.inf
     est = IntegrationEstimate(space.steps, E, shift, c, foot)
@@ -271,7 +274,7 @@ def clearance_grid(space: EndogenousSpace, lam, q, constraints, twice=None, clea
     on which no footprint point moves more than the dense check's spacing between nodes on
     the steps near an obstacle (:func:`_factor`), and its nodes (``twice``: the nodes of the
     doubled grid, already rolled out, used when the factor is 2)."""
-    c, spaced = _factor(space.system, q, constraints, MAX_FACTOR, clear)
+    c, spaced = _factor(space.system, q, constraints, clear)
     if c == 2 and twice is not None:
         return c, spaced, twice
     with np.errstate(all="ignore"):
@@ -279,20 +282,17 @@ def clearance_grid(space: EndogenousSpace, lam, q, constraints, twice=None, clea
     return c, spaced, fev.q
 
 
-def _fine_clearance(con, q, fq, c: int, lever: float, coarse=None) -> float:
+def _fine_clearance(con, q, fq, c: int, lever: float, coarse: np.ndarray) -> float:
     """The least clearance [m] of the finer grid's nodes ``fq`` (``c`` per step of the
-    coarse nodes ``q``), exact where it can be below the constraint's clearance: elsewhere the
-    lower bound from the nearest coarse node's clearance less the footprint's travel from it
-    (the two grids' shift at that node, then along the finer nodes) is above it."""
+    coarse nodes ``q``, whose clearances are ``coarse``), exact where it can be below the
+    constraint's clearance: elsewhere the lower bound from the nearest coarse node's clearance
+    less the footprint's travel from it (the two grids' shift at that node, then along the
+    finer nodes) is above it."""
     from ..constraints.certify import point_clearance
 
     n = len(q) - 1
-    coarse = point_clearance(con, q) if coarse is None else coarse
-    d = np.diff(fq, axis=0)
-    step = np.hypot(d[:, 0], d[:, 1]) + lever * np.abs(d[:, 2])  # (n c,)
-    at = fq[::c]
-    shift = np.hypot(q[:, 0] - at[:, 0], q[:, 1] - at[:, 1]) + lever * np.abs(q[:, 2] - at[:, 2])
-    step = step.reshape(n, c)
+    shift = _moves(q, fq[::c], lever)
+    step = _moves(fq[1:], fq[:-1], lever).reshape(n, c)
     ahead = np.concatenate([np.zeros((n, 1)), np.cumsum(step, axis=1)[:, :-1]], axis=1)
     behind = np.cumsum(step[:, ::-1], axis=1)[:, ::-1]
     low = np.maximum(coarse[:-1, None] - shift[:-1, None] - ahead,
@@ -322,6 +322,7 @@ def verify(space: EndogenousSpace, lam, goal, tol: float, error: float, constrai
     if y is None or q is None:
         ev = space.evaluate(np.asarray(lam, dtype=float), jacobian=False)
         y, q = ev.y, ev.q
+    q = np.asarray(q, dtype=float)
     est, fev, fine = estimate(space, lam, y, q, cons)
     error_ok = bool(math.isfinite(est.error_estimate) and error + est.error_estimate <= tol)
     if not cons:
@@ -329,16 +330,16 @@ def verify(space: EndogenousSpace, lam, goal, tol: float, error: float, constrai
     why = ""
     ok = True
     if not (fev.finite and math.isfinite(est.footprint_shift_m)):
-        return Verdict(est, error_ok, False, "the finer grid's rollout is not finite", False)
+        return Verdict(est, error_ok, False, "the finer grid's rollout is not finite")
     worlds = _worlds(cons)
     spaced, grid_steps = True, fine.steps
     if worlds:  # the clearance's grid: as fine as its spacing needs near the obstacles
-        clear = node_clearances(worlds, np.asarray(q, float))
-        c, spaced, fq = clearance_grid(space, lam, np.asarray(q, float), cons, fev.q, clear)
+        clear = node_clearances(worlds, q)
+        c, spaced, fq = clearance_grid(space, lam, q, cons, fev.q, clear)
         est = dataclasses.replace(est, factor=c)
         grid_steps = space.steps * c
         if not np.all(np.isfinite(fq)):
-            return Verdict(est, error_ok, False, "the finer grid's rollout is not finite", False)
+            return Verdict(est, error_ok, False, "the finer grid's rollout is not finite")
     others = [c for c in cons if not any(c is w for w in worlds)]
     if others:  # the limits on every stage point of the finer grid
         if any(c.rate for c in others):
@@ -350,7 +351,7 @@ def verify(space: EndogenousSpace, lam, goal, tol: float, error: float, constrai
             why = f"on {fine.steps} steps: {what}"
     for k, con in enumerate(worlds) if ok else ():  # the clearance on the finer grid's nodes
         lever = footprint_lever(con)
-        least = _fine_clearance(con, np.asarray(q, float), fq, c, lever, clear[k])
+        least = _fine_clearance(con, q, fq, c, lever, clear[k])
         if least < float(con.clearance) - CHECK_TOL:
             ok = False
             why = (f"on {grid_steps} steps: least clearance {least:.4g} m, below "
@@ -367,4 +368,4 @@ def verify(space: EndogenousSpace, lam, goal, tol: float, error: float, constrai
         ok = False
         why = (f"the motion moves more than {_spacing(cons):g} m between samples even on "
                f"{grid_steps} steps")  # fmt: skip
-    return Verdict(est, error_ok, ok, why, spaced)
+    return Verdict(est, error_ok, ok, why)

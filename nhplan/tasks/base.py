@@ -90,6 +90,13 @@ def walked_space(space, result):
     return finer_space(space, int(est.steps) // int(space.steps))
 
 
+def result_basis(result):
+    """The one-input basis ``result.lam`` is written in (the full trigonometric one of a rest
+    basis), or None for a result that does not say."""
+    basis = getattr(result, "basis", None)
+    return getattr(basis, "base", basis)
+
+
 def grid_fields(config, result) -> dict:
     """``steps``, ``basis`` and ``integration`` of ``result.json``: the grid and the basis the
     result's ``lambda`` was computed on and the grid's integration error (docs/trust.md);
@@ -97,8 +104,7 @@ def grid_fields(config, result) -> dict:
     est = getattr(result, "integration", None)
     if est is None:
         return {}
-    basis = getattr(result, "basis", None)
-    harmonics = getattr(getattr(basis, "base", basis), "harmonics", config.basis.harmonics)
+    harmonics = getattr(result_basis(result), "harmonics", config.basis.harmonics)
     return {
         "steps": int(est.steps),
         "basis": {"kind": config.basis.kind, "harmonics": int(harmonics),

@@ -26,7 +26,6 @@ from .base import (
     finite,
     grid_fields,
     number_text,
-    walked_space,
 )
 from .seeding import check_seed, seed_run, wants_seed
 from .timing import (
@@ -181,7 +180,6 @@ class PlanTask(Task):
         extra = {"constraints": walk_constraints} if walk_constraints else {}
         result = plan_motion(space, lam0, goal, options=options, callback=callback,
                              **extra)  # fmt: skip
-        space = walked_space(space, result)  # the grid the walk ended on
         if auto:
             result = rescale(config, system, result, space, goal, constraints, options.tol)
         if route is not None:
